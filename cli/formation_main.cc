@@ -1,0 +1,77 @@
+// formation: the testbed's command line.
+//   formation run WORLD --out DIR [--seed N] [--duration S]
+//   formation check WORLD
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <optional>
+
+#include "formation/worlds/run.h"
+#include "formation/worlds/world_file.h"
+
+namespace {
+
+int RunCommand(const std::string& world_path, const std::string& out_dir, std::optional<std::uint64_t> seed,
+               std::optional<double> duration, bool quiet) {
+  formation::WorldSpec world = formation::LoadWorldFile(world_path);
+  if (seed) world.seed = *seed;
+  if (duration) {
+    if (!(*duration > 0.0)) throw formation::WorldError("--duration: expected a value > 0");
+    world.duration = *duration;
+  }
+  formation::RunOptions options;
+  options.out_dir = out_dir;
+  options.progress = !quiet;
+  const formation::RunResult result = formation::RunWorld(world, options);
+  if (!quiet) {
+    std::printf("%s: %.1f s simulated in %.3f s of wall time -> %s/log.csv, %s/summary.json\n", world_path.c_str(),
+                world.duration, result.wall_seconds, out_dir.c_str(), out_dir.c_str());
+    for (const auto& link : result.summary["links"]) {
+      std::printf("  %s (%s, %s/%s): settling %.3f s", link["follower"].get<std::string>().c_str(),
+                  link["model"].get<std::string>().c_str(), link["controller"].get<std::string>().c_str(),
+                  link["variant"].get<std::string>().c_str(), link["settling_time"].get<double>());
+      for (const auto& [name, e] : link["errors"].items())
+        std::printf(", final %s error %.3g", name.c_str(), e["final"].get<double>());
+      std::printf("\n");
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"formation: a testbed for leader-follower formation control of differential-drive robots"};
+  app.require_subcommand(1);
+
+  std::string world_path, out_dir;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> duration;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "Simulate a world file; write DIR/log.csv and DIR/summary.json");
+  run->add_option("world", world_path, "World file (YAML)")->required();
+  run->add_option("--out,-o", out_dir, "Output folder (created if missing)")->required();
+  run->add_option("--seed", seed, "Override the world's random seed");
+  run->add_option("--duration", duration, "Override the world's duration, s");
+  run->add_flag("--quiet,-q", quiet, "No progress line or summary on the terminal");
+
+  std::string check_path;
+  CLI::App* check = app.add_subcommand("check", "Validate a world file and exit");
+  check->add_option("world", check_path, "World file (YAML)")->required();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet);
+    if (*check) {
+      const formation::WorldSpec world = formation::LoadWorldFile(check_path);
+      std::printf("%s: ok (%zu robots, %zu formation links)\n", check_path.c_str(), world.robots.size(),
+                  world.links.size());
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "formation: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

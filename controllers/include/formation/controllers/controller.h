@@ -1,0 +1,59 @@
+// The interface every formation controller implements.
+// Reads: the follower's own odometry and its relative sensor's measurement.
+// Writes: one command, (v, w) or (v', w'), and its status. Nothing else.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "formation/controllers/formation_model.h"
+#include "formation/controllers/io.h"
+
+namespace formation {
+
+// Why the controller produced the command it did.
+enum class ControlStatus : std::uint8_t {
+  kOk,            // law applied to a fresh sample
+  kHold,          // no fresh sample this tick (sensor slower than control): last command held
+  kHoldNoSample,  // newest sample unusable (dropout, out of range or view, none yet): last command held
+  kNearSingular,  // l-l with the follower and both leaders nearly aligned: damped inverse used
+  kTooClose,      // l below the controller's minimum range: stopped, adaptation frozen
+};
+std::string_view ToString(ControlStatus status);
+
+// A law's adaptive state, held by the caller so a run can be copied, reset
+// and compared. The layout of `adaptive` is the law's own (AdaptiveNames).
+struct ControllerState {
+  static constexpr int kMaxAdaptive = 8;
+  Eigen::Matrix<double, kMaxAdaptive, 1> adaptive = Eigen::Matrix<double, kMaxAdaptive, 1>::Zero();
+  Command last_command;
+  double last_update = std::numeric_limits<double>::quiet_NaN();  // time of the last law update
+};
+
+struct ControlInput {
+  double t = 0.0;  // s, current time
+  Odometry odometry;
+  RelativeMeasurement measurement;
+};
+
+struct ControlOutput {
+  Command command;
+  ControlStatus status = ControlStatus::kOk;
+  Eigen::Vector2d q = Eigen::Vector2d::Zero();  // measured formation state used (when status is kOk)
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual FormationKind kind() const = 0;
+  virtual Command::Mode command_mode() const = 0;
+  virtual ControllerState InitialState() const = 0;
+  // Names of the adaptive parameters, in the order of ControllerState::adaptive.
+  virtual std::vector<std::string> AdaptiveNames() const = 0;
+  virtual ControlOutput Update(const ControlInput& input, ControllerState& state) const = 0;
+};
+
+}  // namespace formation

@@ -1,0 +1,91 @@
+#include "formation/controllers/first_order_law.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "formation/controllers/geometry.h"
+#include "formation/controllers/internal/law_support.h"
+
+namespace formation {
+namespace {
+
+class FirstOrderLaw final : public Controller {
+ public:
+  FirstOrderLaw(FormationKind kind, FirstOrderVariant variant, const FirstOrderGains& gains,
+                const Eigen::Vector2d& q_desired, double d)
+      : kind_(kind), variant_(variant), gains_(gains), q_desired_(q_desired), d_(d) {}
+
+  FormationKind kind() const override { return kind_; }
+  Command::Mode command_mode() const override { return Command::Mode::kVelocity; }
+  ControllerState InitialState() const override {
+    ControllerState s;
+    s.adaptive.head<2>() = gains_.gamma_bar0;
+    return s;
+  }
+  std::vector<std::string> AdaptiveNames() const override { return {"gamma_bar0", "gamma_bar1"}; }
+
+  ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
+    ControlOutput out;
+    if (internal::HoldIfNoFreshSample(in, kind_, state, out)) return out;
+    const internal::MeasuredModel m = internal::Measure(in.measurement, kind_, d_);
+    out.q = m.q;
+    const double dt = std::isnan(state.last_update) ? 0.0 : in.t - state.last_update;
+    state.last_update = in.t;
+
+    if (m.range_min < gains_.min_range) {
+      out.status = ControlStatus::kTooClose;
+      out.command = {Command::Mode::kVelocity, 0.0, 0.0};
+      state.last_command = out.command;
+      return out;
+    }
+    const internal::Inverse inv = internal::InvertG(m, kind_, d_, gains_.singular_sine);
+    out.status = inv.near_singular ? ControlStatus::kNearSingular : ControlStatus::kOk;
+
+    Eigen::Vector2d q_err = m.q - q_desired_;
+    if (kind_ == FormationKind::kLPsi) q_err(1) = WrapAngle(q_err(1));
+    Eigen::Vector2d gamma_bar = state.adaptive.head<2>();
+    // Eq. (17), with q_d' = 0 (a constant desired formation).
+    const Eigen::Vector2d u = -(inv.G_inv * (gains_.lambda.asDiagonal() * q_err)) - gamma_bar;
+    // Eq. (18), integrated over the time since the previous update.
+    Eigen::Vector2d rate = m.G.transpose() * q_err;
+    if (variant_ == FirstOrderVariant::kPublished) rate -= q_err;
+    gamma_bar += gains_.adaptation_rate * dt * rate;
+    state.adaptive.head<2>() = gamma_bar;
+
+    out.command = {Command::Mode::kVelocity, u(0), u(1)};
+    state.last_command = out.command;
+    return out;
+  }
+
+ private:
+  FormationKind kind_;
+  FirstOrderVariant variant_;
+  FirstOrderGains gains_;
+  Eigen::Vector2d q_desired_;
+  double d_;
+};
+
+}  // namespace
+
+std::unique_ptr<Controller> MakeFirstOrderLaw(FormationKind kind, FirstOrderVariant variant,
+                                              const FirstOrderGains& gains, const Eigen::Vector2d& q_desired,
+                                              double d) {
+  using internal::RequirePositive;
+  using internal::RequireFinite;
+  RequirePositive("lambda[0]", gains.lambda(0));
+  RequirePositive("lambda[1]", gains.lambda(1));
+  RequireFinite("gamma_bar0[0]", gains.gamma_bar0(0));
+  RequireFinite("gamma_bar0[1]", gains.gamma_bar0(1));
+  RequirePositive("adaptation_rate", gains.adaptation_rate);
+  RequirePositive("min_range", gains.min_range);
+  RequirePositive("singular_sine", gains.singular_sine);
+  RequirePositive("d", d);
+  RequireFinite("desired[0]", q_desired(0));
+  RequireFinite("desired[1]", q_desired(1));
+  if (q_desired(0) <= 0.0 || (kind == FormationKind::kLL && q_desired(1) <= 0.0))
+    throw std::invalid_argument("desired distances must be > 0");
+  return std::make_unique<FirstOrderLaw>(kind, variant, gains, q_desired, d);
+}
+
+}  // namespace formation

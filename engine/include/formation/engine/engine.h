@@ -1,0 +1,54 @@
+// The physics-engine interface every backend implements (kinematic now,
+// Bullet later): apply commands, step, read ground truth and odometry.
+#pragma once
+
+#include <limits>
+#include <string>
+
+#include "formation/controllers/io.h"
+
+namespace formation {
+
+// Ground truth of one body: axle-centre pose and its forward/turning speed.
+struct BodyState {
+  Pose2 pose;
+  double v = 0.0;  // m/s, along the body heading
+  double w = 0.0;  // rad/s
+};
+
+// Per-robot actuation limits. Infinite means unlimited.
+struct DriveLimits {
+  double v_max = std::numeric_limits<double>::infinity();      // m/s, |v| <= v_max
+  double w_max = std::numeric_limits<double>::infinity();      // rad/s
+  double a_max = std::numeric_limits<double>::infinity();      // m/s^2, |v'| <= a_max
+  double alpha_max = std::numeric_limits<double>::infinity();  // rad/s^2, |w'| <= alpha_max
+};
+
+// What an engine needs to create one body.
+struct BodySpec {
+  std::string name;
+  Pose2 initial;
+  double v0 = 0.0;  // initial forward speed, m/s
+  double w0 = 0.0;  // initial turning speed, rad/s
+  DriveLimits limits;
+};
+
+class Engine {
+ public:
+  virtual ~Engine() = default;
+  virtual int num_bodies() const = 0;
+  virtual double time() const = 0;
+  virtual double time_step() const = 0;
+  // Sets the command the body follows from now on (held until replaced).
+  virtual void ApplyCommand(int body, const Command& command) = 0;
+  // Advances every body by one fixed time step.
+  virtual void Step() = 0;
+  // Ground truth, for sensing, logging and metrics; never handed to a controller.
+  virtual BodyState State(int body) const = 0;
+  // What the body's own wheel odometry reports.
+  virtual Odometry ReadOdometry(int body) const = 0;
+  // True while the body's last command was clipped by a velocity or acceleration limit.
+  virtual bool Saturated(int body) const = 0;
+};
+
+}  // namespace formation

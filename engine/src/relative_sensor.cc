@@ -1,0 +1,130 @@
+#include "formation/controllers/format.h"
+#include "formation/engine/relative_sensor.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "formation/controllers/geometry.h"
+
+namespace formation {
+namespace {
+
+// Tolerance on sample and delivery times, so that a latency or sampling period
+// that is a multiple of the time step is not missed by rounding.
+constexpr double kTimeEpsilon = 1e-9;
+
+void Require(bool ok, const char* field, double value, const char* expected) {
+  if (!ok)
+    throw std::invalid_argument(std::string(field) + " = " + FormatNumber(value) +
+                                ": expected " + expected);
+}
+
+}  // namespace
+
+void ValidateSensorConfig(const SensorConfig& c) {
+  Require(std::isfinite(c.rate_hz) && c.rate_hz >= 0.0, "rate", c.rate_hz, "a finite value >= 0");
+  Require(std::isfinite(c.latency) && c.latency >= 0.0, "latency", c.latency, "a finite value >= 0");
+  Require(std::isfinite(c.noise_sigma.range) && c.noise_sigma.range >= 0.0, "noise.range",
+          c.noise_sigma.range, "a finite value >= 0");
+  Require(std::isfinite(c.noise_sigma.bearing) && c.noise_sigma.bearing >= 0.0, "noise.bearing",
+          c.noise_sigma.bearing, "a finite value >= 0");
+  Require(std::isfinite(c.noise_sigma.heading) && c.noise_sigma.heading >= 0.0, "noise.heading",
+          c.noise_sigma.heading, "a finite value >= 0");
+  Require(std::isfinite(c.bias.range), "bias.range", c.bias.range, "a finite value");
+  Require(std::isfinite(c.bias.bearing), "bias.bearing", c.bias.bearing, "a finite value");
+  Require(std::isfinite(c.bias.heading), "bias.heading", c.bias.heading, "a finite value");
+  Require(c.range_max > 0.0, "range_max", c.range_max, "a value > 0");
+  Require(c.fov > 0.0 && c.fov <= 2.0 * std::numbers::pi + 1e-12, "fov", c.fov, "a value in (0, 2 pi]");
+  Require(c.dropout_probability >= 0.0 && c.dropout_probability < 1.0, "dropout",
+          c.dropout_probability, "a probability in [0, 1)");
+  Require(std::isfinite(c.rate_filter_tau) && c.rate_filter_tau >= 0.0, "rate_filter_tau",
+          c.rate_filter_tau, "a finite value >= 0");
+}
+
+RelativeSensor::RelativeSensor(const SensorConfig& config, double mount_offset, std::uint64_t seed)
+    : config_(config), mount_offset_(mount_offset), rng_(seed) {
+  ValidateSensorConfig(config_);
+}
+
+void RelativeSensor::Sample(double t, const BodyState& self, std::span<const BodyState> targets) {
+  if (config_.rate_hz > 0.0) {
+    const double next_sample_time = static_cast<double>(samples_taken_) / config_.rate_hz;
+    if (t + kTimeEpsilon < next_sample_time) return;
+  }
+  ++samples_taken_;
+
+  RelativeMeasurement m;
+  m.stamp = t;
+  m.num_targets = static_cast<int>(std::min<std::size_t>(targets.size(), RelativeMeasurement::kMaxTargets));
+  const Pose2 c = ReferencePoint(self.pose, mount_offset_);
+  for (int i = 0; i < m.num_targets; ++i) {
+    const Pose2& p = targets[i].pose;
+    const double dx = p.x - c.x, dy = p.y - c.y;
+    const double true_range = std::hypot(dx, dy);
+    const double true_bearing = WrapAngle(std::atan2(dy, dx) - self.pose.theta);
+    const double true_heading = WrapAngle(p.theta - self.pose.theta);
+    // Always draw the same numbers per target, so that changing one setting
+    // (say, the field of view) leaves the noise of every other sample alone.
+    const double u = uniform_(rng_);
+    const double n_range = normal_(rng_), n_bearing = normal_(rng_), n_heading = normal_(rng_);
+
+    TargetObservation& obs = m.targets[i];
+    if (true_range > config_.range_max) {
+      obs.status = SampleStatus::kOutOfRange;
+    } else if (std::abs(true_bearing) > 0.5 * config_.fov) {
+      obs.status = SampleStatus::kOutOfView;
+    } else if (u < config_.dropout_probability) {
+      obs.status = SampleStatus::kDropout;
+    } else {
+      obs.status = SampleStatus::kOk;
+    }
+    if (!obs.ok()) continue;
+    obs.range = true_range + config_.bias.range + config_.noise_sigma.range * n_range;
+    obs.bearing = WrapAngle(true_bearing + config_.bias.bearing + config_.noise_sigma.bearing * n_bearing);
+    obs.rel_heading = WrapAngle(true_heading + config_.bias.heading + config_.noise_sigma.heading * n_heading);
+
+    RateTrack& track = tracks_[i];
+    if (track.has_previous && t > track.t) {
+      const double dt = t - track.t;
+      const double raw_range = (obs.range - track.range) / dt;
+      const double raw_bearing = WrapAngle(obs.bearing - track.bearing) / dt;
+      const double raw_heading = WrapAngle(obs.rel_heading - track.heading) / dt;
+      if (!track.rates_valid || config_.rate_filter_tau == 0.0) {
+        track.range_rate = raw_range;
+        track.bearing_rate = raw_bearing;
+        track.heading_rate = raw_heading;
+      } else {
+        const double alpha = dt / (config_.rate_filter_tau + dt);
+        track.range_rate += alpha * (raw_range - track.range_rate);
+        track.bearing_rate += alpha * (raw_bearing - track.bearing_rate);
+        track.heading_rate += alpha * (raw_heading - track.heading_rate);
+      }
+      track.rates_valid = true;
+    }
+    track.has_previous = true;
+    track.t = t;
+    track.range = obs.range;
+    track.bearing = obs.bearing;
+    track.heading = obs.rel_heading;
+    obs.rates_valid = track.rates_valid;
+    obs.range_rate = track.range_rate;
+    obs.bearing_rate = track.bearing_rate;
+    obs.rel_heading_rate = track.heading_rate;
+  }
+  in_flight_.push_back(m);
+}
+
+RelativeMeasurement RelativeSensor::Deliver(double t) {
+  while (!in_flight_.empty() && in_flight_.front().stamp + config_.latency <= t + kTimeEpsilon) {
+    latest_ = in_flight_.front();
+    in_flight_.pop_front();
+    latest_is_new_ = true;
+  }
+  RelativeMeasurement out = latest_;
+  out.fresh = latest_is_new_;
+  latest_is_new_ = false;
+  return out;
+}
+
+}  // namespace formation

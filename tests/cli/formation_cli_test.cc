@@ -1,0 +1,122 @@
+// The `formation` program as a user meets it: help, a run's files, and bad
+// input answered with one line and a non-zero exit, leaving earlier outputs whole.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result RunCli(const std::string& args) {
+  const std::string command = std::string(FORMATION_CLI) + " " + args + " 2>&1";
+  Result r;
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) r.output.append(buffer, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class FormationCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("formation_cli_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string World(const char* name) const { return std::string(FORMATION_SOURCE_DIR) + "/worlds/" + name; }
+  fs::path dir_;
+};
+
+TEST_F(FormationCli, HelpListsCommandsAndOptions) {
+  const Result top = RunCli("--help");
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_NE(top.output.find("run"), std::string::npos);
+  EXPECT_NE(top.output.find("check"), std::string::npos);
+  const Result run = RunCli("run --help");
+  EXPECT_EQ(run.exit_code, 0);
+  for (const char* option : {"--out", "--seed", "--duration"}) EXPECT_NE(run.output.find(option), std::string::npos);
+}
+
+TEST_F(FormationCli, RunWritesLogAndSummary) {
+  const Result r = RunCli("run " + World("default.yaml") + " --out " + (dir_ / "out").string() + " --duration 3");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "log.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "log.csv.tmp"));
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "summary.json.tmp"));
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(dir_ / "out" / "summary.json"));
+  EXPECT_DOUBLE_EQ(summary["duration"].get<double>(), 3.0);
+  ASSERT_EQ(summary["links"].size(), 2u);
+  for (const auto& link : summary["links"]) {
+    for (const char* key : {"settling_time", "peak_command", "saturation_time", "status_counts"})
+      EXPECT_TRUE(link.contains(key)) << key;
+    for (const auto& [name, e] : link["errors"].items())
+      for (const char* key : {"settling_time", "overshoot_percent", "final", "rms", "max_abs"})
+        EXPECT_TRUE(e.contains(key)) << name << "." << key;
+  }
+  const std::string log = Slurp(dir_ / "out" / "log.csv");
+  EXPECT_EQ(log.rfind("t,r1.x,r1.y,r1.theta,r1.v,r1.w,", 0), 0u);
+}
+
+TEST_F(FormationCli, SameSeedSameBytesOtherSeedOtherBytes) {
+  const std::string base = "run " + World("default.yaml") + " --quiet --duration 4 --out ";
+  ASSERT_EQ(RunCli(base + (dir_ / "a").string()).exit_code, 0);
+  ASSERT_EQ(RunCli(base + (dir_ / "b").string()).exit_code, 0);
+  ASSERT_EQ(RunCli(base + (dir_ / "c").string() + " --seed 99").exit_code, 0);
+  EXPECT_EQ(Slurp(dir_ / "a" / "log.csv"), Slurp(dir_ / "b" / "log.csv"));
+  EXPECT_EQ(Slurp(dir_ / "a" / "summary.json"), Slurp(dir_ / "b" / "summary.json"));
+  EXPECT_NE(Slurp(dir_ / "a" / "log.csv"), Slurp(dir_ / "c" / "log.csv"));
+}
+
+TEST_F(FormationCli, BadWorldFailsWithOneLineAndKeepsEarlierOutputs) {
+  const fs::path out = dir_ / "out";
+  ASSERT_EQ(RunCli("run " + World("default.yaml") + " --quiet --duration 1 --out " + out.string()).exit_code, 0);
+  const std::string log_before = Slurp(out / "log.csv");
+  const std::string summary_before = Slurp(out / "summary.json");
+
+  const fs::path bad = dir_ / "bad.yaml";
+  std::ofstream(bad) << "duration: 5\nrobots:\n  - name: a\n    pose: [0, 0, 0]\n    colour: red\n";
+  const Result r = RunCli("run " + bad.string() + " --out " + out.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_NE(r.output.find(bad.string() + ":5:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("robots[0].colour"), std::string::npos) << r.output;
+  EXPECT_EQ(Slurp(out / "log.csv"), log_before);
+  EXPECT_EQ(Slurp(out / "summary.json"), summary_before);
+}
+
+TEST_F(FormationCli, MissingWorldAndBadOptionsAreErrors) {
+  const Result missing = RunCli("run " + (dir_ / "nope.yaml").string() + " --out " + (dir_ / "o").string());
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.output.find("nope.yaml"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "o" / "log.csv"));
+  EXPECT_NE(RunCli("run " + World("default.yaml") + " --out " + (dir_ / "o").string() + " --duration -1").exit_code, 0);
+  EXPECT_NE(RunCli("run " + World("default.yaml")).exit_code, 0);  // --out is required
+  EXPECT_NE(RunCli("fly").exit_code, 0);
+}
+
+}  // namespace

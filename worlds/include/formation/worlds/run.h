@@ -1,0 +1,25 @@
+// Running a world to an output folder: DIR/log.csv and DIR/summary.json,
+// each written to a temporary file and renamed into place when the run has
+// finished, so an interrupted or failed run leaves any earlier outputs whole.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "formation/worlds/world_spec.h"
+
+namespace formation {
+
+struct RunOptions {
+  std::string out_dir;
+  bool progress = true;  // a progress line on stderr for runs longer than ~2 s of wall time
+};
+
+struct RunResult {
+  nlohmann::json summary;
+  double wall_seconds = 0.0;
+};
+
+RunResult RunWorld(const WorldSpec& world, const RunOptions& options);
+
+}  // namespace formation

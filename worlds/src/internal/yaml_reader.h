@@ -1,0 +1,62 @@
+// A strict reader over yaml-cpp nodes: every access names its key path, every
+// error names file, line and key, and Finish() rejects keys nobody read.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "formation/worlds/world_file.h"
+
+namespace formation::internal {
+
+class YamlReader {
+ public:
+  YamlReader(YAML::Node node, std::string file, std::string path);
+
+  bool Has(const std::string& key) const;
+  double Number(const std::string& key);
+  double Number(const std::string& key, double fallback);
+  std::uint64_t Unsigned(const std::string& key, std::uint64_t fallback);
+  std::string String(const std::string& key);
+  std::string String(const std::string& key, const std::string& fallback);
+  bool Bool(const std::string& key, bool fallback);
+  // A two-element list of numbers, or a single number applied to both.
+  Eigen::Vector2d Pair(const std::string& key);
+  Eigen::Vector2d Pair(const std::string& key, const Eigen::Vector2d& fallback);
+  // A list of exactly n numbers.
+  std::vector<double> Numbers(const std::string& key, std::size_t n);
+  YamlReader Map(const std::string& key);
+  std::optional<YamlReader> OptionalMap(const std::string& key);
+  std::vector<YamlReader> List(const std::string& key);  // a list of maps
+  std::vector<std::string> StringList(const std::string& key);
+  // Rejects every key present in the map but never read.
+  void Finish() const;
+
+  int line() const { return node_.Mark().line + 1; }
+  const std::string& path() const { return path_; }
+  const std::string& file() const { return file_; }
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const;
+  [[noreturn]] void FailAt(const YAML::Node& at, const std::string& key, const std::string& what) const;
+
+ private:
+  YAML::Node Required(const std::string& key);
+  std::string Key(const std::string& key) const {
+    if (key.empty()) return path_.empty() ? "document" : path_;
+    return path_.empty() ? key : path_ + "." + key;
+  }
+  double ToNumber(const YAML::Node& value, const std::string& key) const;
+
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+  mutable std::set<std::string> read_;
+};
+
+// Parses a number, or an angle written with pi: "pi", "-pi/2", "2*pi/3", "2pi/3".
+std::optional<double> ParseNumberOrPi(const std::string& text);
+
+}  // namespace formation::internal

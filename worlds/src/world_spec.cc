@@ -1,0 +1,79 @@
+#include <functional>
+#include <map>
+#include <set>
+
+#include "formation/worlds/world_file.h"
+#include "formation/worlds/world_spec.h"
+
+namespace formation {
+
+ControllerSpec FirstOrderControllerSpec(FirstOrderVariant variant, const FirstOrderGains& gains) {
+  ControllerSpec spec;
+  spec.type = "first_order";
+  spec.variant = variant == FirstOrderVariant::kPublished ? "published" : "lyapunov";
+  spec.make = [variant, gains](FormationKind kind, const Eigen::Vector2d& desired, double d) {
+    return MakeFirstOrderLaw(kind, variant, gains, desired, d);
+  };
+  return spec;
+}
+
+void ValidateWorld(const WorldSpec& w) {
+  auto where = [&](int line) { return w.source + (line > 0 ? ":" + std::to_string(line) : "") + ": "; };
+  std::map<std::string, int> index;
+  for (std::size_t i = 0; i < w.robots.size(); ++i) {
+    const RobotSpec& r = w.robots[i];
+    if (r.body.name.empty()) throw WorldError(where(r.line) + "robots[" + std::to_string(i) + "]: empty name");
+    if (!index.emplace(r.body.name, static_cast<int>(i)).second)
+      throw WorldError(where(r.line) + "robot '" + r.body.name + "' is declared twice");
+  }
+  if (w.robots.empty()) throw WorldError(where(0) + "robots: at least one robot is needed");
+
+  std::map<std::string, std::vector<std::string>> leaders_of;
+  for (const LinkSpec& link : w.links) {
+    const std::string at = where(link.line) + "formation link of '" + link.follower + "': ";
+    auto f = index.find(link.follower);
+    if (f == index.end()) throw WorldError(at + "unknown follower '" + link.follower + "'");
+    const RobotSpec& follower = w.robots[f->second];
+    if (!leaders_of.emplace(link.follower, link.leaders).second)
+      throw WorldError(at + "the robot already follows another link; a follower keeps one link");
+    if (follower.trajectory)
+      throw WorldError(at + "the robot has a trajectory and cannot also be a follower");
+    if (!follower.sensor)
+      throw WorldError(at + "the follower has no sensor (add a 'sensor:' map to robot '" + link.follower + "')");
+    if (!(follower.d > 0.0))
+      throw WorldError(at + "the follower needs a sensor offset d > 0 (robot '" + link.follower + "')");
+    const std::size_t expected = link.kind == FormationKind::kLPsi ? 1 : 2;
+    if (link.leaders.size() != expected) throw WorldError(at + "wrong number of leaders");
+    for (const std::string& leader : link.leaders) {
+      if (!index.count(leader)) {
+        std::string known;
+        for (const auto& [name, i] : index) known += (known.empty() ? "" : ", ") + name;
+        throw WorldError(at + "unknown leader '" + leader + "' (robots: " + known + ")");
+      }
+      if (leader == link.follower) throw WorldError(at + "a robot cannot follow itself");
+    }
+    if (link.kind == FormationKind::kLL && link.leaders[0] == link.leaders[1])
+      throw WorldError(at + "the two leaders must be different robots");
+    if (!link.controller.make) throw WorldError(at + "no controller");
+  }
+  // The formation graph must be acyclic: walk up from every follower.
+  for (const auto& [start, unused] : leaders_of) {
+    std::set<std::string> on_path;
+    std::function<void(const std::string&)> visit = [&](const std::string& name) {
+      if (on_path.count(name)) {
+        std::string cycle;
+        for (const std::string& n : on_path) cycle += (cycle.empty() ? "" : ", ") + n;
+        throw WorldError(where(0) + "formation: the leader graph has a cycle through '" + name +
+                         "' (robots involved: " + cycle + ")");
+      }
+      auto it = leaders_of.find(name);
+      if (it == leaders_of.end()) return;
+      on_path.insert(name);
+      for (const std::string& leader : it->second) visit(leader);
+      on_path.erase(name);
+    };
+    visit(start);
+  }
+}
+
+}  // namespace formation
