@@ -35,7 +35,8 @@ Pose2 IntegrateUnicycle(const Pose2& pose, double v, double w, double dt) {
     across = v * dt * turn / 2.0;
   } else {
     along = v / w * std::sin(turn);
-    across = v / w * (1.0 - std::cos(turn));
+    const double half = std::sin(0.5 * turn);
+    across = v / w * 2.0 * half * half;  // 1 - cos(turn), without cancellation
   }
   return {pose.x + c * along - s * across, pose.y + s * along + c * across,
           WrapAngle(pose.theta + turn)};
@@ -73,33 +74,35 @@ void KinematicEngine::Step() {
     const Command& cmd = command_[i];
     bool clipped = false;
     // The acceleration over this step, from the command and the limits.
-    double dv, dw;
+    // The speeds at the end of the step, and the mean speeds the step is
+    // integrated with. Under an acceleration limit a speed change dv takes
+    // |dv| / limit seconds of ramp and then holds, so the mean over the step
+    // is v_next - dv * min(1, |dv| / (limit dt)) / 2; unlimited, the command
+    // takes effect at the start of the step (the exact arc).
+    double v_next, w_next, v_step, w_step;
     if (cmd.mode == Command::Mode::kVelocity) {
       double v_target = cmd.a, w_target = cmd.b;
       clipped |= Clamp(v_target, lim.v_max);
       clipped |= Clamp(w_target, lim.w_max);
-      dv = v_target - s.v;
-      dw = w_target - s.w;
-      clipped |= Clamp(dv, lim.a_max * dt);
-      clipped |= Clamp(dw, lim.alpha_max * dt);
+      double dv = v_target - s.v, dw = w_target - s.w;
+      const bool v_ramped = Clamp(dv, lim.a_max * dt), w_ramped = Clamp(dw, lim.alpha_max * dt);
+      clipped |= v_ramped || w_ramped;
+      v_next = v_ramped ? s.v + dv : v_target;
+      w_next = w_ramped ? s.w + dw : w_target;
+      v_step = v_next - 0.5 * dv * std::min(1.0, std::abs(dv) / (lim.a_max * dt));
+      w_step = w_next - 0.5 * dw * std::min(1.0, std::abs(dw) / (lim.alpha_max * dt));
     } else {
       double a = cmd.a, alpha = cmd.b;
       clipped |= Clamp(a, lim.a_max);
       clipped |= Clamp(alpha, lim.alpha_max);
-      dv = a * dt;
-      dw = alpha * dt;
+      v_next = s.v + a * dt;
+      w_next = s.w + alpha * dt;
+      clipped |= Clamp(v_next, lim.v_max);
+      clipped |= Clamp(w_next, lim.w_max);
+      v_step = 0.5 * (s.v + v_next);
+      w_step = 0.5 * (s.w + w_next);
     }
-    double v_next = s.v + dv, w_next = s.w + dw;
-    clipped |= Clamp(v_next, lim.v_max);
-    clipped |= Clamp(w_next, lim.w_max);
-    // Velocity commands take effect at the start of the step (exact arc);
-    // accelerations ramp the speeds linearly over it, integrated with the
-    // step's mean speeds (the arc of the mean is exact to second order).
-    if (cmd.mode == Command::Mode::kVelocity) {
-      s.pose = IntegrateUnicycle(s.pose, v_next, w_next, dt);
-    } else {
-      s.pose = IntegrateUnicycle(s.pose, 0.5 * (s.v + v_next), 0.5 * (s.w + w_next), dt);
-    }
+    s.pose = IntegrateUnicycle(s.pose, v_step, w_step, dt);
     s.v = v_next;
     s.w = w_next;
     saturated_[i] = clipped ? 1 : 0;

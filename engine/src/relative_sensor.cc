@@ -49,7 +49,9 @@ RelativeSensor::RelativeSensor(const SensorConfig& config, double mount_offset, 
 
 void RelativeSensor::Sample(double t, const BodyState& self, std::span<const BodyState> targets) {
   if (config_.rate_hz > 0.0) {
-    const double next_sample_time = static_cast<double>(samples_taken_) / config_.rate_hz;
+    // Sample k is due at first_sample_time + k / rate (from the first call on).
+    if (samples_taken_ == 0) first_sample_time_ = t;
+    const double next_sample_time = first_sample_time_ + static_cast<double>(samples_taken_) / config_.rate_hz;
     if (t + kTimeEpsilon < next_sample_time) return;
   }
   ++samples_taken_;

@@ -68,7 +68,9 @@ class Waypoints final : public Trajectory {
  public:
   explicit Waypoints(WaypointsSpec s) : s_(std::move(s)) {}
   Command Next(double, double, const BodyState& state) override {
-    while (index_ < s_.points.size()) {
+    // At most one pass over the points per call: with `loop` and every point
+    // already within tolerance, there is nowhere to go.
+    for (std::size_t checked = 0; index_ < s_.points.size() && checked <= s_.points.size(); ++checked) {
       const Pose2& target = s_.points[index_];
       const double dx = target.x - state.pose.x, dy = target.y - state.pose.y;
       if (std::hypot(dx, dy) > s_.tolerance) {

@@ -65,6 +65,7 @@ class RelativeSensor {
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
   long long samples_taken_ = 0;
+  double first_sample_time_ = 0.0;
   RateTrack tracks_[RelativeMeasurement::kMaxTargets];
   std::deque<RelativeMeasurement> in_flight_;  // sampled, not yet delivered
   RelativeMeasurement latest_;                 // newest delivered
