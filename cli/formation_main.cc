@@ -1,12 +1,14 @@
 // formation: the testbed's command line.
 //   formation run WORLD --out DIR [--seed N] [--duration S]
 //   formation check WORLD
+//   formation reproduce [--out DIR] [--report FILE]
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <iostream>
 #include <optional>
 
+#include "formation/worlds/reproduction.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/world_file.h"
 
@@ -60,9 +62,23 @@ int main(int argc, char** argv) {
   CLI::App* check = app.add_subcommand("check", "Validate a world file and exit");
   check->add_option("world", check_path, "World file (YAML)")->required();
 
+  formation::ReproductionOptions repro;
+  CLI::App* reproduce = app.add_subcommand(
+      "reproduce", "Run the paper's simulations under every variant; write REPRODUCTION.md and the runs' data");
+  reproduce->add_option("--worlds", repro.worlds_dir, "Folder of the paper's world files")->capture_default_str();
+  reproduce->add_option("--out,-o", repro.out_dir, "Folder for the runs' logs and summaries")->capture_default_str();
+  reproduce->add_option("--report", repro.report_path, "Report to write")->capture_default_str();
+  reproduce->add_flag("--quiet,-q", quiet, "No progress on the terminal");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet);
+    if (*reproduce) {
+      repro.progress = !quiet;
+      formation::Reproduce(repro);
+      std::printf("wrote %s (runs in %s/)\n", repro.report_path.c_str(), repro.out_dir.c_str());
+      return 0;
+    }
     if (*check) {
       const formation::WorldSpec world = formation::LoadWorldFile(check_path);
       std::printf("%s: ok (%zu robots, %zu formation links)\n", check_path.c_str(), world.robots.size(),

@@ -23,10 +23,10 @@ class ErrorEnvelope final : public TickObserver {
       const LinkRuntime& link = sim.links()[i];
       const BodyState s = sim.engine().State(link.follower);
       max_speed[i] = max_speed[i].cwiseMax(Eigen::Vector2d{std::abs(s.v), std::abs(s.w)});
-      if (link.tick.saturated) saturated_ticks++;
-      if (sim.time() >= after_ - 1e-9) max_error[i] = max_error[i].cwiseMax(link.tick.error_true.cwiseAbs());
-      max_adaptive = std::max(max_adaptive, link.state.adaptive.cwiseAbs().maxCoeff());
-      if (i == 0 && std::abs(sim.time() - 20.0) < 1e-9) adaptive_at_20 = link.state.adaptive.head<2>();
+      if (link.saturated) saturated_ticks++;
+      if (sim.time() >= after_ - 1e-9) max_error[i] = max_error[i].cwiseMax(link.primary.error_true.cwiseAbs());
+      max_adaptive = std::max(max_adaptive, link.primary.state.adaptive.cwiseAbs().maxCoeff());
+      if (i == 0 && std::abs(sim.time() - 20.0) < 1e-9) adaptive_at_20 = link.primary.state.adaptive.head<2>();
     }
   }
   std::vector<Eigen::Vector2d> max_error, max_speed;
@@ -57,11 +57,11 @@ TEST_P(PaperSim1, ErrorsEnterTheTwoPercentBandWithinOneSecondAndStay) {
   // Initial error (-50, -pi/6): 2 % bands are 1.0 and 0.0105 rad.
   EXPECT_LT(envelope.max_error[0](0), 1.0);
   EXPECT_LT(envelope.max_error[0](1), 0.0105);
-  EXPECT_LT(std::abs(sim.links()[0].tick.error_true(0)), 0.01);
+  EXPECT_LT(std::abs(sim.links()[0].primary.error_true(0)), 0.01);
   // gamma_bar stays bounded (its transient peak is about 14) and has
   // settled by 20 s: it moves by less than 0.05 over the last 10 s.
   EXPECT_LT(envelope.max_adaptive, 50.0);
-  const Eigen::Vector2d gamma_end = sim.links()[0].state.adaptive.head<2>();
+  const Eigen::Vector2d gamma_end = sim.links()[0].primary.state.adaptive.head<2>();
   EXPECT_LT((gamma_end - envelope.adaptive_at_20).cwiseAbs().maxCoeff(), 0.05);
 }
 

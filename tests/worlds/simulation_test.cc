@@ -66,7 +66,7 @@ TEST(Simulation, LogHasTheDocumentedColumnsAndRate) {
 class HoldChecker final : public TickObserver {
  public:
   void Observe(const Simulation& sim) override {
-    const LinkTick& t = sim.links()[0].tick;
+    const LinkRuntime& t = sim.links()[0];
     ++counts[static_cast<int>(t.status)];
     if (t.status == ControlStatus::kHold || t.status == ControlStatus::kHoldNoSample) {
       if (t.command.a != previous.a || t.command.b != previous.b) ++held_changed;

@@ -54,7 +54,7 @@ TEST(WorldFile, ParsesAGoodWorld) {
   ASSERT_EQ(w.links.size(), 1u);
   EXPECT_EQ(w.links[0].kind, FormationKind::kLPsi);
   EXPECT_DOUBLE_EQ(w.links[0].desired(1), 2 * std::numbers::pi / 3);
-  EXPECT_EQ(w.links[0].controller.variant, "lyapunov");
+  EXPECT_EQ(w.links[0].controller.variant(), "lyapunov");
   ASSERT_TRUE(w.robots[1].sensor.has_value());
   EXPECT_DOUBLE_EQ(w.robots[1].sensor->rate_hz, 50.0);
   EXPECT_DOUBLE_EQ(w.robots[1].sensor->noise_sigma.range, 0.01);
@@ -85,7 +85,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"WrongTypeList", Mutated("pose: [0, 0, 0]", "pose: [0, zero, 0]"), {"bad.yaml:7:", "robots[0].pose[1]"}},
         BadCase{"PoseTooShort", Mutated("pose: [0, 0, 0]", "pose: [0, 0]"), {"bad.yaml:7:", "pose", "3 numbers"}},
         BadCase{"MissingDuration", Mutated("duration: 5\n", ""), {"bad.yaml:", "duration", "missing"}},
-        BadCase{"MissingPose", Mutated("    pose: [0, 0, 0]\n", ""), {"bad.yaml:6:", "robots[0].pose", "missing"}},
+        BadCase{"MissingPose", Mutated("    pose: [0, 0, 0]\n", ""), {"bad.yaml:6:", "robots[0].pose", "exactly one"}},
         BadCase{"MissingDesired", Mutated("    desired: {l: 0.5, psi: 2*pi/3}\n", ""), {"formation[0].desired", "missing"}},
         BadCase{"UnknownLeader", Mutated("leader: a", "leader: z"), {"bad.yaml:14:", "unknown leader 'z'", "a, b"}},
         BadCase{"UnknownFollower", Mutated("follower: b", "follower: q"), {"bad.yaml:14:", "unknown follower 'q'"}},
@@ -123,6 +123,29 @@ TEST(WorldFile, ShippedWorldsLoad) {
     SCOPED_TRACE(path);
     EXPECT_NO_THROW(LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/" + path));
   }
+}
+
+}  // namespace
+}  // namespace formation
+
+namespace formation::internal {
+std::optional<double> ParseNumberOrPi(const std::string& text);
+}
+
+namespace formation {
+namespace {
+
+TEST(WorldFile, NumbersMayBeWrittenWithPi) {
+  using internal::ParseNumberOrPi;
+  constexpr double kPi = std::numbers::pi;
+  EXPECT_DOUBLE_EQ(*ParseNumberOrPi("1.5e-3"), 1.5e-3);
+  EXPECT_DOUBLE_EQ(*ParseNumberOrPi("pi"), kPi);
+  EXPECT_DOUBLE_EQ(*ParseNumberOrPi("-pi/2"), -kPi / 2);
+  EXPECT_DOUBLE_EQ(*ParseNumberOrPi("2*pi/3"), 2 * kPi / 3);
+  EXPECT_DOUBLE_EQ(*ParseNumberOrPi("2pi/3"), 2 * kPi / 3);
+  EXPECT_DOUBLE_EQ(*ParseNumberOrPi("2*pi/3 - 0.05"), 2 * kPi / 3 - 0.05);
+  EXPECT_DOUBLE_EQ(*ParseNumberOrPi("pi + 1e-2"), kPi + 1e-2);
+  for (const char* bad : {"", "pie", "2**pi", "pi/0", "1 -", "two"}) EXPECT_FALSE(ParseNumberOrPi(bad)) << bad;
 }
 
 }  // namespace

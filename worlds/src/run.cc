@@ -66,6 +66,7 @@ RunResult RunWorld(const WorldSpec& world, const RunOptions& options) {
     CsvLogger logger(sim, file.get());
     MetricsObserver metrics(sim);
     std::vector<TickObserver*> observers = {&logger, &metrics};
+    observers.insert(observers.end(), options.observers.begin(), options.observers.end());
     std::unique_ptr<ProgressLine> progress;
     if (options.progress) {
       progress = std::make_unique<ProgressLine>(sim);

@@ -37,19 +37,31 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
   }
 }
 
+namespace {
+
+void ModeHeader(std::vector<std::string>& h, const std::string& prefix, const ModeRuntime& mode) {
+  for (const std::string& q : mode.q_names) h.push_back(prefix + q);
+  for (const std::string& q : mode.q_names) h.push_back(prefix + q + "_err");
+  for (const std::string& q : mode.q_names) h.push_back(prefix + q + "_err_true");
+  for (const std::string& a : mode.adaptive_names) h.push_back(prefix + a);
+}
+
+}  // namespace
+
 std::vector<std::string> CsvLogger::Header(const Simulation& sim) {
   std::vector<std::string> h = {"t"};
   for (const RobotSpec& r : sim.world().robots)
     for (const char* f : {".x", ".y", ".theta", ".v", ".w"}) h.push_back(r.body.name + f);
   for (const LinkRuntime& link : sim.links()) {
-    const std::string& f = link.spec.follower;
-    for (const std::string& q : link.q_names) h.push_back(f + "." + q);
-    for (const std::string& q : link.q_names) h.push_back(f + "." + q + "_err");
-    for (const std::string& q : link.q_names) h.push_back(f + "." + q + "_err_true");
-    h.push_back(f + ".u0");
-    h.push_back(f + ".u1");
-    for (const std::string& a : link.adaptive_names) h.push_back(f + "." + a);
-    h.push_back(f + ".status");
+    const std::string f = link.spec.follower + ".";
+    ModeHeader(h, f, link.primary);
+    if (link.avoid) {
+      h.push_back(f + "mode");
+      ModeHeader(h, f + "avoid.", *link.avoid);
+    }
+    h.push_back(f + "u0");
+    h.push_back(f + "u1");
+    h.push_back(f + "status");
   }
   return h;
 }
@@ -89,54 +101,105 @@ void CsvLogger::Observe(const Simulation& sim) {
     num(b.v);
     num(b.w);
   }
+  auto mode_cells = [&](const ModeRuntime& mode) {
+    num(mode.q_measured(0));
+    num(mode.q_measured(1));
+    num(mode.error_measured(0));
+    num(mode.error_measured(1));
+    num(mode.error_true(0));
+    num(mode.error_true(1));
+    for (std::size_t k = 0; k < mode.adaptive_names.size(); ++k) num(mode.state.adaptive(static_cast<int>(k)));
+  };
   for (const LinkRuntime& link : sim.links()) {
-    const LinkTick& t = link.tick;
-    num(t.q_measured(0));
-    num(t.q_measured(1));
-    num(t.error_measured(0));
-    num(t.error_measured(1));
-    num(t.error_true(0));
-    num(t.error_true(1));
-    num(t.command.a);
-    num(t.command.b);
-    for (std::size_t k = 0; k < link.adaptive_names.size(); ++k) num(link.state.adaptive(static_cast<int>(k)));
+    mode_cells(link.primary);
+    if (link.avoid) {
+      s.push_back(',');
+      s.append(ToString(link.switching.mode));
+      mode_cells(*link.avoid);
+    }
+    num(link.command.a);
+    num(link.command.b);
     s.push_back(',');
-    s.append(ToString(t.status));
+    s.append(ToString(link.status));
   }
   s.push_back('\n');
   if (file_ && s.size() > (1u << 20)) Flush();
 }
 
-MetricsObserver::MetricsObserver(const Simulation& sim)
-    : links_(sim.links().size()), dt_(sim.world().time_step) {}
+namespace {
+
+// The tightest settling band per component: 0.1 % of a desired distance,
+// 1 mrad for a bearing, so that a component that starts (nearly) settled is
+// judged against a meaningful band rather than 2 % of nothing.
+Eigen::Vector2d BandFloor(const ModeRuntime& mode) {
+  return {1e-3 * std::abs(mode.desired(0)),
+          mode.kind == FormationKind::kLPsi ? 1e-3 : 1e-3 * std::abs(mode.desired(1))};
+}
+
+}  // namespace
+
+MetricsObserver::MetricsObserver(const Simulation& sim) : dt_(sim.world().time_step) {
+  for (const LinkRuntime& link : sim.links()) {
+    Link m;
+    m.channels.push_back(Channel{BandFloor(link.primary)});
+    if (link.avoid) m.channels.push_back(Channel{BandFloor(*link.avoid)});
+    links_.push_back(std::move(m));
+  }
+}
+
+void MetricsObserver::Channel::Add(double t, double dt, const Eigen::Vector2d& error) {
+  if (samples == 0) first_active = t;
+  for (int k = 0; k < 2; ++k) {
+    Component& c = c_[k];
+    const double e = error(k);
+    if (samples == 0) {
+      c.initial = e;
+      c.band = std::max(0.02 * std::abs(e), floor(k));  // 2 % of the initial error
+    }
+    if (std::abs(e) > c.band) c.last_outside = t;
+    else if (c.entered_band < 0.0) c.entered_band = t;
+    // Overshoot: how far the error goes past zero, to the far side of its start.
+    c.overshoot = std::max(c.overshoot, c.initial >= 0.0 ? -e : e);
+    c.final = e;
+    c.sum_sq += e * e;
+    c.iae += std::abs(e) * dt;
+    c.max_abs = std::max(c.max_abs, std::abs(e));
+  }
+  ++samples;
+}
+
+nlohmann::json MetricsObserver::Channel::Json(const std::vector<std::string>& names) const {
+  nlohmann::json j = nlohmann::json::object();
+  for (int k = 0; k < 2; ++k) {
+    const Component& c = c_[k];
+    const double rms = samples ? std::sqrt(c.sum_sq / static_cast<double>(samples)) : 0.0;
+    // Relative to the initial error, or to the band's floor for a start inside it.
+    const double overshoot_pct = 100.0 * c.overshoot / std::max(std::abs(c.initial), floor(k));
+    j[names[k]] = {
+        {"initial", c.initial}, {"settling_time", c.last_outside}, {"band", c.band},
+        {"entered_band", c.entered_band},
+        {"overshoot", c.overshoot}, {"overshoot_percent", overshoot_pct}, {"final", c.final},
+        {"rms", rms}, {"iae", c.iae}, {"max_abs", c.max_abs},
+    };
+  }
+  return j;
+}
+
+double MetricsObserver::Channel::settling_time() const { return std::max(c_[0].last_outside, c_[1].last_outside); }
 
 void MetricsObserver::Observe(const Simulation& sim) {
   const double t = sim.time();
   for (std::size_t i = 0; i < links_.size(); ++i) {
-    const LinkTick& tick = sim.links()[i].tick;
+    const LinkRuntime& link = sim.links()[i];
     Link& m = links_[i];
-    for (int k = 0; k < 2; ++k) {
-      Component& c = m.c[k];
-      const double e = tick.error_true(k);
-      if (samples_ == 0) {
-        c.initial = e;
-        // 2 % of the initial error; a floor keeps an already-settled start finite.
-        c.band = std::max(0.02 * std::abs(e), 1e-9);
-      }
-      if (std::abs(e) > c.band) c.last_outside = t;
-      // Overshoot: how far the error goes past zero, to the far side of its start.
-      const double past = c.initial >= 0.0 ? -e : e;
-      c.overshoot = std::max(c.overshoot, past);
-      c.final = e;
-      c.sum_sq += e * e;
-      c.max_abs = std::max(c.max_abs, std::abs(e));
-    }
-    m.peak_a = std::max(m.peak_a, std::abs(tick.command.a));
-    m.peak_b = std::max(m.peak_b, std::abs(tick.command.b));
-    if (tick.saturated) m.saturated_time += dt_;
-    ++m.status_counts[static_cast<int>(tick.status)];
+    m.channels[0].Add(t, dt_, link.primary.error_true);
+    if (link.avoiding()) m.channels[1].Add(t, dt_, link.avoid->error_true);
+    m.peak_a = std::max(m.peak_a, std::abs(link.command.a));
+    m.peak_b = std::max(m.peak_b, std::abs(link.command.b));
+    m.effort += (link.command.a * link.command.a + link.command.b * link.command.b) * dt_;
+    if (link.saturated) m.saturated_time += dt_;
+    ++m.status_counts[static_cast<int>(link.status)];
   }
-  ++samples_;
 }
 
 nlohmann::json MetricsObserver::Summary(const Simulation& sim) const {
@@ -148,29 +211,41 @@ nlohmann::json MetricsObserver::Summary(const Simulation& sim) const {
     j["follower"] = rt.spec.follower;
     j["leaders"] = rt.spec.leaders;
     j["model"] = rt.spec.kind == FormationKind::kLPsi ? "l-psi" : "l-l";
-    j["controller"] = rt.spec.controller.type;
-    j["variant"] = rt.spec.controller.variant;
+    j["controller"] = rt.spec.controller.type();
+    j["variant"] = rt.spec.controller.variant();
+    j["oracle"] = rt.primary.controller->uses_oracle();
     j["desired"] = {rt.spec.desired(0), rt.spec.desired(1)};
-    double settling = 0.0;
-    for (int k = 0; k < 2; ++k) {
-      const Component& c = m.c[k];
-      const double rms = samples_ ? std::sqrt(c.sum_sq / static_cast<double>(samples_)) : 0.0;
-      const double overshoot_pct = std::abs(c.initial) > 0.0 ? 100.0 * c.overshoot / std::abs(c.initial) : 0.0;
-      j["errors"][rt.q_names[k]] = {
-          {"initial", c.initial},       {"settling_time", c.last_outside}, {"band", c.band},
-          {"overshoot", c.overshoot},   {"overshoot_percent", overshoot_pct},
-          {"final", c.final},           {"rms", rms},
-          {"max_abs", c.max_abs},
-      };
-      settling = std::max(settling, c.last_outside);
-    }
-    j["settling_time"] = settling;
+    j["errors"] = m.channels[0].Json(rt.primary.q_names);
+    j["settling_time"] = m.channels[0].settling_time();
     j["peak_command"] = {{"u0", m.peak_a}, {"u1", m.peak_b}};
+    j["control_effort"] = m.effort;
     j["saturation_time"] = m.saturated_time;
     nlohmann::json counts = nlohmann::json::object();
     for (int s = 0; s < 8; ++s)
       if (m.status_counts[s]) counts[std::string(ToString(static_cast<ControlStatus>(s)))] = m.status_counts[s];
     j["status_counts"] = counts;
+    j["switch_count"] = rt.switches.size();
+    if (rt.avoid) {
+      nlohmann::json switches = nlohmann::json::array();
+      for (const SwitchEvent& e : rt.switches)
+        switches.push_back({{"t", e.t},
+                            {"to", ToString(e.to)},
+                            {"obstacle", rt.spec.avoid->obstacles[e.obstacle]},
+                            {"reason", e.reason}});
+      j["switches"] = switches;
+      const Channel& a = m.channels[1];
+      nlohmann::json avoid;
+      avoid["controller"] = rt.spec.avoid->controller.type();
+      avoid["variant"] = rt.spec.avoid->controller.variant();
+      avoid["desired"] = {rt.spec.avoid->desired(0), rt.spec.avoid->desired(1)};
+      avoid["time_active"] = static_cast<double>(a.samples) * dt_;
+      if (a.samples) {
+        avoid["first_active"] = a.first_active;
+        avoid["errors"] = a.Json(rt.avoid->q_names);
+        avoid["settling_time_after_switch"] = a.settling_time() - a.first_active;
+      }
+      j["avoid"] = avoid;
+    }
     links.push_back(j);
   }
   nlohmann::json summary;

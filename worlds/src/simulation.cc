@@ -1,6 +1,7 @@
 #include "formation/worlds/simulation.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "formation/controllers/geometry.h"
@@ -20,15 +21,45 @@ std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t stream) {
 
 long long StepsFor(double duration, double dt) { return std::llround(duration / dt); }
 
+ModeRuntime MakeMode(FormationKind kind, const Eigen::Vector2d& desired, const ControllerSpec& spec, double d) {
+  ModeRuntime mode;
+  mode.kind = kind;
+  mode.desired = desired;
+  mode.controller = spec.Make(kind, desired, d);
+  mode.state = mode.controller->InitialState();
+  mode.adaptive_names = mode.controller->AdaptiveNames();
+  mode.q_names = kind == FormationKind::kLPsi ? std::vector<std::string>{"l", "psi"}
+                                              : std::vector<std::string>{"l13", "l23"};
+  return mode;
+}
+
+Eigen::Vector2d FormationError(FormationKind kind, const Eigen::Vector2d& q, const Eigen::Vector2d& desired) {
+  Eigen::Vector2d e = q - desired;
+  if (kind == FormationKind::kLPsi) e(1) = WrapAngle(e(1));
+  return e;
+}
+
 }  // namespace
 
-Simulation::Simulation(const WorldSpec& world) : world_(world) {
-  ValidateWorld(world_);
+namespace {
+std::unique_ptr<Engine> MakeKinematicEngine(const WorldSpec& world) {
+  if (world.engine != "kinematic")
+    throw WorldError(world.source + ": unknown engine '" + world.engine + "' (known: kinematic)");
   std::vector<BodySpec> bodies;
-  for (const RobotSpec& r : world_.robots) bodies.push_back(r.body);
-  if (world_.engine != "kinematic")
-    throw WorldError(world_.source + ": unknown engine '" + world_.engine + "' (known: kinematic)");
-  engine_ = std::make_unique<KinematicEngine>(world_.time_step, bodies);
+  for (const RobotSpec& r : world.robots) bodies.push_back(r.body);
+  return std::make_unique<KinematicEngine>(world.time_step, bodies);
+}
+}  // namespace
+
+Simulation::Simulation(const WorldSpec& world) : Simulation(world, MakeKinematicEngine(world)) {}
+
+Simulation::Simulation(const WorldSpec& world, std::unique_ptr<Engine> engine)
+    : world_(world), engine_(std::move(engine)) {
+  ValidateWorld(world_);
+  if (!engine_ || engine_->num_bodies() != static_cast<int>(world_.robots.size()))
+    throw std::invalid_argument("the engine must hold exactly the world's robots, in order");
+  if (std::abs(engine_->time_step() - world_.time_step) > 1e-15)
+    throw std::invalid_argument("the engine's time step differs from the world's");
 
   for (const RobotSpec& r : world_.robots) {
     trajectories_.push_back(r.trajectory ? std::visit([](const auto& s) { return MakeTrajectory(s); }, *r.trajectory)
@@ -45,13 +76,14 @@ Simulation::Simulation(const WorldSpec& world) : world_(world) {
     for (std::size_t k = 0; k < spec.leaders.size(); ++k) link.leaders[k] = robot_index(spec.leaders[k]);
     const RobotSpec& follower = world_.robots[link.follower];
     link.d = follower.d;
-    link.controller = spec.controller.make(spec.kind, spec.desired, link.d);
-    link.state = link.controller->InitialState();
+    link.primary = MakeMode(spec.kind, spec.desired, spec.controller, link.d);
+    if (spec.avoid) {
+      for (const std::string& o : spec.avoid->obstacles) link.obstacles.push_back(robot_index(o));
+      link.avoid = MakeMode(FormationKind::kLL, spec.avoid->desired, spec.avoid->controller, link.d);
+    }
     link.sensor = std::make_unique<RelativeSensor>(*follower.sensor, follower.d,
                                                    MixSeed(world_.seed, static_cast<std::uint64_t>(link.follower)));
-    link.adaptive_names = link.controller->AdaptiveNames();
-    link.q_names = spec.kind == FormationKind::kLPsi ? std::vector<std::string>{"l", "psi"}
-                                                     : std::vector<std::string>{"l13", "l23"};
+    link.command = link.primary.state.last_command;
     links_.push_back(std::move(link));
   }
 
@@ -70,9 +102,11 @@ int Simulation::robot_index(const std::string& name) const {
 void Simulation::Sense() {
   const double t = engine_->time();
   for (LinkRuntime& link : links_) {
-    BodyState targets[2];
-    const int n = link.spec.kind == FormationKind::kLPsi ? 1 : 2;
-    for (int k = 0; k < n; ++k) targets[k] = engine_->State(link.leaders[k]);
+    BodyState targets[RelativeMeasurement::kMaxTargets];
+    int n = 0;
+    for (int k = 0; k < (link.spec.kind == FormationKind::kLPsi ? 1 : 2); ++k)
+      targets[n++] = engine_->State(link.leaders[k]);
+    for (int o : link.obstacles) targets[n++] = engine_->State(o);
     link.sensor->Sample(t, engine_->State(link.follower), std::span<const BodyState>(targets, n));
   }
 }
@@ -84,19 +118,48 @@ void Simulation::Control() {
     if (trajectories_[i]) commands_[i] = trajectories_[i]->Next(t, dt, engine_->State(static_cast<int>(i)));
   if (tick_ % control_stride_ != 0) return;
   for (LinkRuntime& link : links_) {
+    const RelativeMeasurement seen = link.sensor->Deliver(t);
+    const int num_leaders = link.spec.kind == FormationKind::kLPsi ? 1 : 2;
+
+    // Switching decides on fresh samples of the obstacles only.
+    if (link.avoid && seen.fresh) {
+      const std::span<const TargetObservation> obstacles(seen.targets + num_leaders, link.obstacles.size());
+      if (auto event = UpdateSwitching(link.spec.avoid->switching, t, obstacles, link.switching)) {
+        // The mode entered keeps its own adaptive state; it restarts its
+        // update clock and holds the command in force until its first update.
+        ModeRuntime& entered = link.active();
+        entered.state.last_update = std::numeric_limits<double>::quiet_NaN();
+        entered.state.last_command = link.command;
+        link.switches.push_back(*event);
+      }
+    }
+
+    ModeRuntime& mode = link.active();
     ControlInput in;
     in.t = t;
     in.odometry = engine_->ReadOdometry(link.follower);
-    in.measurement = link.sensor->Deliver(t);
-    const ControlOutput out = link.controller->Update(in, link.state);
-    link.tick.command = out.command;
-    link.tick.status = out.status;
+    in.measurement = seen;
+    int oracle_bodies[2] = {link.leaders[0], link.leaders[1]};
+    if (link.avoiding()) {
+      // l-l with (leader, obstacle as a virtual leader).
+      in.measurement.num_targets = 2;
+      in.measurement.targets[1] = seen.targets[num_leaders + link.switching.obstacle];
+      oracle_bodies[1] = link.obstacles[link.switching.obstacle];
+    } else {
+      in.measurement.num_targets = num_leaders;
+    }
+    if (mode.controller->uses_oracle()) {
+      in.oracle.valid = true;
+      for (int k = 0; k < 2; ++k)
+        if (oracle_bodies[k] >= 0) in.oracle.leaders[k] = {engine_->State(oracle_bodies[k]).v, engine_->State(oracle_bodies[k]).w};
+    }
+    const ControlOutput out = mode.controller->Update(in, mode.state);
+    link.command = out.command;
+    link.status = out.status;
     if (out.status == ControlStatus::kOk || out.status == ControlStatus::kNearSingular ||
         out.status == ControlStatus::kTooClose) {
-      link.tick.q_measured = out.q;
-      Eigen::Vector2d e = out.q - link.spec.desired;
-      if (link.spec.kind == FormationKind::kLPsi) e(1) = WrapAngle(e(1));
-      link.tick.error_measured = e;
+      mode.q_measured = out.q;
+      mode.error_measured = FormationError(mode.kind, out.q, mode.desired);
     }
     commands_[link.follower] = out.command;
   }
@@ -109,19 +172,25 @@ void Simulation::Actuate() {
 void Simulation::ObserveTruth() {
   for (LinkRuntime& link : links_) {
     const Pose2 f = engine_->State(link.follower).pose;
+    const Pose2 leader = engine_->State(link.leaders[0]).pose;
     Eigen::Vector2d q;
     if (link.spec.kind == FormationKind::kLPsi) {
-      const LPsiGeometry g = LPsiFromPoses(engine_->State(link.leaders[0]).pose, f, link.d);
+      const LPsiGeometry g = LPsiFromPoses(leader, f, link.d);
       q = {g.l, g.psi};
     } else {
-      const LLGeometry g =
-          LLFromPoses(engine_->State(link.leaders[0]).pose, engine_->State(link.leaders[1]).pose, f, link.d);
+      const LLGeometry g = LLFromPoses(leader, engine_->State(link.leaders[1]).pose, f, link.d);
       q = {g.l13, g.l23};
     }
-    Eigen::Vector2d e = q - link.spec.desired;
-    if (link.spec.kind == FormationKind::kLPsi) e(1) = WrapAngle(e(1));
-    link.tick.error_true = e;
-    link.tick.saturated = engine_->Saturated(link.follower);
+    link.primary.error_true = FormationError(link.primary.kind, q, link.primary.desired);
+    if (link.avoid) {
+      link.avoid->error_true.setZero();
+      if (link.avoiding()) {
+        const Pose2 obstacle = engine_->State(link.obstacles[link.switching.obstacle]).pose;
+        const LLGeometry g = LLFromPoses(leader, obstacle, f, link.d);
+        link.avoid->error_true = FormationError(FormationKind::kLL, {g.l13, g.l23}, link.avoid->desired);
+      }
+    }
+    link.saturated = engine_->Saturated(link.follower);
   }
 }
 

@@ -1,6 +1,7 @@
 #include "formation/controllers/format.h"
 #include "formation/worlds/world_file.h"
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
@@ -113,15 +114,40 @@ TrajectorySpec ReadTrajectory(YamlReader& robot) {
   return spec;
 }
 
-RobotSpec ReadRobot(YamlReader& r) {
+// `place: {relative_to, l, psi, theta}`: the pose whose point C sits at
+// P_ref + l (cos(th_ref + psi), sin(th_ref + psi)), heading theta (absolute;
+// default the reference's heading). Written in formation coordinates, so a
+// world can start a follower at a stated formation error.
+Pose2 ReadPlacement(YamlReader& robot, const std::vector<RobotSpec>& earlier, double d) {
+  YamlReader r = robot.Map("place");
+  const std::string ref_name = r.String("relative_to");
+  const RobotSpec* ref = nullptr;
+  for (const RobotSpec& e : earlier)
+    if (e.body.name == ref_name) ref = &e;
+  if (!ref) r.Fail("relative_to", "unknown robot '" + ref_name + "' (it must be declared earlier)");
+  const Pose2& p = ref->body.initial;
+  const double l = r.Number("l"), psi = r.Number("psi");
+  const double theta = r.Number("theta", p.theta);
+  r.Finish();
+  const double cx = p.x + l * std::cos(p.theta + psi), cy = p.y + l * std::sin(p.theta + psi);
+  return {cx - d * std::cos(theta), cy - d * std::sin(theta), theta};
+}
+
+RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier) {
   RobotSpec robot;
   robot.line = r.line();
   robot.body.name = r.String("name");
-  const std::vector<double> pose = r.Numbers("pose", 3);  // [x, y, theta]
-  robot.body.initial = {pose[0], pose[1], pose[2]};
   robot.body.limits = ReadLimits(r);
   robot.d = r.Number("d", 0.0);
   if (robot.d < 0.0) r.Fail("d", "expected a value >= 0, got " + FormatNumber(robot.d));
+  const bool has_pose = r.Has("pose"), has_place = r.Has("place");
+  if (has_pose == has_place) r.Fail("pose", "give exactly one of 'pose' ([x, y, theta]) or 'place'");
+  if (has_pose) {
+    const std::vector<double> pose = r.Numbers("pose", 3);  // [x, y, theta]
+    robot.body.initial = {pose[0], pose[1], pose[2]};
+  } else {
+    robot.body.initial = ReadPlacement(r, earlier, robot.d);
+  }
   if (r.Has("sensor")) robot.sensor = ReadSensor(r);
   if (r.Has("trajectory")) robot.trajectory = ReadTrajectory(r);
   const Eigen::Vector2d velocity = r.Pair("velocity", Eigen::Vector2d::Zero());
@@ -130,34 +156,103 @@ RobotSpec ReadRobot(YamlReader& r) {
   return robot;
 }
 
-ControllerSpec ReadController(YamlReader& link) {
-  YamlReader r = link.Map("controller");
+ControllerSpec ReadFirstOrder(YamlReader& r) {
+  const std::string variant = r.String("variant", "lyapunov");
+  FirstOrderVariant v{};
+  if (variant == "published") v = FirstOrderVariant::kPublished;
+  else if (variant == "lyapunov") v = FirstOrderVariant::kLyapunov;
+  else r.Fail("variant", "unknown first_order variant '" + variant + "' (known: published, lyapunov)");
+  FirstOrderGains g;
+  g.lambda = r.Pair("lambda", g.lambda);
+  g.gamma_bar0 = r.Pair("gamma_bar0", g.gamma_bar0);
+  g.adaptation_rate = r.Number("adaptation_rate", g.adaptation_rate);
+  g.min_range = r.Number("min_range", g.min_range);
+  g.singular_sine = r.Number("singular_sine", g.singular_sine);
+  return FirstOrderControllerSpec(v, g);
+}
+
+ControllerSpec ReadSecondOrder(YamlReader& r) {
+  const std::string variant = r.String("variant", "mapped");
+  SecondOrderVariant v{};
+  if (variant == "published") v = SecondOrderVariant::kPublished;
+  else if (variant == "mapped") v = SecondOrderVariant::kMapped;
+  else r.Fail("variant", "unknown second_order variant '" + variant + "' (known: published, mapped)");
+  SecondOrderGains g;
+  g.k = r.Pair("k", g.k);
+  g.lambda_r = r.Pair("lambda_r", g.lambda_r);
+  g.k_eps = r.Number("k_eps", g.k_eps);
+  g.eps0 = r.Number("eps0", g.eps0);
+  g.gamma = r.Number("gamma", g.gamma);
+  if (r.Has("theta_hat0")) {
+    const std::vector<double> t = r.Numbers("theta_hat0", 3);
+    g.theta_hat0 = {t[0], t[1], t[2]};
+  }
+  g.sigma = r.Number("sigma", g.sigma);
+  g.min_range = r.Number("min_range", g.min_range);
+  g.singular_sine = r.Number("singular_sine", g.singular_sine);
+  return SecondOrderControllerSpec(v, g);
+}
+
+ControllerSpec ReadDesai(YamlReader& r) {
+  DesaiGains g;
+  g.lambda = r.Pair("lambda", g.lambda);
+  g.min_range = r.Number("min_range", g.min_range);
+  g.singular_sine = r.Number("singular_sine", g.singular_sine);
+  return DesaiControllerSpec(g);
+}
+
+// Controllers by the name world files use.
+struct ControllerEntry {
+  const char* name;
+  ControllerSpec (*read)(YamlReader&);
+};
+constexpr ControllerEntry kControllers[] = {
+    {"first_order", ReadFirstOrder},
+    {"second_order", ReadSecondOrder},
+    {"desai", ReadDesai},
+};
+
+ControllerSpec ReadController(YamlReader& parent, FormationKind kind) {
+  YamlReader r = parent.Map("controller");
   const std::string type = r.String("type");
-  ControllerSpec spec;
-  if (type == "first_order") {
-    const std::string variant = r.String("variant", "lyapunov");
-    FirstOrderVariant v{};
-    if (variant == "published") v = FirstOrderVariant::kPublished;
-    else if (variant == "lyapunov") v = FirstOrderVariant::kLyapunov;
-    else r.Fail("variant", "unknown first_order variant '" + variant + "' (known: published, lyapunov)");
-    FirstOrderGains g;
-    g.lambda = r.Pair("lambda", g.lambda);
-    g.gamma_bar0 = r.Pair("gamma_bar0", g.gamma_bar0);
-    g.adaptation_rate = r.Number("adaptation_rate", g.adaptation_rate);
-    g.min_range = r.Number("min_range", g.min_range);
-    g.singular_sine = r.Number("singular_sine", g.singular_sine);
-    spec = FirstOrderControllerSpec(v, g);
-    // Build once with placeholder geometry so bad gains fail here, with a line.
-    try {
-      (void)spec.make(FormationKind::kLPsi, Eigen::Vector2d{1.0, 0.0}, 1.0);
-    } catch (const std::invalid_argument& e) {
-      r.Fail("", e.what());
-    }
-  } else {
-    r.Fail("type", "unknown controller '" + type + "' (known: first_order)");
+  const ControllerEntry* entry = nullptr;
+  std::string known;
+  for (const ControllerEntry& e : kControllers) {
+    if (type == e.name) entry = &e;
+    known += (known.empty() ? "" : ", ") + std::string(e.name);
+  }
+  if (!entry) r.Fail("type", "unknown controller '" + type + "' (known: " + known + ")");
+  ControllerSpec spec = entry->read(r);
+  // Build once with placeholder geometry so bad gains fail here, with a line.
+  try {
+    (void)spec.Make(kind, Eigen::Vector2d{1.0, 1.0}, 1.0);
+  } catch (const std::invalid_argument& e) {
+    r.Fail("", e.what());
   }
   r.Finish();
   return spec;
+}
+
+AvoidSpec ReadAvoid(YamlReader& link, const ControllerSpec& link_controller) {
+  YamlReader r = link.Map("avoid");
+  AvoidSpec avoid;
+  avoid.obstacles = r.StringList("obstacles");
+  avoid.switching.trigger_range = r.Number("trigger_range");
+  avoid.switching.release_range = r.Number("release_range");
+  avoid.switching.min_dwell = r.Number("min_dwell", avoid.switching.min_dwell);
+  try {
+    ValidateSwitchingConfig(avoid.switching);
+  } catch (const std::invalid_argument& e) {
+    r.Fail("", e.what());
+  }
+  YamlReader desired = r.Map("desired");
+  avoid.desired = {desired.Number("l13"), desired.Number("l23")};
+  if (!(avoid.desired(0) > 0.0)) desired.Fail("l13", "expected a distance > 0");
+  if (!(avoid.desired(1) > 0.0)) desired.Fail("l23", "expected a distance > 0");
+  desired.Finish();
+  avoid.controller = r.Has("controller") ? ReadController(r, FormationKind::kLL) : link_controller;
+  r.Finish();
+  return avoid;
 }
 
 LinkSpec ReadLink(YamlReader& r) {
@@ -184,7 +279,8 @@ LinkSpec ReadLink(YamlReader& r) {
     if (!(link.desired(1) > 0.0)) desired.Fail("l23", "expected a distance > 0");
   }
   desired.Finish();
-  link.controller = ReadController(r);
+  link.controller = ReadController(r, link.kind);
+  if (r.Has("avoid")) link.avoid = ReadAvoid(r, link.controller);
   r.Finish();
   return link;
 }
@@ -215,9 +311,24 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   w.seed = r.Unsigned("seed", w.seed);
 
   for (YamlReader& robot : r.List("robots")) {
-    RobotSpec spec = ReadRobot(robot);
+    RobotSpec spec = ReadRobot(robot, w.robots);
     robot.Finish();
     w.robots.push_back(std::move(spec));
+  }
+  if (r.Has("obstacles")) {
+    for (YamlReader& o : r.List("obstacles")) {
+      RobotSpec spec;
+      spec.line = o.line();
+      spec.obstacle = true;
+      spec.body.name = o.String("name");
+      const std::vector<double> pose = o.Numbers("pose", 3);
+      spec.body.initial = {pose[0], pose[1], pose[2]};
+      spec.radius = o.Number("radius", 0.0);
+      if (spec.radius < 0.0) o.Fail("radius", "expected a value >= 0");
+      if (o.Has("trajectory")) spec.trajectory = ReadTrajectory(o);
+      o.Finish();
+      w.robots.push_back(std::move(spec));
+    }
   }
   if (r.Has("formation"))
     for (YamlReader& link : r.List("formation")) w.links.push_back(ReadLink(link));

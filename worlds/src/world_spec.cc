@@ -8,13 +8,30 @@
 namespace formation {
 
 ControllerSpec FirstOrderControllerSpec(FirstOrderVariant variant, const FirstOrderGains& gains) {
-  ControllerSpec spec;
-  spec.type = "first_order";
-  spec.variant = variant == FirstOrderVariant::kPublished ? "published" : "lyapunov";
-  spec.make = [variant, gains](FormationKind kind, const Eigen::Vector2d& desired, double d) {
-    return MakeFirstOrderLaw(kind, variant, gains, desired, d);
-  };
-  return spec;
+  return {FirstOrderSpec{variant, gains}};
+}
+ControllerSpec SecondOrderControllerSpec(SecondOrderVariant variant, const SecondOrderGains& gains) {
+  return {SecondOrderSpec{variant, gains}};
+}
+ControllerSpec DesaiControllerSpec(const DesaiGains& gains) { return {DesaiSpec{gains}}; }
+
+std::string ControllerSpec::type() const {
+  static const char* kNames[] = {"first_order", "second_order", "desai"};
+  return kNames[law.index()];
+}
+
+std::string ControllerSpec::variant() const {
+  if (auto* f = std::get_if<FirstOrderSpec>(&law))
+    return f->variant == FirstOrderVariant::kPublished ? "published" : "lyapunov";
+  if (auto* s = std::get_if<SecondOrderSpec>(&law))
+    return s->variant == SecondOrderVariant::kPublished ? "published" : "mapped";
+  return "oracle";
+}
+
+std::unique_ptr<Controller> ControllerSpec::Make(FormationKind kind, const Eigen::Vector2d& desired, double d) const {
+  if (auto* f = std::get_if<FirstOrderSpec>(&law)) return MakeFirstOrderLaw(kind, f->variant, f->gains, desired, d);
+  if (auto* s = std::get_if<SecondOrderSpec>(&law)) return MakeSecondOrderLaw(kind, s->variant, s->gains, desired, d);
+  return MakeDesaiLaw(kind, std::get<DesaiSpec>(law).gains, desired, d);
 }
 
 void ValidateWorld(const WorldSpec& w) {
@@ -54,8 +71,26 @@ void ValidateWorld(const WorldSpec& w) {
     }
     if (link.kind == FormationKind::kLL && link.leaders[0] == link.leaders[1])
       throw WorldError(at + "the two leaders must be different robots");
-    if (!link.controller.make) throw WorldError(at + "no controller");
+    for (const std::string& leader : link.leaders)
+      if (w.robots[index[leader]].obstacle) throw WorldError(at + "'" + leader + "' is an obstacle, not a leader");
+    if (link.avoid) {
+      if (link.kind != FormationKind::kLPsi)
+        throw WorldError(at + "avoid: obstacle switching needs an l-psi link (one leader)");
+      if (link.avoid->obstacles.empty()) throw WorldError(at + "avoid: name at least one obstacle");
+      if (1 + link.avoid->obstacles.size() > static_cast<std::size_t>(RelativeMeasurement::kMaxTargets))
+        throw WorldError(at + "avoid: at most " + std::to_string(RelativeMeasurement::kMaxTargets - 1) +
+                         " obstacles per link");
+      for (const std::string& o : link.avoid->obstacles) {
+        auto it = index.find(o);
+        if (it == index.end()) throw WorldError(at + "avoid: unknown obstacle '" + o + "'");
+        if (o == link.follower || o == link.leaders[0])
+          throw WorldError(at + "avoid: '" + o + "' is the follower or its leader");
+      }
+    }
   }
+  for (const RobotSpec& r : w.robots)
+    if (r.obstacle && leaders_of.count(r.body.name))
+      throw WorldError(where(r.line) + "obstacle '" + r.body.name + "' cannot be a follower");
   // The formation graph must be acyclic: walk up from every follower.
   for (const auto& [start, unused] : leaders_of) {
     std::set<std::string> on_path;

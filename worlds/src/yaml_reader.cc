@@ -7,30 +7,71 @@
 
 namespace formation::internal {
 
-std::optional<double> ParseNumberOrPi(const std::string& text) {
-  auto parse = [](const std::string& s) -> std::optional<double> {
-    double value = 0.0;
-    const char* end = s.data() + s.size();
-    auto [ptr, ec] = std::from_chars(s.data(), end, value);
-    if (ec != std::errc() || ptr != end) return std::nullopt;
-    return value;
-  };
-  if (auto plain = parse(text)) return plain;
-  static const std::regex kPi(R"(^\s*(-)?\s*([0-9.]+)?\s*\*?\s*pi\s*(?:/\s*([0-9.]+))?\s*$)");
+namespace {
+
+std::optional<double> ParsePlain(const std::string& s) {
+  double value = 0.0;
+  const char* end = s.data() + s.size();
+  auto [ptr, ec] = std::from_chars(s.data(), end, value);
+  if (ec != std::errc() || ptr != end) return std::nullopt;
+  return value;
+}
+
+// One term: a number, or a multiple of pi: "pi", "2pi", "2*pi", "pi/3", "2*pi/3".
+std::optional<double> ParseTerm(const std::string& term) {
+  if (auto plain = ParsePlain(term)) return plain;
+  static const std::regex kPi(R"(^([0-9.]+)?\s*\*?\s*pi\s*(?:/\s*([0-9.]+))?$)");
   std::smatch m;
-  if (!std::regex_match(text, m, kPi)) return std::nullopt;
+  if (!std::regex_match(term, m, kPi)) return std::nullopt;
   double value = std::numbers::pi;
-  if (m[2].matched) {
-    auto factor = parse(m[2].str());
+  if (m[1].matched) {
+    auto factor = ParsePlain(m[1].str());
     if (!factor) return std::nullopt;
     value *= *factor;
   }
-  if (m[3].matched) {
-    auto divisor = parse(m[3].str());
+  if (m[2].matched) {
+    auto divisor = ParsePlain(m[2].str());
     if (!divisor || *divisor == 0.0) return std::nullopt;
     value /= *divisor;
   }
-  return m[1].matched ? -value : value;
+  return value;
+}
+
+std::string Trim(const std::string& s) {
+  const auto begin = s.find_first_not_of(" \t");
+  if (begin == std::string::npos) return "";
+  return s.substr(begin, s.find_last_not_of(" \t") - begin + 1);
+}
+
+}  // namespace
+
+std::optional<double> ParseNumberOrPi(const std::string& text) {
+  if (auto plain = ParsePlain(text)) return plain;
+  // A sum of signed terms: "2*pi/3 - 0.05", "-pi/2", "pi + 1".
+  double total = 0.0;
+  std::size_t start = 0;
+  double sign = 1.0;
+  const std::string t = Trim(text);
+  if (t.empty()) return std::nullopt;
+  std::size_t i = 0;
+  if (t[0] == '-' || t[0] == '+') {
+    sign = t[0] == '-' ? -1.0 : 1.0;
+    i = start = 1;
+  }
+  for (;; ++i) {
+    const bool at_end = i == t.size();
+    // A + or - splits terms unless it is an exponent's sign (1e-3).
+    const bool split = !at_end && (t[i] == '+' || t[i] == '-') && i > start &&
+                       !(t[i - 1] == 'e' || t[i - 1] == 'E');
+    if (!at_end && !split) continue;
+    auto term = ParseTerm(Trim(t.substr(start, i - start)));
+    if (!term) return std::nullopt;
+    total += sign * *term;
+    if (at_end) break;
+    sign = t[i] == '-' ? -1.0 : 1.0;
+    start = i + 1;
+  }
+  return total;
 }
 
 YamlReader::YamlReader(YAML::Node node, std::string file, std::string path)

@@ -33,10 +33,19 @@ struct ControllerState {
   double last_update = std::numeric_limits<double>::quiet_NaN();  // time of the last law update
 };
 
+// Oracle information: the leaders' true speeds, which no on-board sensor
+// gives. Only a controller whose uses_oracle() is true receives it (the
+// baseline); the paper's laws never do.
+struct LeaderOracle {
+  bool valid = false;
+  Odometry leaders[2];
+};
+
 struct ControlInput {
   double t = 0.0;  // s, current time
   Odometry odometry;
   RelativeMeasurement measurement;
+  LeaderOracle oracle;  // filled only for controllers that use it
 };
 
 struct ControlOutput {
@@ -53,6 +62,8 @@ class Controller {
   virtual ControllerState InitialState() const = 0;
   // Names of the adaptive parameters, in the order of ControllerState::adaptive.
   virtual std::vector<std::string> AdaptiveNames() const = 0;
+  // True for a controller that is handed the leaders' true speeds (oracle).
+  virtual bool uses_oracle() const { return false; }
   virtual ControlOutput Update(const ControlInput& input, ControllerState& state) const = 0;
 };
 

@@ -5,14 +5,18 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "formation/worlds/world_spec.h"
 
 namespace formation {
 
+class TickObserver;
+
 struct RunOptions {
   std::string out_dir;
   bool progress = true;  // a progress line on stderr for runs longer than ~2 s of wall time
+  std::vector<TickObserver*> observers;  // more observers of every tick (after logging and metrics)
 };
 
 struct RunResult {

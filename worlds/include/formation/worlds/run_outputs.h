@@ -32,8 +32,11 @@ class CsvLogger final : public TickObserver {
 };
 
 // Streaming metrics per link over every tick, from ground-truth errors:
-// settling time into the 2 % band (of the initial error), overshoot, final,
-// RMS and maximum error, peak commands, time in saturation, status counts.
+// settling time into the 2 % band of the initial error (never tighter than
+// 0.1 % of a desired distance or 1 mrad of bearing), overshoot, final,
+// RMS, IAE and maximum error, peak commands, control effort (integral of
+// |u|^2), time in saturation, status counts, and the switches with the
+// avoidance mode's own error metrics.
 class MetricsObserver final : public TickObserver {
  public:
   explicit MetricsObserver(const Simulation& sim);
@@ -43,15 +46,26 @@ class MetricsObserver final : public TickObserver {
  private:
   struct Component {
     double initial = 0.0, band = 0.0, last_outside = 0.0, overshoot = 0.0;
-    double final = 0.0, sum_sq = 0.0, max_abs = 0.0;
+    double final = 0.0, sum_sq = 0.0, iae = 0.0, max_abs = 0.0;
+    double entered_band = -1.0;  // first time inside the band (-1: never)
+  };
+  // The error metrics of one formation (the link's own, or its avoidance
+  // mode's while active).
+  struct Channel {
+    Eigen::Vector2d floor;  // smallest band per component
+    Component c_[2];
+    long long samples = 0;
+    double first_active = 0.0;
+    void Add(double t, double dt, const Eigen::Vector2d& error);
+    nlohmann::json Json(const std::vector<std::string>& names) const;
+    double settling_time() const;
   };
   struct Link {
-    Component c[2];
-    double peak_a = 0.0, peak_b = 0.0, saturated_time = 0.0;
+    std::vector<Channel> channels;
+    double peak_a = 0.0, peak_b = 0.0, effort = 0.0, saturated_time = 0.0;
     long long status_counts[8] = {};
   };
   std::vector<Link> links_;
-  long long samples_ = 0;
   double dt_;
 };
 

@@ -6,10 +6,12 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "formation/controllers/controller.h"
+#include "formation/controllers/switching.h"
 #include "formation/engine/engine.h"
 #include "formation/engine/relative_sensor.h"
 #include "formation/engine/trajectory.h"
@@ -17,27 +19,39 @@
 
 namespace formation {
 
-// Everything one formation link did at the current tick.
-struct LinkTick {
-  Eigen::Vector2d q_measured = Eigen::Vector2d::Zero();  // last q the controller used
+// One formation a link can keep: its model, desired q, law and law state,
+// and what it measured at the current tick.
+struct ModeRuntime {
+  FormationKind kind = FormationKind::kLPsi;
+  Eigen::Vector2d desired = Eigen::Vector2d::Zero();
+  std::unique_ptr<Controller> controller;
+  ControllerState state;
+  std::vector<std::string> q_names;  // "l", "psi" or "l13", "l23"
+  std::vector<std::string> adaptive_names;
+  Eigen::Vector2d q_measured = Eigen::Vector2d::Zero();      // last q the law used
   Eigen::Vector2d error_measured = Eigen::Vector2d::Zero();  // q_measured - q_d
-  Eigen::Vector2d error_true = Eigen::Vector2d::Zero();      // ground-truth q - q_d
-  Command command;
-  ControlStatus status = ControlStatus::kHoldNoSample;
-  bool saturated = false;
+  Eigen::Vector2d error_true = Eigen::Vector2d::Zero();      // ground-truth q - q_d (0 while inactive)
 };
 
 struct LinkRuntime {
   LinkSpec spec;
   int follower = -1;
   int leaders[2] = {-1, -1};
+  std::vector<int> obstacles;  // bodies watched for leader-obstacle switching
   double d = 0.0;
-  std::unique_ptr<Controller> controller;
-  ControllerState state;
-  std::unique_ptr<RelativeSensor> sensor;
-  LinkTick tick;
-  std::vector<std::string> adaptive_names;
-  std::vector<std::string> q_names;  // "l", "psi" or "l13", "l23"
+  std::unique_ptr<RelativeSensor> sensor;  // targets: leaders, then obstacles
+  ModeRuntime primary;                     // the link's own formation
+  std::optional<ModeRuntime> avoid;        // l-l with (leader, obstacle), when configured
+  SwitchingState switching;
+  std::vector<SwitchEvent> switches;
+  // This tick:
+  Command command;
+  ControlStatus status = ControlStatus::kHoldNoSample;
+  bool saturated = false;
+
+  bool avoiding() const { return switching.mode == FormationMode::kLeaderObstacle; }
+  const ModeRuntime& active() const { return avoiding() ? *avoid : primary; }
+  ModeRuntime& active() { return avoiding() ? *avoid : primary; }
 };
 
 class Simulation;
@@ -53,6 +67,9 @@ class Simulation {
  public:
   // Throws WorldError (bad spec) or std::invalid_argument (bad values).
   explicit Simulation(const WorldSpec& world);
+  // With an engine built elsewhere (e.g. a physics engine for the same
+  // bodies, in the order of world.robots). Its time step must equal the world's.
+  Simulation(const WorldSpec& world, std::unique_ptr<Engine> engine);
 
   // One tick: sense, control, actuate, observe (each observer in order);
   // then integrate, unless this is the last tick of the run.

@@ -13,7 +13,10 @@
 #include <vector>
 
 #include "formation/controllers/controller.h"
+#include "formation/controllers/desai_law.h"
 #include "formation/controllers/first_order_law.h"
+#include "formation/controllers/second_order_law.h"
+#include "formation/controllers/switching.h"
 #include "formation/engine/engine.h"
 #include "formation/engine/relative_sensor.h"
 #include "formation/engine/trajectory.h"
@@ -28,17 +31,38 @@ struct RobotSpec {
   double d = 0.0;                       // sensor/reference point offset, m
   std::optional<SensorConfig> sensor;   // mounted at C
   std::optional<TrajectorySpec> trajectory;
-  int line = 0;  // where the world file declares it (0: not from a file)
+  bool obstacle = false;  // declared under `obstacles:` (a moving body, not a robot)
+  double radius = 0.0;    // m, an obstacle's size (for views and clearance)
+  int line = 0;           // where the world file declares it (0: not from a file)
 };
 
-// Builds the controller for one link, given the link's geometry.
-using ControllerFactory =
-    std::function<std::unique_ptr<Controller>(FormationKind kind, const Eigen::Vector2d& desired, double d)>;
+// The law of a link, by type, with its variant and gains.
+struct FirstOrderSpec {
+  FirstOrderVariant variant = FirstOrderVariant::kLyapunov;
+  FirstOrderGains gains;
+};
+struct SecondOrderSpec {
+  SecondOrderVariant variant = SecondOrderVariant::kMapped;
+  SecondOrderGains gains;
+};
+struct DesaiSpec {
+  DesaiGains gains;
+};
 
 struct ControllerSpec {
-  std::string type;     // registered name, e.g. "first_order"
-  std::string variant;  // e.g. "published", "lyapunov"
-  ControllerFactory make;
+  std::variant<FirstOrderSpec, SecondOrderSpec, DesaiSpec> law;
+  std::string type() const;     // "first_order", "second_order", "desai"
+  std::string variant() const;  // "published", "lyapunov", "mapped", "oracle"
+  // Throws std::invalid_argument naming the field on a bad gain.
+  std::unique_ptr<Controller> Make(FormationKind kind, const Eigen::Vector2d& desired, double d) const;
+};
+
+// Leader-obstacle switching for one link (paper section 3.3).
+struct AvoidSpec {
+  std::vector<std::string> obstacles;  // bodies the follower's sensor watches
+  SwitchingConfig switching;
+  Eigen::Vector2d desired = Eigen::Vector2d::Zero();  // (l13 to the leader, l23 to the obstacle)
+  ControllerSpec controller;                          // the l-l law used while avoiding
 };
 
 struct LinkSpec {
@@ -47,6 +71,7 @@ struct LinkSpec {
   FormationKind kind = FormationKind::kLPsi;
   Eigen::Vector2d desired = Eigen::Vector2d::Zero();  // (l, psi) or (l13, l23)
   ControllerSpec controller;
+  std::optional<AvoidSpec> avoid;
   int line = 0;
 };
 
@@ -65,5 +90,7 @@ struct WorldSpec {
 // A first-order controller spec (what a world file's `controller:` with
 // type first_order gives); shared by tests and benchmarks.
 ControllerSpec FirstOrderControllerSpec(FirstOrderVariant variant, const FirstOrderGains& gains);
+ControllerSpec SecondOrderControllerSpec(SecondOrderVariant variant, const SecondOrderGains& gains);
+ControllerSpec DesaiControllerSpec(const DesaiGains& gains);
 
 }  // namespace formation

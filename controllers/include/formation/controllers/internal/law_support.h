@@ -28,7 +28,8 @@ inline bool HoldIfNoFreshSample(const ControlInput& in, FormationKind kind, cons
   const int needed = kind == FormationKind::kLPsi ? 1 : 2;
   if (!in.measurement.fresh) {
     out.status = ControlStatus::kHold;
-  } else if (in.measurement.num_targets < needed || !in.measurement.all_ok()) {
+  } else if (in.measurement.num_targets < needed || !in.measurement.targets[0].ok() ||
+             (needed == 2 && !in.measurement.targets[1].ok())) {
     out.status = ControlStatus::kHoldNoSample;
   } else {
     return false;

@@ -1,0 +1,76 @@
+#include "formation/controllers/desai_law.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "formation/controllers/geometry.h"
+#include "formation/controllers/internal/law_support.h"
+
+namespace formation {
+namespace {
+
+class DesaiLaw final : public Controller {
+ public:
+  DesaiLaw(FormationKind kind, const DesaiGains& gains, const Eigen::Vector2d& q_desired, double d)
+      : kind_(kind), gains_(gains), q_desired_(q_desired), d_(d) {}
+
+  FormationKind kind() const override { return kind_; }
+  Command::Mode command_mode() const override { return Command::Mode::kVelocity; }
+  ControllerState InitialState() const override { return {}; }
+  std::vector<std::string> AdaptiveNames() const override { return {}; }
+  bool uses_oracle() const override { return true; }
+
+  ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
+    ControlOutput out;
+    if (internal::HoldIfNoFreshSample(in, kind_, state, out)) return out;
+    if (!in.oracle.valid) throw std::logic_error("the Desai baseline needs the leaders' true speeds");
+    const internal::MeasuredModel m = internal::Measure(in.measurement, kind_, d_);
+    out.q = m.q;
+    state.last_update = in.t;
+    if (m.range_min < gains_.min_range) {
+      out.status = ControlStatus::kTooClose;
+      out.command = {Command::Mode::kVelocity, 0.0, 0.0};
+      state.last_command = out.command;
+      return out;
+    }
+    Eigen::Vector2d q_err = m.q - q_desired_;
+    Eigen::Vector2d leader_term;
+    const Odometry* leaders = in.oracle.leaders;
+    if (kind_ == FormationKind::kLPsi) {
+      q_err(1) = WrapAngle(q_err(1));
+      const LPsiGeometry g = LPsiFromObservation(in.measurement.targets[0]);
+      leader_term = LPsiLeaderMatrix(g) * Eigen::Vector2d{leaders[0].v, leaders[0].w};
+    } else {
+      const LLGeometry g = LLFromObservations(in.measurement.targets[0], in.measurement.targets[1]);
+      leader_term = LLLeaderMatrix(g) * Eigen::Vector2d{leaders[0].v, leaders[1].v};
+    }
+    const internal::Inverse inv = internal::InvertG(m, kind_, d_, gains_.singular_sine);
+    out.status = inv.near_singular ? ControlStatus::kNearSingular : ControlStatus::kOk;
+    const Eigen::Vector2d u = inv.G_inv * (-(gains_.lambda.asDiagonal() * q_err) - leader_term);
+    out.command = {Command::Mode::kVelocity, u(0), u(1)};
+    state.last_command = out.command;
+    return out;
+  }
+
+ private:
+  FormationKind kind_;
+  DesaiGains gains_;
+  Eigen::Vector2d q_desired_;
+  double d_;
+};
+
+}  // namespace
+
+std::unique_ptr<Controller> MakeDesaiLaw(FormationKind kind, const DesaiGains& gains,
+                                         const Eigen::Vector2d& q_desired, double d) {
+  internal::RequirePositive("lambda[0]", gains.lambda(0));
+  internal::RequirePositive("lambda[1]", gains.lambda(1));
+  internal::RequirePositive("min_range", gains.min_range);
+  internal::RequirePositive("singular_sine", gains.singular_sine);
+  internal::RequirePositive("d", d);
+  internal::RequireFinite("desired[0]", q_desired(0));
+  internal::RequireFinite("desired[1]", q_desired(1));
+  return std::make_unique<DesaiLaw>(kind, gains, q_desired, d);
+}
+
+}  // namespace formation
