@@ -51,6 +51,7 @@ class FirstOrderLaw final : public Controller {
     Eigen::Vector2d rate = m.G.transpose() * q_err;
     if (variant_ == FirstOrderVariant::kPublished) rate -= q_err;
     gamma_bar += gains_.adaptation_rate * dt * rate;
+    gamma_bar = gamma_bar.cwiseMax(-gains_.gamma_bar_max).cwiseMin(gains_.gamma_bar_max);
     state.adaptive.head<2>() = gamma_bar;
 
     out.command = {Command::Mode::kVelocity, u(0), u(1)};
@@ -80,6 +81,8 @@ std::unique_ptr<Controller> MakeFirstOrderLaw(FormationKind kind, FirstOrderVari
   RequirePositive("adaptation_rate", gains.adaptation_rate);
   RequirePositive("min_range", gains.min_range);
   RequirePositive("singular_sine", gains.singular_sine);
+  if (!(gains.gamma_bar_max > 0.0))
+    throw std::invalid_argument("gamma_bar_max = " + FormatNumber(gains.gamma_bar_max) + ": expected a value > 0");
   RequirePositive("d", d);
   RequireFinite("desired[0]", q_desired(0));
   RequireFinite("desired[1]", q_desired(1));

@@ -141,8 +141,9 @@ Eigen::Vector2d BandFloor(const ModeRuntime& mode) {
 MetricsObserver::MetricsObserver(const Simulation& sim) : dt_(sim.world().time_step) {
   for (const LinkRuntime& link : sim.links()) {
     Link m;
-    m.channels.push_back(Channel{BandFloor(link.primary)});
-    if (link.avoid) m.channels.push_back(Channel{BandFloor(*link.avoid)});
+    m.channels.resize(link.avoid ? 2 : 1);
+    m.channels[0].floor = BandFloor(link.primary);
+    if (link.avoid) m.channels[1].floor = BandFloor(*link.avoid);
     links_.push_back(std::move(m));
   }
 }

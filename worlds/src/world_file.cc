@@ -168,6 +168,7 @@ ControllerSpec ReadFirstOrder(YamlReader& r) {
   g.adaptation_rate = r.Number("adaptation_rate", g.adaptation_rate);
   g.min_range = r.Number("min_range", g.min_range);
   g.singular_sine = r.Number("singular_sine", g.singular_sine);
+  g.gamma_bar_max = r.Number("gamma_bar_max", g.gamma_bar_max);
   return FirstOrderControllerSpec(v, g);
 }
 

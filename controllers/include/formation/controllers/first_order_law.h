@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 
 #include "formation/controllers/controller.h"
@@ -27,6 +28,10 @@ struct FirstOrderGains {
   // l-l: |sin(g2 - g1)| below this uses the damped inverse
   // G^T (G G^T + mu^2 I)^-1 with mu = d * singular_sine instead of G^-1.
   double singular_sine = 0.05;
+  // Optional projection of gamma_bar onto the box |gamma_bar_i| <= gamma_bar_max
+  // (off: infinity). Without it gamma_bar winds up while the wheels saturate
+  // and the error cannot shrink, as in long chains of speed-limited robots.
+  double gamma_bar_max = std::numeric_limits<double>::infinity();
 };
 
 // Throws std::invalid_argument naming the field and value when a gain is

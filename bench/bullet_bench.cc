@@ -1,0 +1,194 @@
+// The Bullet engine at scale: robot steps per second and real-time factor
+// for 1, 10, 100 and 1000 TurtleBot3 burgers at 1 kHz; the same bodies
+// stepped by bare Bullet (no testbed code around the step: no contact
+// callback, no overlap filter, no limits or motor updates); the ratio of
+// the two measured in one run, interleaved; and the accuracy against the
+// unicycle model that picked the solver settings. Results: BENCHMARKS.md.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "formation/engine/bullet_engine.h"
+#include "formation/engine/kinematic_engine.h"
+#include "internal/bullet_robot.h"
+
+namespace formation {
+namespace {
+
+constexpr double kV = 0.1;        // m/s: every robot drives a circle of radius kV / kW
+constexpr double kW = 0.5;        // rad/s
+constexpr double kSpacing = 1.0;  // m between grid cells: robots never meet
+
+// n TurtleBot3 burgers on a square grid, far apart.
+BulletWorldSpec Grid(int n, int iterations = 10, bool split_islands = true) {
+  BulletWorldSpec spec;
+  spec.solver_iterations = iterations;
+  spec.split_islands = split_islands;
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+  for (int i = 0; i < n; ++i) {
+    const Pose2 pose{kSpacing * (i % side), kSpacing * (i / side), 0.0};
+    std::string name = "r";
+    name += std::to_string(i);
+    spec.robots.push_back(TurtleBot3RobotSpec(name, pose));
+  }
+  return spec;
+}
+
+std::unique_ptr<BulletEngine> Driving(const BulletWorldSpec& spec) {
+  auto e = std::make_unique<BulletEngine>(spec);
+  for (int i = 0; i < e->num_bodies(); ++i) e->ApplyCommand(i, {Command::Mode::kVelocity, kV, kW});
+  return e;
+}
+
+// The same robots in a world built and stepped with Bullet's API only.
+class BareWorld {
+ public:
+  explicit BareWorld(const BulletWorldSpec& spec) : parts_(internal::MakeWorld(spec)) {
+    ground_ = internal::MakeGround(&plane_);
+    parts_.world->addCollisionObject(ground_.get(), internal::kTerrainGroup, internal::kTerrainMask);
+    const BulletRobotSpec& r0 = spec.robots.front();
+    tmpl_ = internal::BuildRobotTemplate(r0.model, FindDrive(*r0.model, r0.drive), 0.0,
+                                         Eigen::Vector3d(0, 0, 0.05), r0.body.name);
+    internal::ColliderTag tag;
+    for (const BulletRobotSpec& r : spec.robots) {
+      robots_.push_back(internal::AddRobot(*parts_.world, *tmpl_, r.body.initial, 0.0, 0.0, spec.time_step, tag));
+      const DriveModel& d = tmpl_->drive;
+      for (std::size_t k = 0; k < d.wheels.size(); ++k) {
+        const double side = d.wheels[k].side == WheelSide::kLeft ? -1.0 : 1.0;
+        robots_.back().wheel_motors[k]->setVelocityTarget(d.wheels[k].forward_sign * (kV + side * kW * d.track / 2) /
+                                                          d.wheels[k].radius);
+      }
+    }
+    dt_ = spec.time_step;
+  }
+  ~BareWorld() {
+    for (internal::RobotInstance& r : robots_) internal::RemoveRobot(*parts_.world, r);
+    parts_.world->removeCollisionObject(ground_.get());
+  }
+  void Step() { parts_.world->stepSimulation(dt_, 0, dt_); }
+  double x(int i) const { return robots_[i].mb->getBasePos().x(); }
+
+ private:
+  internal::WorldParts parts_;
+  btStaticPlaneShape plane_{btVector3(0, 0, 1), 0};
+  std::unique_ptr<btCollisionObject> ground_;
+  std::shared_ptr<internal::RobotTemplate> tmpl_;
+  std::vector<internal::RobotInstance> robots_;
+  double dt_ = 1e-3;
+};
+
+void SetRates(benchmark::State& state, int n, double dt) {
+  state.SetItemsProcessed(state.iterations() * n);  // robot steps
+  state.counters["robot_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
+  state.counters["real_time_factor"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * dt, benchmark::Counter::kIsRate);
+  state.counters["robots"] = n;
+}
+
+// One iteration: BulletEngine::Step() for n robots (limits, motor targets,
+// kinematic obstacles, one Bullet step with the testbed's contact callback
+// and overlap filter).
+void BM_BulletEngineStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  auto e = Driving(Grid(n));
+  for (int k = 0; k < 200; ++k) e->Step();  // settle, reach speed
+  for (auto _ : state) e->Step();
+  if (!std::isfinite(e->State(0).pose.x)) state.SkipWithError("non-finite pose");
+  SetRates(state, n, e->time_step());
+}
+BENCHMARK(BM_BulletEngineStep)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Repetitions(5)->ReportAggregatesOnly(true);
+
+// One iteration: btMultiBodyDynamicsWorld::stepSimulation for the same n
+// robots built with the same shapes, masses and solver settings.
+void BM_BareBulletStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  BareWorld bare(Grid(n));
+  for (int k = 0; k < 200; ++k) bare.Step();
+  for (auto _ : state) bare.Step();
+  if (!std::isfinite(bare.x(0))) state.SkipWithError("non-finite pose");
+  SetRates(state, n, 1e-3);
+}
+BENCHMARK(BM_BareBulletStep)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Repetitions(5)->ReportAggregatesOnly(true);
+
+// The overhead ratio in one run: blocks of steps alternate between the
+// engine and bare Bullet (same robots, same motion), so machine noise hits
+// both alike. Reported time is the engine's; overhead_ratio = engine / bare.
+void BM_EngineOverBare(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int block = std::max(1, 2000 / n);
+  auto e = Driving(Grid(n));
+  BareWorld bare(Grid(n));
+  for (int k = 0; k < 200; ++k) {
+    e->Step();
+    bare.Step();
+  }
+  using Clock = std::chrono::steady_clock;
+  double engine_s = 0.0, bare_s = 0.0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    for (int k = 0; k < block; ++k) e->Step();
+    const auto t1 = Clock::now();
+    for (int k = 0; k < block; ++k) bare.Step();
+    const auto t2 = Clock::now();
+    const double de = std::chrono::duration<double>(t1 - t0).count();
+    engine_s += de;
+    bare_s += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(de);
+  }
+  state.counters["overhead_ratio"] = engine_s / bare_s;
+  state.counters["engine_robot_steps_per_s"] = static_cast<double>(state.iterations()) * block * n / engine_s;
+  state.counters["bare_robot_steps_per_s"] = static_cast<double>(state.iterations()) * block * n / bare_s;
+  state.counters["robots"] = n;
+}
+BENCHMARK(BM_EngineOverBare)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->UseManualTime()->Repetitions(5)->ReportAggregatesOnly(true);
+
+// Accuracy against the unicycle model: a burger rolling at (0.2 m/s,
+// 0.5 rad/s) from the start, 10 s; errors of the axle-centre pose from the
+// exact arc. Args: solver iterations, split islands.
+void BM_UnicycleAccuracy(benchmark::State& state) {
+  const int iterations = static_cast<int>(state.range(0));
+  double pos_err = 0.0, heading_err = 0.0;
+  for (auto _ : state) {
+    BulletWorldSpec spec;
+    spec.solver_iterations = iterations;
+    BulletRobotSpec r = TurtleBot3RobotSpec("r", {});
+    r.body.v0 = 0.2;
+    r.body.w0 = 0.5;
+    spec.robots.push_back(r);
+    BulletEngine e(spec);
+    e.ApplyCommand(0, {Command::Mode::kVelocity, 0.2, 0.5});
+    Pose2 ref;
+    pos_err = heading_err = 0.0;
+    for (int k = 0; k < 10000; ++k) {
+      e.Step();
+      ref = IntegrateUnicycle(ref, 0.2, 0.5, 1e-3);
+      const Pose2 p = e.State(0).pose;
+      pos_err = std::max(pos_err, std::hypot(p.x - ref.x, p.y - ref.y));
+      heading_err = std::max(heading_err, std::abs(WrapAngle(p.theta - ref.theta)));
+    }
+  }
+  state.counters["max_position_error_mm"] = pos_err * 1e3;
+  state.counters["max_heading_error_mrad"] = heading_err * 1e3;
+  state.counters["steps_per_s"] = benchmark::Counter(10000.0 * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_UnicycleAccuracy)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Cost per robot with island splitting off (one solver batch for the world).
+void BM_BulletEngineStepOneIsland(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  auto e = Driving(Grid(n, 10, /*split_islands=*/false));
+  for (int k = 0; k < 200; ++k) e->Step();
+  for (auto _ : state) e->Step();
+  SetRates(state, n, e->time_step());
+}
+BENCHMARK(BM_BulletEngineStepOneIsland)->Arg(1)->Arg(100)->Arg(1000)->Repetitions(3)->ReportAggregatesOnly(true);
+
+}  // namespace
+}  // namespace formation
+
+BENCHMARK_MAIN();
