@@ -120,3 +120,30 @@ TEST_F(FormationCli, MissingWorldAndBadOptionsAreErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(FormationCli, ReproduceRegeneratesTheCommittedReport) {
+  const fs::path report = dir_ / "REPRODUCTION.md";
+  const Result r = RunCli("reproduce --quiet --worlds " + std::string(FORMATION_SOURCE_DIR) + "/worlds/paper --out " +
+                          (dir_ / "runs").string() + " --report " + report.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* run : {"sim1_published", "sim1_lyapunov", "sim2_published", "sim2_mapped", "sim3_mapped"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "runs" / run / "log.csv")) << run;
+    EXPECT_TRUE(fs::exists(dir_ / "runs" / run / "summary.json")) << run;
+  }
+  // The committed report is this command's output (only the runs' folder differs).
+  auto without_paths = [](std::string text) {
+    std::stringstream in(text);
+    std::string line, out;
+    while (std::getline(in, line))
+      if (line.find("summary.json` (the figures' data)") == std::string::npos) out += line + "\n";
+    return out;
+  };
+  const std::string generated = Slurp(report);
+  EXPECT_NE(generated.find("| errors -> 0 | published |"), std::string::npos);
+  EXPECT_EQ(without_paths(generated), without_paths(Slurp(fs::path(FORMATION_SOURCE_DIR) / "REPRODUCTION.md")))
+      << "REPRODUCTION.md is stale: run `build/cli/formation reproduce`";
+}
+
+}  // namespace

@@ -102,5 +102,119 @@ TEST(DefaultWorld, ThreeRobotFormationConvergesDespiteSensorNoiseAndDropouts) {
   EXPECT_LT(envelope.max_error[1](1), 0.01);
 }
 
+void SetSecondOrderVariant(WorldSpec& w, SecondOrderVariant variant) {
+  for (LinkSpec& link : w.links) {
+    std::get<SecondOrderSpec>(link.controller.law).variant = variant;
+    if (link.avoid) std::get<SecondOrderSpec>(link.avoid->controller.law).variant = variant;
+  }
+}
+
+TEST(PaperSim2, MappedSecondOrderLawConvergesOnTheSinusoidalPath) {
+  WorldSpec w = Shipped("worlds/paper/sim2_second_order.yaml");
+  w.duration = 20.0;
+  Simulation sim(w);
+  ErrorEnvelope envelope(6.0);
+  sim.Run({&envelope});
+  // From (-10, -0.05): inside 0.2 (2 %) and 1 mrad by 6 s, and theta_hat bounded.
+  EXPECT_LT(envelope.max_error[0](0), 0.2);
+  EXPECT_LT(envelope.max_error[0](1), 1e-3);
+  EXPECT_LT(std::abs(sim.links()[0].primary.error_true(0)), 1e-3);
+  EXPECT_LT(sim.links()[0].primary.state.adaptive.head<3>().maxCoeff(), 100.0);
+}
+
+TEST(PaperSim2, PublishedSecondOrderLawDivergesBehindTheLeader) {
+  // psi_d = 2 pi / 3: the printed law's loop gain -G K is unstable (see
+  // SecondOrderLaw.PrintedLoopGainIsUnstableBehindTheLeader). The error
+  // grows past ten times its initial size within 10 s.
+  WorldSpec w = Shipped("worlds/paper/sim2_second_order.yaml");
+  SetSecondOrderVariant(w, SecondOrderVariant::kPublished);
+  w.duration = 10.0;
+  Simulation sim(w);
+  ErrorEnvelope envelope(0.0);
+  sim.Run({&envelope});
+  const double initial = std::hypot(10.0, 0.05);
+  const Eigen::Vector2d final_error = sim.links()[0].primary.error_true;
+  EXPECT_TRUE(!std::isfinite(final_error.norm()) || envelope.max_error[0].norm() > 10.0 * initial);
+}
+
+// Mode switches and the avoidance error while avoiding.
+class AvoidanceRecorder final : public TickObserver {
+ public:
+  void Observe(const Simulation& sim) override {
+    const LinkRuntime& link = sim.links()[0];
+    if (link.avoiding() && sim.time() >= settle_after) {
+      max_avoid_error = max_avoid_error.cwiseMax(link.avoid->error_true.cwiseAbs());
+      if (sim.time() <= settle_until) max_avoid_error_early = max_avoid_error_early.cwiseMax(link.avoid->error_true.cwiseAbs());
+    }
+    max_theta = std::max(max_theta, link.avoid->state.adaptive.head<3>().maxCoeff());
+  }
+  double settle_after = 0.0, settle_until = 0.0;
+  Eigen::Vector2d max_avoid_error = Eigen::Vector2d::Zero(), max_avoid_error_early = Eigen::Vector2d::Zero();
+  double max_theta = 0.0;
+};
+
+TEST(PaperSim3, SwitchesOnEntryAndExitAndConvergesWhileAvoiding) {
+  WorldSpec w = Shipped("worlds/paper/sim3_leader_obstacle.yaml");
+  Simulation sim(w);
+  AvoidanceRecorder rec;
+  rec.settle_after = 4.33 + 4.0;  // 4 s after the switch (the paper's claim)
+  rec.settle_until = 30.0;
+  sim.Run({&rec});
+  const std::vector<SwitchEvent>& switches = sim.links()[0].switches;
+  ASSERT_EQ(switches.size(), 2u);  // in when the obstacle comes within 410, out when it leaves the view
+  EXPECT_EQ(switches[0].to, FormationMode::kLeaderObstacle);
+  EXPECT_NEAR(switches[0].t, 4.33, 0.05);
+  EXPECT_EQ(switches[1].to, FormationMode::kLeaderFollower);
+  EXPECT_NE(switches[1].reason.find("out_of_view"), std::string::npos);
+  // 4 s after the switch, both distances within 2 % of the initial error
+  // (0.2 units) through 30 s; theta_hat bounded.
+  EXPECT_LT(rec.max_avoid_error_early(0), 0.2);
+  EXPECT_LT(rec.max_avoid_error_early(1), 0.2);
+  EXPECT_LT(rec.max_theta, 1e4);
+  // Back in l-psi, the formation is regained by the end.
+  EXPECT_LT(std::abs(sim.links()[0].primary.error_true(0)), 0.01);
+}
+
+TEST(Formations, FiveRobotColumnAndWedgeConverge) {
+  {
+    Simulation sim(Shipped("worlds/formations/column5.yaml"));
+    ErrorEnvelope envelope(80.0);
+    sim.Run({&envelope});
+    for (std::size_t i = 0; i < 4; ++i) {
+      EXPECT_LT(envelope.max_error[i](0), 0.005) << "column follower " << i;
+      EXPECT_LT(envelope.max_error[i](1), 0.01) << "column follower " << i;
+    }
+  }
+  {
+    // A noisy 30 Hz sensor: the first rank holds within 1 cm and 0.01 rad
+    // after 30 s; the second rank, which also sees its leader's noise-driven
+    // motion, within 4 cm and 0.06 rad.
+    Simulation sim(Shipped("worlds/formations/wedge5.yaml"));
+    ErrorEnvelope envelope(30.0);
+    sim.Run({&envelope});
+    for (std::size_t i = 0; i < 4; ++i) {
+      const double l_bound = i < 2 ? 0.01 : 0.04, psi_bound = i < 2 ? 0.01 : 0.06;
+      EXPECT_LT(envelope.max_error[i](0), l_bound) << "wedge follower " << i;
+      EXPECT_LT(envelope.max_error[i](1), psi_bound) << "wedge follower " << i;
+    }
+  }
+}
+
+TEST(Baseline, DesaiTracksTheColumnWithOracleData) {
+  WorldSpec w = Shipped("worlds/formations/column5.yaml");
+  DesaiGains gains;
+  gains.lambda = {0.5, 0.5};
+  for (LinkSpec& link : w.links) link.controller = DesaiControllerSpec(gains);
+  w.duration = 40.0;
+  Simulation sim(w);
+  ErrorEnvelope envelope(30.0);
+  sim.Run({&envelope});
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_TRUE(sim.links()[i].primary.controller->uses_oracle());
+    EXPECT_LT(envelope.max_error[i](0), 1e-3) << i;
+    EXPECT_LT(envelope.max_error[i](1), 1e-3) << i;
+  }
+}
+
 }  // namespace
 }  // namespace formation

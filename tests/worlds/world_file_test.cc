@@ -104,6 +104,22 @@ INSTANTIATE_TEST_SUITE_P(
                              "    controller: {type: first_order}\n",
                 {"cycle"}},
         BadCase{"SelfLeader", Mutated("leader: a", "leader: b"), {"cannot follow itself"}},
+        BadCase{"UnknownObstacle",
+                Mutated("controller: {type: first_order, variant: lyapunov, lambda: [1, 2]}",
+                        "controller: {type: first_order}\n    avoid: {obstacles: [rock], trigger_range: 1, "
+                        "release_range: 2, desired: {l13: 1, l23: 1}}"),
+                {"unknown obstacle 'rock'"}},
+        BadCase{"ReleaseInsideTrigger",
+                Mutated("controller: {type: first_order, variant: lyapunov, lambda: [1, 2]}",
+                        "controller: {type: first_order}\n    avoid: {obstacles: [a], trigger_range: 2, "
+                        "release_range: 1, desired: {l13: 1, l23: 1}}"),
+                {"bad.yaml:18:", "avoid", "release_range"}},
+        BadCase{"UnknownSecondOrderVariant", Mutated("type: first_order, variant: lyapunov", "type: second_order, variant: literal"),
+                {"bad.yaml:17:", "published, mapped"}},
+        BadCase{"PlaceUnknownReference", Mutated("pose: [-0.5, 0.2, 0]", "place: {relative_to: zz, l: 1, psi: 0}"),
+                {"bad.yaml:10:", "relative_to", "'zz'"}},
+        BadCase{"PoseAndPlace", Mutated("pose: [-0.5, 0.2, 0]", "pose: [0, 0, 0]\n    place: {relative_to: a, l: 1, psi: 0}"),
+                {"exactly one"}},
         BadCase{"NotYaml", "robots: [", {"bad.yaml:", "not valid YAML"}},
         BadCase{"Empty", "", {"bad.yaml", "empty"}}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
