@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 namespace formation {
@@ -59,9 +60,11 @@ KinematicEngine::KinematicEngine(double time_step, const std::vector<BodySpec>& 
     s.w = b.w0;
     state_.push_back(s);
     limits_.push_back(b.limits);
+    disturbance_.push_back(b.disturbance);
     command_.push_back(Command{Command::Mode::kVelocity, b.v0, b.w0});
   }
   saturated_.assign(state_.size(), 0);
+  disturbed_.assign(state_.size(), Odometry{});
 }
 
 void KinematicEngine::ApplyCommand(int body, const Command& command) { command_[body] = command; }
@@ -101,6 +104,13 @@ void KinematicEngine::Step() {
       clipped |= Clamp(w_next, lim.w_max);
       v_step = 0.5 * (s.v + v_next);
       w_step = 0.5 * (s.w + w_next);
+    }
+    const Disturbance& dist = disturbance_[i];
+    if (dist.active()) {
+      const double phase = std::sin(2.0 * std::numbers::pi * dist.frequency * (static_cast<double>(steps_) + 0.5) * dt);
+      disturbed_[i] = {dist.v + dist.v_amplitude * phase, dist.w + dist.w_amplitude * phase};
+      v_step += disturbed_[i].v;
+      w_step += disturbed_[i].w;
     }
     s.pose = IntegrateUnicycle(s.pose, v_step, w_step, dt);
     s.v = v_next;

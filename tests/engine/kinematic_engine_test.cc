@@ -368,3 +368,33 @@ TEST(KinematicEngineTest, AcceptsUnlimitedAndPositiveLimits) {
 
 }  // namespace
 }  // namespace formation
+
+namespace formation {
+namespace {
+
+TEST(KinematicEngineTest, DisturbanceMovesTheBodyButNotItsOdometry) {
+  BodySpec spec = Body("a");
+  spec.disturbance.v = 0.05;  // a constant push forward
+  spec.disturbance.w = 0.1;
+  KinematicEngine engine(0.01, {spec});
+  engine.ApplyCommand(0, {Command::Mode::kVelocity, 0.0, 0.0});
+  for (int k = 0; k < 100; ++k) engine.Step();
+  // Commanded to stand still, it moved as a unicycle at (0.05, 0.1) for 1 s.
+  const Pose2 expected = IntegrateUnicycle({}, 0.05, 0.1, 1.0);
+  EXPECT_NEAR(engine.State(0).pose.x, expected.x, 1e-9);
+  EXPECT_NEAR(engine.State(0).pose.y, expected.y, 1e-9);
+  EXPECT_NEAR(engine.State(0).pose.theta, 0.1, 1e-9);
+  EXPECT_NEAR(engine.State(0).v, 0.05, 1e-12);  // ground truth includes it
+  EXPECT_EQ(engine.ReadOdometry(0).v, 0.0);     // the wheels do not
+  // A sinusoidal disturbance averages out over whole periods.
+  BodySpec wave = Body("b");
+  wave.disturbance.v_amplitude = 0.2;
+  wave.disturbance.frequency = 1.0;
+  KinematicEngine waving(0.001, {wave});
+  waving.ApplyCommand(0, {Command::Mode::kVelocity, 0.0, 0.0});
+  for (int k = 0; k < 2000; ++k) waving.Step();
+  EXPECT_NEAR(waving.State(0).pose.x, 0.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace formation

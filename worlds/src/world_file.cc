@@ -148,6 +148,16 @@ RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier) {
   } else {
     robot.body.initial = ReadPlacement(r, earlier, robot.d);
   }
+  if (auto dist = r.OptionalMap("disturbance")) {
+    Disturbance& d = robot.body.disturbance;
+    d.v = dist->Number("v", 0.0);
+    d.w = dist->Number("w", 0.0);
+    d.v_amplitude = dist->Number("v_amplitude", 0.0);
+    d.w_amplitude = dist->Number("w_amplitude", 0.0);
+    d.frequency = dist->Number("frequency", 0.0);
+    if (d.frequency < 0.0) dist->Fail("frequency", "expected a value >= 0");
+    dist->Finish();
+  }
   if (r.Has("sensor")) robot.sensor = ReadSensor(r);
   if (r.Has("trajectory")) robot.trajectory = ReadTrajectory(r);
   const Eigen::Vector2d velocity = r.Pair("velocity", Eigen::Vector2d::Zero());

@@ -24,6 +24,18 @@ struct DriveLimits {
   double alpha_max = std::numeric_limits<double>::infinity();  // rad/s^2, |w'| <= alpha_max
 };
 
+// An external disturbance acting on a body: on the kinematic engine an
+// additive term on its speeds, (v, w) += offset + amplitude sin(2 pi f t);
+// a physics engine applies the equivalent force and torque.
+struct Disturbance {
+  double v = 0.0;            // m/s, constant part on v
+  double w = 0.0;            // rad/s, constant part on w
+  double v_amplitude = 0.0;  // m/s
+  double w_amplitude = 0.0;  // rad/s
+  double frequency = 0.0;    // Hz of the sinusoidal part
+  bool active() const { return v != 0.0 || w != 0.0 || v_amplitude != 0.0 || w_amplitude != 0.0; }
+};
+
 // What an engine needs to create one body.
 struct BodySpec {
   std::string name;
@@ -31,6 +43,7 @@ struct BodySpec {
   double v0 = 0.0;  // initial forward speed, m/s
   double w0 = 0.0;  // initial turning speed, rad/s
   DriveLimits limits;
+  Disturbance disturbance;
 };
 
 class Engine {

@@ -1,6 +1,8 @@
 // The ideal kinematic engine: every body is a unicycle (paper eq. 1) driven
 // by (v, w) or (v', w') commands, with optional velocity and acceleration
-// limits, advanced by exact integration over each fixed step.
+// limits, advanced by exact integration over each fixed step. A body's
+// disturbance is added to the speeds it moves with (not to what its
+// odometry, which reads the wheels, reports).
 #pragma once
 
 #include <vector>
@@ -20,7 +22,12 @@ class KinematicEngine final : public Engine {
   double time_step() const override { return time_step_; }
   void ApplyCommand(int body, const Command& command) override;
   void Step() override;
-  BodyState State(int body) const override { return state_[body]; }
+  BodyState State(int body) const override {
+    BodyState s = state_[body];
+    s.v += disturbed_[body].v;
+    s.w += disturbed_[body].w;
+    return s;
+  }
   Odometry ReadOdometry(int body) const override { return {state_[body].v, state_[body].w}; }
   bool Saturated(int body) const override { return saturated_[body] != 0; }
 
@@ -29,6 +36,8 @@ class KinematicEngine final : public Engine {
   long long steps_ = 0;
   std::vector<BodyState> state_;
   std::vector<DriveLimits> limits_;
+  std::vector<Disturbance> disturbance_;
+  std::vector<Odometry> disturbed_;  // the disturbance's share of each body's speeds over the last step
   std::vector<Command> command_;
   std::vector<char> saturated_;
 };
