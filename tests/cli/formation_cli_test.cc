@@ -68,6 +68,7 @@ TEST_F(FormationCli, RunWritesLogAndSummary) {
   EXPECT_TRUE(fs::exists(dir_ / "out" / "log.csv"));
   EXPECT_FALSE(fs::exists(dir_ / "out" / "log.csv.tmp"));
   EXPECT_FALSE(fs::exists(dir_ / "out" / "summary.json.tmp"));
+  EXPECT_EQ(Slurp(dir_ / "out" / "world.yaml"), Slurp(World("default.yaml")));
   const nlohmann::json summary = nlohmann::json::parse(Slurp(dir_ / "out" / "summary.json"));
   EXPECT_DOUBLE_EQ(summary["duration"].get<double>(), 3.0);
   ASSERT_EQ(summary["links"].size(), 2u);

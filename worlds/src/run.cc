@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <memory>
 #include <stdexcept>
 
@@ -78,6 +80,12 @@ RunResult RunWorld(const WorldSpec& world, const RunOptions& options) {
     file.reset();
     result.summary = metrics.Summary(sim);
     WriteFileAtomically((fs::path(options.out_dir) / "summary.json").string(), result.summary.dump(2) + "\n");
+    // The world file beside its log, so the run can be re-rendered or re-read later.
+    if (std::ifstream source{world.source, std::ios::binary}) {
+      std::stringstream text;
+      text << source.rdbuf();
+      WriteFileAtomically((fs::path(options.out_dir) / "world.yaml").string(), text.str());
+    }
     fs::rename(log_tmp, log_path);
   } catch (...) {
     file.reset();

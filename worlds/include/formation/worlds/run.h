@@ -1,6 +1,7 @@
-// Running a world to an output folder: DIR/log.csv and DIR/summary.json,
-// each written to a temporary file and renamed into place when the run has
-// finished, so an interrupted or failed run leaves any earlier outputs whole.
+// Running a world to an output folder: DIR/log.csv, DIR/summary.json and a
+// copy of the world file as DIR/world.yaml, each written to a temporary file
+// and renamed into place when the run has finished, so an interrupted or
+// failed run leaves any earlier outputs whole.
 #pragma once
 
 #include <nlohmann/json.hpp>
