@@ -31,6 +31,8 @@ add_subdirectory(controllers)
 add_subdirectory(engine)
 add_subdirectory(robots)
 add_subdirectory(worlds)
+add_subdirectory(render)
+add_subdirectory(sweeps)
 add_subdirectory(cli)
 
 if(FORMATION_BUILD_TESTS)

@@ -6,6 +6,7 @@
 // unicycle model that picked the solver settings. Results: BENCHMARKS.md.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -44,16 +45,38 @@ std::unique_ptr<BulletEngine> Driving(const BulletWorldSpec& spec) {
   return e;
 }
 
+// Bullet's own btMultiBodyDynamicsWorld, as shipped (its island callback
+// scans all constraints per island), with the engine's solver settings.
+internal::WorldParts StockWorld(const BulletWorldSpec& spec) {
+  internal::WorldParts p;
+  p.config = std::make_unique<btDefaultCollisionConfiguration>();
+  p.dispatcher = std::make_unique<btCollisionDispatcher>(p.config.get());
+  p.broadphase = std::make_unique<btDbvtBroadphase>();
+  p.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  p.world = std::make_unique<btMultiBodyDynamicsWorld>(p.dispatcher.get(), p.broadphase.get(), p.solver.get(),
+                                                       p.config.get());
+  p.world->setGravity(btVector3(0, 0, -spec.gravity));
+  p.world->getSolverInfo().m_numIterations = spec.solver_iterations;
+  p.world->getSolverInfo().m_erp2 = spec.contact_erp;
+  p.world->getSolverInfo().m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+  p.world->getSimulationIslandManager()->setSplitIslands(true);  // unsplit, it skips every motor
+  return p;
+}
+
 // The same robots in a world built and stepped with Bullet's API only.
 class BareWorld {
  public:
-  explicit BareWorld(const BulletWorldSpec& spec) : parts_(internal::MakeWorld(spec)) {
+  explicit BareWorld(const BulletWorldSpec& spec, bool stock = false)
+      : parts_(stock ? StockWorld(spec) : internal::MakeWorld(spec)) {
     ground_ = internal::MakeGround(&plane_);
     parts_.world->addCollisionObject(ground_.get(), internal::kTerrainGroup, internal::kTerrainMask);
     const BulletRobotSpec& r0 = spec.robots.front();
     tmpl_ = internal::BuildRobotTemplate(r0.model, FindDrive(*r0.model, r0.drive), 0.0,
                                          Eigen::Vector3d(0, 0, 0.05), r0.body.name);
+    // No contact callback here: a collider's own friction applies. The base
+    // (caster and chassis) gets the caster's, as the engine gives casters.
     internal::ColliderTag tag;
+    tag.chassis_friction = r0.caster_friction;
     for (const BulletRobotSpec& r : spec.robots) {
       robots_.push_back(internal::AddRobot(*parts_.world, *tmpl_, r.body.initial, 0.0, 0.0, spec.time_step, tag));
       const DriveModel& d = tmpl_->drive;
@@ -104,7 +127,8 @@ void BM_BulletEngineStep(benchmark::State& state) {
 BENCHMARK(BM_BulletEngineStep)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Repetitions(5)->ReportAggregatesOnly(true);
 
 // One iteration: btMultiBodyDynamicsWorld::stepSimulation for the same n
-// robots built with the same shapes, masses and solver settings.
+// robots built with the same shapes, masses and solver settings, and no
+// testbed code around the step.
 void BM_BareBulletStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   BareWorld bare(Grid(n));
@@ -115,12 +139,27 @@ void BM_BareBulletStep(benchmark::State& state) {
 }
 BENCHMARK(BM_BareBulletStep)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Repetitions(5)->ReportAggregatesOnly(true);
 
+// The same with Bullet's stock world class (BM_BareBulletStep uses the
+// engine's world class, whose only change is the island callback).
+void BM_StockBulletStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  BareWorld bare(Grid(n), /*stock=*/true);
+  for (int k = 0; k < 200; ++k) bare.Step();
+  for (auto _ : state) bare.Step();
+  if (!std::isfinite(bare.x(0))) state.SkipWithError("non-finite pose");
+  SetRates(state, n, 1e-3);
+}
+BENCHMARK(BM_StockBulletStep)->Arg(1)->Arg(100)->Arg(1000)->Repetitions(3)->ReportAggregatesOnly(true);
+
 // The overhead ratio in one run: blocks of steps alternate between the
 // engine and bare Bullet (same robots, same motion), so machine noise hits
-// both alike. Reported time is the engine's; overhead_ratio = engine / bare.
+// both alike. Blocks of ~20 ms (10 steps at 1000 robots, where a step
+// already streams the whole world through the caches). Reported time is the
+// engine's; overhead_ratio is the median over blocks of engine / bare time,
+// overhead_ratio_total the ratio of the totals.
 void BM_EngineOverBare(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const int block = std::max(1, 2000 / n);
+  const int block = std::max(10, 2000 / n);
   auto e = Driving(Grid(n));
   BareWorld bare(Grid(n));
   for (int k = 0; k < 200; ++k) {
@@ -129,6 +168,7 @@ void BM_EngineOverBare(benchmark::State& state) {
   }
   using Clock = std::chrono::steady_clock;
   double engine_s = 0.0, bare_s = 0.0;
+  std::vector<double> ratios;
   for (auto _ : state) {
     const auto t0 = Clock::now();
     for (int k = 0; k < block; ++k) e->Step();
@@ -136,20 +176,26 @@ void BM_EngineOverBare(benchmark::State& state) {
     for (int k = 0; k < block; ++k) bare.Step();
     const auto t2 = Clock::now();
     const double de = std::chrono::duration<double>(t1 - t0).count();
+    const double db = std::chrono::duration<double>(t2 - t1).count();
     engine_s += de;
-    bare_s += std::chrono::duration<double>(t2 - t1).count();
+    bare_s += db;
+    ratios.push_back(de / db);
     state.SetIterationTime(de);
   }
-  state.counters["overhead_ratio"] = engine_s / bare_s;
+  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  state.counters["overhead_ratio"] = ratios[ratios.size() / 2];
+  state.counters["overhead_ratio_total"] = engine_s / bare_s;
   state.counters["engine_robot_steps_per_s"] = static_cast<double>(state.iterations()) * block * n / engine_s;
   state.counters["bare_robot_steps_per_s"] = static_cast<double>(state.iterations()) * block * n / bare_s;
   state.counters["robots"] = n;
 }
-BENCHMARK(BM_EngineOverBare)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->UseManualTime()->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_EngineOverBare)
+    ->Arg(1)->Arg(10)->Arg(100)->Arg(1000)
+    ->UseManualTime()->MinTime(2.0)->Repetitions(5)->ReportAggregatesOnly(true);
 
 // Accuracy against the unicycle model: a burger rolling at (0.2 m/s,
 // 0.5 rad/s) from the start, 10 s; errors of the axle-centre pose from the
-// exact arc. Args: solver iterations, split islands.
+// exact arc. Arg: solver iterations.
 void BM_UnicycleAccuracy(benchmark::State& state) {
   const int iterations = static_cast<int>(state.range(0));
   double pos_err = 0.0, heading_err = 0.0;
@@ -178,15 +224,16 @@ void BM_UnicycleAccuracy(benchmark::State& state) {
 }
 BENCHMARK(BM_UnicycleAccuracy)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-// Cost per robot with island splitting off (one solver batch for the world).
-void BM_BulletEngineStepOneIsland(benchmark::State& state) {
+// Cost per robot with island splitting off: the whole world in one solver
+// batch (BulletWorldSpec::split_islands = false).
+void BM_BulletEngineStepOneBatch(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   auto e = Driving(Grid(n, 10, /*split_islands=*/false));
   for (int k = 0; k < 200; ++k) e->Step();
   for (auto _ : state) e->Step();
   SetRates(state, n, e->time_step());
 }
-BENCHMARK(BM_BulletEngineStepOneIsland)->Arg(1)->Arg(100)->Arg(1000)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK(BM_BulletEngineStepOneBatch)->Arg(1)->Arg(100)->Arg(1000)->Repetitions(3)->ReportAggregatesOnly(true);
 
 }  // namespace
 }  // namespace formation

@@ -6,6 +6,7 @@
 // DIR/<name>.png, to look at what was measured.
 #include <benchmark/benchmark.h>
 #include <stdlib.h>  // mkdtemp
+#include <time.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -31,6 +32,14 @@ const std::vector<MeshPart>* Burger() {
     return dir.empty() ? std::vector<MeshPart>{} : Turtlebot3BurgerVisual(dir);
   }();
   return parts.empty() ? nullptr : &parts;
+}
+
+// CPU time of the whole process (every llvmpipe thread), s: with other load on
+// the machine, wall time overstates the cost; this does not.
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 void Dump(const std::string& name, const Image& image) {
@@ -66,11 +75,13 @@ void BM_RenderFrame(benchmark::State& state) {
   Image frame;
   double t = 5.0;
   for (int i = 0; i < 3; ++i) renderer->Render(ThreeRobotScene(shape, t), TopDownCamera{}, frame);  // shaders JIT-compiled
+  const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     renderer->Render(ThreeRobotScene(shape, t), TopDownCamera{}, frame);
     t += 1.0 / 30.0;
   }
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["cpu_ms"] = 1e3 * (ProcessCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
   state.counters["triangles"] = static_cast<double>(renderer->last_triangles());
   state.counters["samples"] = renderer->samples();
   state.SetLabel(renderer->gl_renderer());
@@ -90,11 +101,13 @@ void BM_RenderChaseFrame(benchmark::State& state) {
   ChaseCamera chase;
   chase.target = "r1";
   for (int i = 0; i < 3; ++i) renderer.Render(ThreeRobotScene(MeshShape{*Burger()}, t), chase, frame);
+  const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     renderer.Render(ThreeRobotScene(MeshShape{*Burger()}, t), chase, frame);
     t += 1.0 / 30.0;
   }
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["cpu_ms"] = 1e3 * (ProcessCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
   Dump("burgers_chase", frame);
 }
 BENCHMARK(BM_RenderChaseFrame)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -2,15 +2,18 @@
 //   formation run WORLD --out DIR [--seed N] [--duration S]
 //   formation check WORLD
 //   formation reproduce [--out DIR] [--report FILE]
+//   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <iostream>
 #include <optional>
 
+#include "formation/worlds/bullet_world.h"
 #include "formation/worlds/reproduction.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/world_file.h"
+#include "sweep_command.h"
 
 namespace {
 
@@ -44,6 +47,7 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, std::o
 }  // namespace
 
 int main(int argc, char** argv) {
+  formation::RegisterBulletEngine();
   CLI::App app{"formation: a testbed for leader-follower formation control of differential-drive robots"};
   app.require_subcommand(1);
 
@@ -70,9 +74,13 @@ int main(int argc, char** argv) {
   reproduce->add_option("--report", repro.report_path, "Report to write")->capture_default_str();
   reproduce->add_flag("--quiet,-q", quiet, "No progress on the terminal");
 
+  formation::SweepCommandOptions sweep_options;
+  CLI::App* sweep = formation::AddSweepCommand(app, sweep_options);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet);
+    if (*sweep) return formation::SweepCommand(sweep_options);
     if (*reproduce) {
       repro.progress = !quiet;
       formation::Reproduce(repro);

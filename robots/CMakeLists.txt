@@ -1,3 +1,20 @@
-add_library(formation_robots src/presets.cc)
+# formation_robots: real robots' drive figures (presets), and robots loaded
+# from URDF (urdfdom) with their meshes (assimp) and their differential drive.
+# No physics engine here: the render module uses it for meshes, the engines
+# for bodies.
+find_package(urdfdom REQUIRED)
+find_package(assimp REQUIRED)
+
+add_library(formation_robots
+  src/drive.cc
+  src/mesh.cc
+  src/presets.cc
+  src/robot_model.cc
+  src/shipped.cc
+  src/urdf.cc)
 add_library(formation::robots ALIAS formation_robots)
 target_include_directories(formation_robots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_definitions(formation_robots PRIVATE FORMATION_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(formation_robots
+  PUBLIC Eigen3::Eigen
+  PRIVATE urdfdom::urdfdom_model assimp::assimp)

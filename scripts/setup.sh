@@ -7,6 +7,10 @@ PACKAGES=(
   cmake g++ make pkg-config
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libbullet-dev liburdfdom-dev libtinyxml-dev libconsole-bridge-dev libassimp-dev
+  # render/: OSMesa (loaded at run time), GL headers, PNG, text, mesh simplification, video, plots
+  libosmesa6-dev libgl-dev libpng-dev libfreetype-dev fonts-dejavu-core libmeshoptimizer-dev
+  ffmpeg python3 python3-matplotlib
 )
 
 missing=()

@@ -28,3 +28,30 @@ formation_test(cli_test
   SOURCES cli/formation_cli_test.cc
   LIBS formation::worlds)
 add_dependencies(cli_test formation)
+
+formation_test(render_test
+  SOURCES render/camera_test.cc render/image_test.cc render/log_replay_test.cc render/mesh_loader_test.cc
+          render/offscreen_renderer_test.cc render/plots_test.cc render/run_log_test.cc render/video_writer_test.cc
+          render/render_command_test.cc ${PROJECT_SOURCE_DIR}/cli/render_command.cc
+  LIBS formation::render formation::worlds CLI11::CLI11)
+target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+
+formation_test(robots_test
+  SOURCES robots/robot_model_test.cc robots/urdf_test.cc robots/mesh_test.cc robots/drive_test.cc
+          robots/shipped_test.cc robots/presets_test.cc
+  LIBS formation::robots)
+
+formation_test(bullet_test
+  SOURCES engine/bullet_engine_test.cc engine/bullet_formation_test.cc
+  LIBS formation::engine_bullet formation::worlds)
+
+formation_test(sweeps_test
+  SOURCES sweeps/world_document_test.cc sweeps/criteria_test.cc sweeps/sweep_file_test.cc
+          sweeps/sweep_runner_test.cc sweeps/sweep_results_test.cc sweeps/slurm_test.cc
+          sweeps/sweep_command_test.cc
+  LIBS formation::sweeps formation::worlds)
+add_dependencies(sweeps_test formation)
+
+formation_test(bullet_world_test
+  SOURCES worlds/bullet_world_test.cc
+  LIBS formation::worlds_bullet)

@@ -12,4 +12,10 @@ target_include_directories(formation_worlds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(formation_worlds
   PUBLIC formation::engine formation::controllers nlohmann_json::nlohmann_json
-  PRIVATE formation::robots yaml-cpp)
+  PRIVATE yaml-cpp)
+target_link_libraries(formation_worlds PUBLIC formation::robots)
+
+# engine: bullet for world files; links Bullet (through formation::engine_bullet).
+add_library(formation_worlds_bullet src/bullet_world.cc)
+add_library(formation::worlds_bullet ALIAS formation_worlds_bullet)
+target_link_libraries(formation_worlds_bullet PUBLIC formation::worlds PRIVATE formation::engine_bullet)

@@ -63,6 +63,7 @@ std::vector<std::string> CsvLogger::Header(const Simulation& sim) {
     h.push_back(f + "u1");
     h.push_back(f + "status");
   }
+  for (const std::string& c : sim.engine().ChannelNames()) h.push_back(c);
   return h;
 }
 
@@ -122,6 +123,8 @@ void CsvLogger::Observe(const Simulation& sim) {
     s.push_back(',');
     s.append(ToString(link.status));
   }
+  sim.engine().ReadChannels(channels_);
+  for (double v : channels_) num(v);
   s.push_back('\n');
   if (file_ && s.size() > (1u << 20)) Flush();
 }
@@ -201,6 +204,14 @@ void MetricsObserver::Observe(const Simulation& sim) {
     if (link.saturated) m.saturated_time += dt_;
     ++m.status_counts[static_cast<int>(link.status)];
   }
+  sim.engine().ReadChannels(channels_);
+  if (channel_stats_.size() != channels_.size()) channel_stats_.assign(channels_.size(), ChannelStats{});
+  for (std::size_t i = 0; i < channels_.size(); ++i) {
+    ChannelStats& c = channel_stats_[i];
+    c.sum_abs += std::abs(channels_[i]);
+    c.max_abs = std::max(c.max_abs, std::abs(channels_[i]));
+    ++c.samples;
+  }
 }
 
 nlohmann::json MetricsObserver::Summary(const Simulation& sim) const {
@@ -257,6 +268,16 @@ nlohmann::json MetricsObserver::Summary(const Simulation& sim) const {
   summary["duration"] = sim.time();
   summary["steps"] = sim.steps_total();
   summary["links"] = links;
+  const std::vector<std::string> names = sim.engine().ChannelNames();
+  if (!names.empty()) {
+    nlohmann::json channels = nlohmann::json::object();
+    for (std::size_t i = 0; i < names.size() && i < channel_stats_.size(); ++i) {
+      const ChannelStats& c = channel_stats_[i];
+      channels[names[i]] = {{"mean_abs", c.samples ? c.sum_abs / static_cast<double>(c.samples) : 0.0},
+                            {"max_abs", c.max_abs}};
+    }
+    summary["engine_channels"] = channels;
+  }
   return summary;
 }
 

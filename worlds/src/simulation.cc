@@ -1,11 +1,13 @@
 #include "formation/worlds/simulation.h"
 
 #include <cmath>
+#include <map>
 #include <limits>
 #include <stdexcept>
 
 #include "formation/controllers/geometry.h"
 #include "formation/engine/kinematic_engine.h"
+#include "formation/worlds/engines.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
@@ -42,16 +44,35 @@ Eigen::Vector2d FormationError(FormationKind kind, const Eigen::Vector2d& q, con
 }  // namespace
 
 namespace {
-std::unique_ptr<Engine> MakeKinematicEngine(const WorldSpec& world) {
-  if (world.engine != "kinematic")
-    throw WorldError(world.source + ": unknown engine '" + world.engine + "' (known: kinematic)");
-  std::vector<BodySpec> bodies;
-  for (const RobotSpec& r : world.robots) bodies.push_back(r.body);
-  return std::make_unique<KinematicEngine>(world.time_step, bodies);
+
+std::map<std::string, EngineFactory>& Engines() {
+  static std::map<std::string, EngineFactory> engines = {
+      {"kinematic",
+       [](const WorldSpec& world) -> std::unique_ptr<Engine> {
+         std::vector<BodySpec> bodies;
+         for (const RobotSpec& r : world.robots) bodies.push_back(r.body);
+         return std::make_unique<KinematicEngine>(world.time_step, bodies);
+       }},
+  };
+  return engines;
 }
+
 }  // namespace
 
-Simulation::Simulation(const WorldSpec& world) : Simulation(world, MakeKinematicEngine(world)) {}
+void RegisterEngine(const std::string& name, EngineFactory factory) { Engines()[name] = std::move(factory); }
+
+std::unique_ptr<Engine> MakeEngine(const WorldSpec& world) {
+  auto it = Engines().find(world.engine);
+  if (it == Engines().end()) {
+    std::string known;
+    for (const auto& [name, factory] : Engines()) known += (known.empty() ? "" : ", ") + name;
+    throw WorldError(world.source + ": engine '" + world.engine + "' is not available in this program (available: " +
+                     known + ")");
+  }
+  return it->second(world);
+}
+
+Simulation::Simulation(const WorldSpec& world) : Simulation(world, MakeEngine(world)) {}
 
 Simulation::Simulation(const WorldSpec& world, std::unique_ptr<Engine> engine)
     : world_(world), engine_(std::move(engine)) {

@@ -41,6 +41,46 @@ DriveLimits ReadLimits(YamlReader& robot) {
   return limits;
 }
 
+SurfaceSpec ReadSurface(YamlReader& r, SurfaceSpec s = {}) {
+  s.friction = r.Number("friction", s.friction);
+  s.rolling_friction = r.Number("rolling_friction", s.rolling_friction);
+  s.spinning_friction = r.Number("spinning_friction", s.spinning_friction);
+  s.restitution = r.Number("restitution", s.restitution);
+  s.contact_stiffness = r.Number("contact_stiffness", s.contact_stiffness);
+  s.contact_damping = r.Number("contact_damping", s.contact_damping);
+  return s;
+}
+
+PhysicalRobotSpec ReadPhysical(YamlReader& r) {
+  PhysicalRobotSpec p;
+  p.urdf = r.String("urdf");
+  if (auto payload = r.OptionalMap("payload")) {
+    p.payload_mass = payload->Number("mass", 0.0);
+    if (payload->Has("offset")) {
+      const std::vector<double> o = payload->Numbers("offset", 3);
+      p.payload_offset = {o[0], o[1], o[2]};
+    }
+    payload->Finish();
+  }
+  if (auto drive = r.OptionalMap("drive")) {
+    if (drive->Has("wheel_radius")) p.wheel_radius = drive->Number("wheel_radius");
+    if (drive->Has("track")) p.track = drive->Number("track");
+    if (drive->Has("wheel_effort")) p.wheel_effort = drive->Number("wheel_effort");
+    drive->Finish();
+  }
+  p.caster_friction = r.Number("caster_friction", p.caster_friction);
+  p.chassis_friction = r.Number("chassis_friction", p.chassis_friction);
+  return p;
+}
+
+// Keys only a physics engine uses: an error on the kinematic engine rather
+// than silently ignored.
+void RequirePhysicsEngine(YamlReader& r, bool physics, std::initializer_list<const char*> keys) {
+  if (physics) return;
+  for (const char* key : keys)
+    if (r.Has(key)) r.Fail(key, "only with engine: bullet (the kinematic engine has no contact physics)");
+}
+
 SensorChannels ReadChannels(YamlReader& sensor, const std::string& key) {
   SensorChannels c;
   if (auto r = sensor.OptionalMap(key)) {
@@ -133,8 +173,10 @@ Pose2 ReadPlacement(YamlReader& robot, const std::vector<RobotSpec>& earlier, do
   return {cx - d * std::cos(theta), cy - d * std::sin(theta), theta};
 }
 
-RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier) {
+RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier, bool physics) {
   RobotSpec robot;
+  RequirePhysicsEngine(r, physics, {"urdf", "payload", "drive", "caster_friction", "chassis_friction"});
+  if (physics) robot.physical = ReadPhysical(r);
   robot.line = r.line();
   robot.body.name = r.String("name");
   robot.body.limits = ReadLimits(r);
@@ -310,7 +352,50 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   WorldSpec w;
   w.source = source_name;
   w.engine = r.String("engine", w.engine);
-  if (w.engine != "kinematic") r.Fail("engine", "unknown engine '" + w.engine + "' (known: kinematic)");
+  if (w.engine != "kinematic" && w.engine != "bullet")
+    r.Fail("engine", "unknown engine '" + w.engine + "' (known: kinematic, bullet)");
+  const bool physics = w.engine == "bullet";
+  RequirePhysicsEngine(r, physics, {"ground", "bumps", "physics", "package_path"});
+  if (physics) {
+    if (auto ground = r.OptionalMap("ground")) {
+      w.ground.surface = ReadSurface(*ground);
+      if (ground->Has("patches")) {
+        for (YamlReader& patch : ground->List("patches")) {
+          FrictionPatch p;
+          p.name = patch.String("name", "patch" + std::to_string(w.ground.patches.size()));
+          p.x_min = patch.Number("x_min");
+          p.y_min = patch.Number("y_min");
+          p.x_max = patch.Number("x_max");
+          p.y_max = patch.Number("y_max");
+          p.surface = ReadSurface(patch, w.ground.surface);
+          patch.Finish();
+          w.ground.patches.push_back(p);
+        }
+      }
+      ground->Finish();
+    }
+    if (r.Has("bumps")) {
+      for (YamlReader& bump : r.List("bumps")) {
+        BumpSpec b;
+        b.name = bump.String("name", "bump" + std::to_string(w.bumps.size()));
+        const std::vector<double> pose = bump.Numbers("pose", 3);
+        b.pose = {pose[0], pose[1], pose[2]};
+        b.length = bump.Number("length", b.length);
+        b.width = bump.Number("width", b.width);
+        b.height = bump.Number("height", b.height);
+        b.ramp_length = bump.Number("ramp_length", b.ramp_length);
+        b.surface = ReadSurface(bump, w.ground.surface);
+        bump.Finish();
+        w.bumps.push_back(b);
+      }
+    }
+    if (auto p = r.OptionalMap("physics")) {
+      w.solver_iterations = static_cast<int>(p->Unsigned("solver_iterations", 10));
+      w.contact_erp = p->Number("contact_erp", w.contact_erp);
+      p->Finish();
+    }
+    if (r.Has("package_path")) w.package_path = r.StringList("package_path");
+  }
   w.time_step = r.Number("time_step", w.time_step);
   if (!(w.time_step > 0.0)) r.Fail("time_step", "expected a value > 0");
   w.duration = r.Number("duration");
@@ -322,7 +407,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   w.seed = r.Unsigned("seed", w.seed);
 
   for (YamlReader& robot : r.List("robots")) {
-    RobotSpec spec = ReadRobot(robot, w.robots);
+    RobotSpec spec = ReadRobot(robot, w.robots, physics);
     robot.Finish();
     w.robots.push_back(std::move(spec));
   }
@@ -336,6 +421,19 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
       spec.body.initial = {pose[0], pose[1], pose[2]};
       spec.radius = o.Number("radius", 0.0);
       if (spec.radius < 0.0) o.Fail("radius", "expected a value >= 0");
+      RequirePhysicsEngine(o, physics, {"shape"});
+      if (auto shape = o.OptionalMap("shape")) {
+        const std::string type = shape->String("type", "cylinder");
+        if (type != "cylinder" && type != "box") shape->Fail("type", "unknown shape '" + type + "' (known: cylinder, box)");
+        spec.shape.cylinder = type == "cylinder";
+        if (shape->Has("size")) {
+          const std::vector<double> size = shape->Numbers("size", 3);
+          spec.shape.size = {size[0], size[1], size[2]};
+        }
+        spec.shape.height = shape->Number("height", spec.shape.height);
+        spec.shape.friction = shape->Number("friction", spec.shape.friction);
+        shape->Finish();
+      }
       if (o.Has("trajectory")) spec.trajectory = ReadTrajectory(o);
       o.Finish();
       w.robots.push_back(std::move(spec));

@@ -82,7 +82,14 @@ YamlReader::YamlReader(YAML::Node node, std::string file, std::string path)
   }
 }
 
-void YamlReader::Fail(const std::string& key, const std::string& what) const { FailAt(node_, key, what); }
+void YamlReader::Fail(const std::string& key, const std::string& what) const {
+  // At the key's own line when it is present, else at the map's.
+  if (!key.empty()) {
+    for (auto it = node_.begin(); it != node_.end(); ++it)
+      if (it->first.Scalar() == key) FailAt(it->first, key, what);
+  }
+  FailAt(node_, key, what);
+}
 
 void YamlReader::FailAt(const YAML::Node& at, const std::string& key, const std::string& what) const {
   const int at_line = at.Mark().line >= 0 ? at.Mark().line + 1 : line();

@@ -4,6 +4,7 @@
 
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "formation/controllers/io.h"
 
@@ -62,6 +63,11 @@ class Engine {
   virtual Odometry ReadOdometry(int body) const = 0;
   // True while the body's last command was clipped by a velocity or acceleration limit.
   virtual bool Saturated(int body) const = 0;
+  // Named scalar signals the engine measures beyond the common state (such
+  // as each wheel's slip on a physics engine), logged as columns and
+  // summarised in the run's summary. ReadChannels fills one value per name.
+  virtual std::vector<std::string> ChannelNames() const { return {}; }
+  virtual void ReadChannels(std::vector<double>& values) const { values.clear(); }
 };
 
 }  // namespace formation

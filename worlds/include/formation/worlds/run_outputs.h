@@ -29,6 +29,7 @@ class CsvLogger final : public TickObserver {
   std::FILE* file_;
   std::string buffer_;
   long long stride_;
+  std::vector<double> channels_;
 };
 
 // Streaming metrics per link over every tick, from ground-truth errors:
@@ -67,6 +68,12 @@ class MetricsObserver final : public TickObserver {
   };
   std::vector<Link> links_;
   double dt_;
+  struct ChannelStats {
+    double sum_abs = 0.0, max_abs = 0.0;
+    long long samples = 0;
+  };
+  std::vector<double> channels_;
+  std::vector<ChannelStats> channel_stats_;
 };
 
 // Formats a double as the shortest text that reads back to the same value.

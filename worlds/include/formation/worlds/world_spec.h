@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "formation/controllers/first_order_law.h"
 #include "formation/controllers/second_order_law.h"
 #include "formation/controllers/switching.h"
+#include "formation/engine/bullet_engine.h"
 #include "formation/engine/engine.h"
 #include "formation/engine/relative_sensor.h"
 #include "formation/engine/trajectory.h"
@@ -26,6 +28,25 @@ namespace formation {
 using TrajectorySpec =
     std::variant<ConstantVelocitySpec, CircleSpec, SinusoidSpec, PiecewiseSpec, WaypointsSpec>;
 
+// Physics-engine figures of a robot (engine: bullet).
+struct PhysicalRobotSpec {
+  std::string urdf;  // a shipped robot's name (turtlebot3_burger, turtlebot3_waffle_pi) or a URDF path
+  double payload_mass = 0.0;  // kg
+  std::array<double, 3> payload_offset = {0.0, 0.0, 0.05};  // m, in the root link frame
+  std::optional<double> wheel_radius, track, wheel_effort;  // override what the URDF gives
+  double caster_friction = 0.01;
+  double chassis_friction = 0.5;
+};
+
+// A solid obstacle's shape (engine: bullet); its motion must then be
+// constant (or none).
+struct ObstacleShapeSpec {
+  bool cylinder = true;
+  std::array<double, 3> size = {0.2, 0.2, 0.3};  // box: full extents, m
+  double height = 0.3;                           // cylinder, m (radius: RobotSpec::radius)
+  double friction = 0.5;
+};
+
 struct RobotSpec {
   BodySpec body;
   double d = 0.0;                       // sensor/reference point offset, m
@@ -33,6 +54,8 @@ struct RobotSpec {
   std::optional<TrajectorySpec> trajectory;
   bool obstacle = false;  // declared under `obstacles:` (a moving body, not a robot)
   double radius = 0.0;    // m, an obstacle's size (for views and clearance)
+  std::optional<PhysicalRobotSpec> physical;  // robots on a physics engine
+  ObstacleShapeSpec shape;                    // obstacles on a physics engine
   int line = 0;           // where the world file declares it (0: not from a file)
 };
 
@@ -78,6 +101,12 @@ struct LinkSpec {
 struct WorldSpec {
   std::string source = "<memory>";  // file the spec came from, for messages
   std::string engine = "kinematic";
+  // engine: bullet only.
+  GroundSpec ground;
+  std::vector<BumpSpec> bumps;
+  int solver_iterations = 10;
+  double contact_erp = 0.2;
+  std::vector<std::string> package_path;  // roots or NAME=DIR, searched for package:// URIs
   double time_step = 1e-3;    // s
   double duration = 10.0;     // s
   double control_rate = 0.0;  // Hz; 0: control at every engine step

@@ -1,0 +1,52 @@
+// formation render LOG_DIR: pictures, video and plots of a finished run,
+// re-rendered from DIR/log.csv and the world (DIR/world.yaml, a copy of the
+// world file that `formation run` leaves there) without re-simulating.
+//
+// Wiring (cli/formation_main.cc, cli/CMakeLists.txt):
+//   add render_command.cc to the formation executable, link formation::render;
+//   std::string dir; RenderOptions ro;
+//   CLI::App* render = app.add_subcommand("render", "Snapshots, video and plots of a run folder");
+//   render->add_option("dir", dir, "Run folder (holds log.csv)")->required();
+//   AddRenderOptions(*render, ro);
+//   ... if (*render) return RenderCommand(dir, ro);
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+namespace formation {
+
+struct RenderOptions {
+  std::string world;    // empty: LOG_DIR/world.yaml, then the world summary.json names
+  std::string out_dir;  // empty: LOG_DIR
+  int width = 1280;
+  int height = 720;
+  int samples = 4;      // multisample anti-aliasing (0: none)
+  double fps = 30.0;
+  double speed = 1.0;   // simulated seconds per second of video
+  bool video = true;
+  bool plots = true;
+  bool snapshots = true;
+  bool require_video = false;  // without ffmpeg: fail instead of skipping the video
+  std::vector<double> snapshot_times;  // also snapshot_t<T>.png
+  std::string camera = "follow";       // video camera: follow | whole | chase
+  std::string robot_model = "auto";    // disc | turtlebot3_burger | auto (burger meshes for metre-scale worlds)
+  double robot_radius = 0.0;           // disc radius; 0: from the formation's size
+  double trail_seconds = 0.0;          // 0: whole paths
+  std::string ffmpeg = "ffmpeg";
+  bool quiet = false;
+};
+
+// Registers --world, --out, --width, --height, --samples, --fps, --speed,
+// --no-video, --no-plots, --no-snapshots, --require-video, --snapshot T
+// (repeatable), --camera, --robot-model, --robot-radius, --trail, --ffmpeg
+// and --quiet on the subcommand.
+void AddRenderOptions(CLI::App& command, RenderOptions& options);
+
+// Returns 0 when everything asked for was written (a video skipped for lack
+// of ffmpeg is reported on stderr and is not a failure unless
+// require_video); otherwise prints "formation: error: ..." and returns 1.
+int RenderCommand(const std::string& log_dir, const RenderOptions& options);
+
+}  // namespace formation

@@ -1,0 +1,28 @@
+// The paper-style plots of a run (its figures 6-12: formation errors,
+// gamma_bar / adaptive parameters, commands, trajectories), drawn by
+// render/plots/plot_run.py with Debian's python3-matplotlib from DIR/log.csv
+// into DIR/plots/*.png.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace formation::render {
+
+struct PlotOptions {
+  std::string python;  // empty: $FORMATION_PYTHON, then /usr/bin/python3, then python3 on PATH
+  std::string script;  // empty: $FORMATION_PLOT_SCRIPT, then the source tree's render/plots/plot_run.py
+  std::string title;   // shown above each figure; empty: the folder's name
+  std::string log;     // the log to read; empty: DIR/log.csv
+};
+
+// The plot script the library was built with (after $FORMATION_PLOT_SCRIPT).
+std::string DefaultPlotScript();
+
+// Runs the script on DIR (plots go to DIR/plots/) and returns the files it
+// wrote (absolute paths).
+// Throws RenderError with the script's message when Python, matplotlib or
+// the log is missing or the script fails.
+std::vector<std::string> PlotRun(const std::string& run_dir, const PlotOptions& options = {});
+
+}  // namespace formation::render

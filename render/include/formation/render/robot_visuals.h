@@ -1,0 +1,33 @@
+// Display models of real robots, built from their mesh files, and the
+// three-robot scene the render tests and benchmarks share.
+// The robots/ module will load visuals from URDF; until a world names a URDF
+// this gives the TurtleBot3 burger its look.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "formation/render/mesh_loader.h"
+#include "formation/render/scene.h"
+
+namespace formation::render {
+
+// The folder standing in for turtlebot3_description (meshes/bases/..., with
+// its LICENSE): $FORMATION_TURTLEBOT3_DIR, then <source>/robots/turtlebot3,
+// then /work/shared/robots/turtlebot3. "" when none has the burger meshes.
+std::string FindTurtlebot3Dir();
+
+// The burger's visuals as turtlebot3_burger.urdf places them (base, two
+// tyres, the LDS), in the base_footprint frame: origin at the axle centre on
+// the ground. The base takes the body's colour; options.max_triangles is the
+// budget of the whole robot. Throws RenderError when a
+// mesh file is missing.
+std::vector<MeshPart> Turtlebot3BurgerVisual(const std::string& turtlebot3_dir,
+                                             const MeshLoadOptions& options = {.scale = 0.001, .max_triangles = 8000});
+
+// Three bodies (the given shape) at a leader-follower formation with trails,
+// ghosts, sensor wedges, a time stamp and a legend: the scene of the
+// rendering benchmark. `t` moves the formation along a circle (radius 1.5).
+RenderScene ThreeRobotScene(const BodyShape& shape, double t);
+
+}  // namespace formation::render

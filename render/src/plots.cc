@@ -1,0 +1,70 @@
+#include "formation/render/plots.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <system_error>
+
+#include "formation/render/render_error.h"
+#include "formation/render/video_writer.h"  // FindProgram
+#include "internal/process.h"
+
+#ifndef FORMATION_PLOT_SCRIPT
+#define FORMATION_PLOT_SCRIPT ""
+#endif
+
+namespace formation::render {
+
+std::string DefaultPlotScript() {
+  if (const char* env = std::getenv("FORMATION_PLOT_SCRIPT"); env && *env) return env;
+  return FORMATION_PLOT_SCRIPT;
+}
+
+std::vector<std::string> PlotRun(const std::string& run_dir, const PlotOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::string python = options.python;
+  if (python.empty()) {
+    if (const char* env = std::getenv("FORMATION_PYTHON"); env && *env) python = env;
+  }
+  // Debian's interpreter first: python3-matplotlib is installed for it, and a
+  // python3 earlier on PATH (a virtualenv, pyenv) may lack matplotlib.
+  const std::string found = python.empty() ? (FindProgram("/usr/bin/python3").empty() ? FindProgram("python3")
+                                                                                       : "/usr/bin/python3")
+                                           : FindProgram(python);
+  if (found.empty())
+    throw RenderError("plots need Python 3 with matplotlib; '" + (python.empty() ? "python3" : python) +
+                      "' was not found: install the Debian packages python3 and python3-matplotlib");
+  const std::string script = options.script.empty() ? DefaultPlotScript() : options.script;
+  if (script.empty() || !fs::is_regular_file(script, ec))
+    throw RenderError("plots: the plot script '" + script + "' was not found (set FORMATION_PLOT_SCRIPT)");
+  const std::string log = options.log.empty() ? (fs::path(run_dir) / "log.csv").string() : options.log;
+  if (!fs::is_regular_file(log, ec)) throw RenderError(log + ": no log to plot");
+  fs::create_directories(run_dir, ec);
+
+  const std::string output = (fs::path(run_dir) / ".plot_run.out").string();
+  std::vector<std::string> argv = {found, script, run_dir, "--log", log};
+  if (!options.title.empty()) {
+    argv.push_back("--title");
+    argv.push_back(options.title);
+  }
+  const internal::Child child = internal::Spawn(argv, /*pipe_stdin=*/false, output);
+  const int code = internal::Wait(child.pid);
+  const std::string text = internal::ReadTail(output, 1 << 20);
+  fs::remove(output, ec);
+  if (code != 0) {
+    std::string message = text;
+    if (message.size() > 2000) message = "..." + message.substr(message.size() - 2000);
+    throw RenderError("plots: " + script + " failed (exit " + std::to_string(code) + ")" +
+                      (code == 3 ? " because matplotlib is missing (install python3-matplotlib)" : "") +
+                      (message.empty() ? "" : ": " + message));
+  }
+  std::vector<std::string> written;
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line))
+    if (line.rfind("wrote ", 0) == 0) written.push_back(line.substr(6));
+  return written;
+}
+
+}  // namespace formation::render

@@ -1,0 +1,126 @@
+#include "formation/render/robot_visuals.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <numbers>
+
+#include "formation/render/render_error.h"
+
+#ifndef FORMATION_RENDER_SOURCE_ROOT
+#define FORMATION_RENDER_SOURCE_ROOT ""
+#endif
+
+namespace formation::render {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+bool HasBurger(const std::filesystem::path& dir) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(dir / "meshes/bases/burger_base.stl", ec);
+}
+
+Eigen::Isometry3d At(double x, double y, double z) {
+  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+  m.translation() = Eigen::Vector3d(x, y, z);
+  return m;
+}
+
+}  // namespace
+
+std::string FindTurtlebot3Dir() {
+  if (const char* env = std::getenv("FORMATION_TURTLEBOT3_DIR"); env && *env && HasBurger(env)) return env;
+  const std::string source = FORMATION_RENDER_SOURCE_ROOT;
+  if (!source.empty() && HasBurger(std::filesystem::path(source) / "robots/turtlebot3"))
+    return (std::filesystem::path(source) / "robots/turtlebot3").string();
+  if (HasBurger("/work/shared/robots/turtlebot3")) return "/work/shared/robots/turtlebot3";
+  return "";
+}
+
+std::vector<MeshPart> Turtlebot3BurgerVisual(const std::string& dir, const MeshLoadOptions& options) {
+  const std::filesystem::path root(dir);
+  // turtlebot3_burger.urdf: base_footprint -> base_link is +0.010 in z; the
+  // wheel joints' rpy (-1.57, 0, 0) and the tyre visuals' (1.57, 0, 0) cancel.
+  // The triangle budget (options.max_triangles) is for the whole robot.
+  struct Piece {
+    const char* file;
+    Eigen::Isometry3d origin;
+    Colour colour;
+    bool body_colour;
+    double share;
+  };
+  const Colour dark{0.3f, 0.3f, 0.3f, 1.0f};
+  const Piece pieces[] = {
+      {"meshes/bases/burger_base.stl", At(-0.032, 0.0, 0.010), {0.4f, 0.4f, 0.4f, 1.0f}, true, 0.5},
+      {"meshes/wheels/left_tire.stl", At(0.0, 0.080, 0.033), dark, false, 0.125},
+      {"meshes/wheels/right_tire.stl", At(0.0, -0.080, 0.033), dark, false, 0.125},
+      {"meshes/sensors/lds.stl", At(-0.032, 0.0, 0.182), dark, false, 0.25},
+  };
+  std::vector<MeshPart> parts;
+  for (const Piece& p : pieces) {
+    MeshLoadOptions o = options;
+    if (options.max_triangles > 0)
+      o.max_triangles = std::max<std::size_t>(64, static_cast<std::size_t>(p.share * options.max_triangles));
+    MeshPart part;
+    part.mesh = std::make_shared<const TriangleMesh>(LoadMeshFile((root / p.file).string(), o));
+    part.origin = p.origin;
+    part.colour = p.colour;
+    part.use_body_colour = p.body_colour;
+    parts.push_back(std::move(part));
+  }
+  return parts;
+}
+
+RenderScene ThreeRobotScene(const BodyShape& shape, double t) {
+  // The leader r1 drives a circle of radius 1.5 at 0.15 m/s; r2 keeps
+  // (l, psi) = (0.5, 2 pi / 3), r3 (0.5, -2 pi / 3), both 5 cm short of it.
+  constexpr double radius = 1.5, v = 0.15, d = 0.05;
+  auto leader = [&](double tt) {
+    const double a = v * tt / radius;
+    return Pose2{radius * std::sin(a), radius - radius * std::cos(a), a};
+  };
+  auto follower = [&](double tt, double psi, double lag) {
+    const Pose2 p = leader(tt);
+    const double l = 0.5 - lag;
+    const double cx = p.x + l * std::cos(p.theta + psi), cy = p.y + l * std::sin(p.theta + psi);
+    return Pose2{cx - d * std::cos(p.theta), cy - d * std::sin(p.theta), p.theta};
+  };
+  const double psis[3] = {0.0, 2 * kPi / 3, -2 * kPi / 3};
+  RenderScene scene;
+  scene.title = "three TurtleBot3 burgers (benchmark scene)";
+  scene.time = t;
+  for (int i = 0; i < 3; ++i) {
+    auto pose_at = [&](double tt) { return i == 0 ? leader(tt) : follower(tt, psis[i], 0.05); };
+    Body b;
+    b.name = "r" + std::to_string(i + 1);
+    b.pose = pose_at(t);
+    b.colour = PaletteColour(i);
+    b.shape = shape;
+    b.reference_offset = i == 0 ? 0.0 : d;
+    scene.bodies.push_back(b);
+    Trail trail{b.name, b.colour, {}, 2.5f};
+    for (double tt = 0.0; tt < t; tt += 0.05) trail.points.push_back({pose_at(tt).x, pose_at(tt).y});
+    trail.points.push_back({b.pose.x, b.pose.y});
+    scene.trails.push_back(std::move(trail));
+    if (i > 0) {
+      const Pose2 p = leader(t);
+      scene.ghosts.push_back({b.name, b.colour,
+                              {p.x + 0.5 * std::cos(p.theta + psis[i]), p.y + 0.5 * std::sin(p.theta + psis[i])}, 0.04});
+      scene.sensors.push_back({b.name, b.colour,
+                               {b.pose.x + d * std::cos(b.pose.theta), b.pose.y + d * std::sin(b.pose.theta), b.pose.theta},
+                               1.2, 2.0});
+    }
+    scene.legend.push_back({LegendEntry::Symbol::kBody, b.colour,
+                            b.name + (i == 0 ? ": leader (circle)" : ": l-psi to r1 (first_order, lyapunov)")});
+  }
+  scene.legend.push_back({LegendEntry::Symbol::kGhost, {0.25f, 0.25f, 0.25f, 1.0f}, "desired position of point C"});
+  scene.legend.push_back({LegendEntry::Symbol::kTrail, {0.25f, 0.25f, 0.25f, 1.0f}, "path so far"});
+  scene.legend.push_back({LegendEntry::Symbol::kSensor, {0.25f, 0.25f, 0.25f, 1.0f}, "sensor range and field of view"});
+  scene.patches.push_back({0.6, -0.4, 1.4, 0.4, {0.70f, 0.80f, 0.90f, 1.0f}});
+  scene.legend.push_back({LegendEntry::Symbol::kPatch, {0.70f, 0.80f, 0.90f, 1.0f}, "low-friction patch"});
+  scene.obstacles.push_back({Obstacle::Kind::kCylinder, {-0.6, 1.2, 0.0}, 0.12, 0.2, 0.2, 0.25});
+  return scene;
+}
+
+}  // namespace formation::render

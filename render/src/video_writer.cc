@@ -1,0 +1,120 @@
+#include "formation/render/video_writer.h"
+
+#include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <system_error>
+
+#include "formation/render/render_error.h"
+#include "internal/process.h"
+
+namespace formation::render {
+
+std::string FindProgram(const std::string& program) {
+  auto runnable = [](const std::string& p) {
+    struct stat st{};
+    return stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode) && access(p.c_str(), X_OK) == 0;
+  };
+  if (program.empty()) return "";
+  if (program.find('/') != std::string::npos) return runnable(program) ? program : "";
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path && *path ? path : "/usr/local/bin:/usr/bin:/bin");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    const std::string candidate = (dir.empty() ? "." : dir) + "/" + program;
+    if (runnable(candidate)) return candidate;
+  }
+  return "";
+}
+
+VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
+    : path_(path), tmp_path_(path + ".tmp"), log_path_(path + ".ffmpeg.log"), options_(options) {
+  if (options.width <= 0 || options.height <= 0 || options.width % 2 || options.height % 2)
+    throw RenderError(path + ": video size " + std::to_string(options.width) + "x" +
+                      std::to_string(options.height) + ": expected positive, even width and height (yuv420p)");
+  if (!(options.fps > 0.0) || !std::isfinite(options.fps))
+    throw RenderError(path + ": video frame rate must be > 0");
+  const std::string ffmpeg = FindProgram(options.ffmpeg);
+  if (ffmpeg.empty())
+    throw RenderError("video needs the ffmpeg program, which was not found (looked for '" + options.ffmpeg +
+                      "'" + (options.ffmpeg.find('/') == std::string::npos ? " on PATH" : "") +
+                      "): install the Debian package ffmpeg (scripts/setup.sh does), or render without video");
+  char fps[32], size[32];
+  std::snprintf(fps, sizeof fps, "%.6g", options.fps);
+  std::snprintf(size, sizeof size, "%dx%d", options.width, options.height);
+  const std::vector<std::string> argv = {
+      ffmpeg, "-hide_banner", "-loglevel", "error", "-y",
+      "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size, "-r", fps, "-i", "-",
+      "-c:v", "libx264", "-preset", options.preset, "-crf", std::to_string(options.crf),
+      "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", tmp_path_};
+  const internal::Child child = internal::Spawn(argv, /*pipe_stdin=*/true, log_path_);
+  pid_ = child.pid;
+  fd_ = child.stdin_fd;
+}
+
+VideoWriter::~VideoWriter() {
+  if (!finished_) Abort();
+}
+
+void VideoWriter::Abort() {
+  if (fd_ >= 0) close(fd_);
+  fd_ = -1;
+  if (pid_ > 0) {
+    kill(pid_, SIGKILL);
+    internal::Wait(pid_);
+  }
+  pid_ = -1;
+  std::error_code ec;
+  std::filesystem::remove(tmp_path_, ec);
+  std::filesystem::remove(log_path_, ec);
+  finished_ = true;
+}
+
+void VideoWriter::Write(const Image& frame) {
+  if (finished_) throw RenderError(path_ + ": the video is already finished");
+  if (frame.width != options_.width || frame.height != options_.height)
+    throw RenderError(path_ + ": frame of " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+                      " in a video of " + std::to_string(options_.width) + "x" + std::to_string(options_.height));
+  if (!internal::WriteAll(fd_, frame.rgb.data(), frame.rgb.size())) {
+    close(fd_);
+    fd_ = -1;
+    const int code = internal::Wait(pid_);
+    pid_ = -1;
+    const std::string log = internal::ReadTail(log_path_);
+    Abort();
+    throw RenderError(path_ + ": ffmpeg stopped (exit " + std::to_string(code) + ")" +
+                      (log.empty() ? "" : ": " + log));
+  }
+  ++frames_;
+}
+
+void VideoWriter::Finish() {
+  if (finished_) return;
+  close(fd_);
+  fd_ = -1;
+  const int code = internal::Wait(pid_);
+  pid_ = -1;
+  if (code != 0 || frames_ == 0) {
+    const std::string log = internal::ReadTail(log_path_);
+    Abort();
+    throw RenderError(path_ + (frames_ == 0 ? ": no frames were written" : ": ffmpeg failed (exit " +
+                                                                                std::to_string(code) + ")") +
+                      (log.empty() ? "" : ": " + log));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp_path_, path_, ec);
+  if (ec) {
+    Abort();
+    throw RenderError(path_ + ": cannot move the finished video into place: " + ec.message());
+  }
+  std::filesystem::remove(log_path_, ec);
+  finished_ = true;
+}
+
+}  // namespace formation::render

@@ -1,0 +1,77 @@
+// The differential drive of a robot model: which joints are the wheels, on
+// which side, their radius, the track, the torque and speed limits, the
+// casters and the passive joints. Found from the URDF, every figure
+// overridable. Engine-independent (a physics engine turns it into motors).
+//
+// Detection (when DriveOverrides names no wheels): a wheel is a continuous or
+// revolute joint whose axis, at rest and in the root frame, is horizontal and
+// lateral (within ~25 degrees of the root y axis), that is mounted rigidly on
+// the base (no movable joint between it and the root), and whose joint and
+// child link names do not contain "caster". Its radius comes from the child
+// link's collision geometry: a cylinder coaxial with the joint, a sphere, or
+// a mesh (largest distance of a vertex from the axis). Its side is the sign
+// of its centre's y relative to the mean y of all wheels. Several wheels per
+// side (skid steer) are allowed. The track is the distance between the mean
+// left and mean right wheel centres, measured along the root y axis.
+// Casters are links named "caster" and every link beyond a passive joint;
+// passive joints are the movable joints that are not wheels.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "formation/robots/robot_model.h"
+
+namespace formation {
+
+struct DriveOverrides {
+  // Wheel joint names. Both empty: detected. Otherwise both must be non-empty
+  // and name continuous or revolute joints.
+  std::vector<std::string> left_wheels;
+  std::vector<std::string> right_wheels;
+  std::optional<std::vector<std::string>> casters;  // caster link names; unset: detected
+  std::optional<double> wheel_radius;       // m, > 0, every wheel
+  std::optional<double> track;              // m, > 0
+  std::optional<double> wheel_effort;       // N m, > 0, per wheel; replaces the URDF's <limit effort>
+  std::optional<double> wheel_speed_limit;  // rad/s, > 0; replaces the URDF's <limit velocity>
+};
+
+enum class WheelSide { kLeft, kRight };
+
+struct WheelInfo {
+  int joint = -1;
+  int link = -1;  // the joint's child link
+  WheelSide side = WheelSide::kLeft;
+  double radius = 0.0;                               // m
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // on the axis, root frame, at rest
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();   // joint axis, root frame, unit
+  // +1 when a positive joint speed rolls the wheel forward (+x of the root
+  // frame), -1 when it rolls it backward.
+  double forward_sign = 1.0;
+  // Torque limit, N m: the override, else the URDF effort limit, else NaN (unknown).
+  double effort = std::numeric_limits<double>::quiet_NaN();
+  // Joint speed limit, rad/s: the override, else the URDF velocity limit, else infinity.
+  double speed_limit = std::numeric_limits<double>::infinity();
+};
+
+struct DriveModel {
+  std::vector<WheelInfo> wheels;  // left wheels first, then right, each in joint order
+  double track = 0.0;             // m
+  double wheel_radius = 0.0;      // m, mean over the wheels
+  // Midpoint of the mean left and mean right wheel centres, root frame: the
+  // point whose planar pose an engine reports.
+  Eigen::Vector3d axle_centre = Eigen::Vector3d::Zero();
+  std::vector<int> casters;         // link indices
+  std::vector<int> passive_joints;  // movable joints that are not wheels
+  int num_wheels(WheelSide side) const;
+};
+
+// Throws RobotError naming the model's file: no drivable wheel on a side (the
+// message lists each joint considered and why it was rejected), an override
+// naming an unknown or non-rotating joint or link, a non-positive override.
+DriveModel FindDrive(const RobotModel& model, const DriveOverrides& overrides = {});
+
+}  // namespace formation

@@ -1,0 +1,32 @@
+// Robot descriptions shipped in the project's robots/ folder: ROBOTIS
+// TurtleBot3 burger and waffle_pi (Apache-2.0, robots/turtlebot3/LICENSE;
+// provenance in robots/turtlebot3/SOURCE.txt).
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "formation/robots/drive.h"
+
+namespace formation {
+
+// Absolute path of the project's robots/ folder.
+std::string ShippedRobotsDir();
+
+// (package name, folder) of every package shipped in robots/; the URDF
+// loader searches these last (UrdfOptions::use_shipped_packages).
+std::vector<std::pair<std::string, std::string>> ShippedPackages();
+
+enum class TurtleBot3Model { kBurger, kWafflePi };
+
+// robots/turtlebot3/urdf/turtlebot3_burger.urdf or ..._waffle_pi.urdf.
+std::string TurtleBot3UrdfPath(TurtleBot3Model model);
+
+// What the TurtleBot3 URDFs leave out: their wheel joints carry no <limit>.
+// wheel_effort = 1.4 N m, the stall torque of the Dynamixel XL430-W250-T at
+// 11.1 V (ROBOTIS e-Manual), which drives each wheel directly. Wheels,
+// radius and track are detected from the URDF.
+DriveOverrides TurtleBot3DriveOverrides();
+
+}  // namespace formation

@@ -1,0 +1,269 @@
+#include "formation/robots/drive.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <sstream>
+
+namespace formation {
+namespace {
+
+constexpr double kHorizontal = 0.1;  // |axis.z| below this: horizontal (~6 degrees)
+constexpr double kLateral = 0.9;     // |axis.y| above this: lateral (~25 degrees)
+constexpr double kCoaxial = 0.95;    // |cos| between a cylinder's axis and the joint axis
+
+std::string Num(double v) {
+  std::ostringstream out;
+  out.precision(6);
+  out << v;
+  return out.str();
+}
+
+bool NamedCaster(const std::string& name) {
+  std::string lower = name;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  return lower.find("caster") != std::string::npos;
+}
+
+// True when no movable joint lies between `link` and the root.
+bool RigidToRoot(const RobotModel& model, int link) {
+  for (int l = link; model.link(l).parent_joint >= 0;) {
+    const Joint& j = model.joint(model.link(l).parent_joint);
+    if (j.movable()) return false;
+    l = j.parent_link;
+  }
+  return true;
+}
+
+struct Candidate {
+  int joint = -1;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // joint origin, root frame
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();   // root frame
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // wheel centre on the axis, root frame
+  double radius = std::numeric_limits<double>::quiet_NaN();
+  std::string reject;  // why it is not a wheel ("" if it is)
+};
+
+// Radius and centre from the wheel link's collision geometry; NaN radius if none fits.
+void MeasureWheel(const RobotModel& model, Candidate& c) {
+  const Joint& j = model.joint(c.joint);
+  const Pose3& frame = model.rest_poses()[j.child_link];
+  double best = -1.0;
+  for (const Collision& col : model.link(j.child_link).collisions) {
+    const Pose3 g = frame * col.origin;
+    double r = -1.0;
+    Eigen::Vector3d centre = g.position;
+    switch (col.geometry.type) {
+      case GeometryType::kCylinder: {
+        const Eigen::Vector3d cyl_axis = g.R().col(2);
+        if (std::abs(cyl_axis.dot(c.axis)) >= kCoaxial) r = col.geometry.radius;
+        break;
+      }
+      case GeometryType::kSphere: r = col.geometry.radius; break;
+      case GeometryType::kMesh: {
+        if (!col.geometry.mesh) break;
+        const TriangleMesh& m = *col.geometry.mesh;
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo, radial = 0.0;
+        for (std::size_t v = 0; v < m.num_vertices(); ++v) {
+          const Eigen::Vector3d p = g * m.vertex(v) - c.origin;
+          const double along = p.dot(c.axis);
+          lo = std::min(lo, along);
+          hi = std::max(hi, along);
+          radial = std::max(radial, (p - along * c.axis).norm());
+        }
+        if (m.num_vertices() > 0) {
+          r = radial;
+          centre = c.origin + 0.5 * (lo + hi) * c.axis;
+        }
+        break;
+      }
+      case GeometryType::kBox: break;
+    }
+    if (r > best) {
+      best = r;
+      // The centre is on the axis: project the geometry's centre onto it.
+      c.centre = c.origin + (centre - c.origin).dot(c.axis) * c.axis;
+    }
+  }
+  if (best > 0.0) c.radius = best;
+}
+
+Candidate MakeCandidate(const RobotModel& model, int joint) {
+  Candidate c;
+  c.joint = joint;
+  const Joint& j = model.joint(joint);
+  const Pose3& frame = model.rest_poses()[j.child_link];
+  c.origin = frame.position;
+  c.axis = (frame.rotation * j.axis).normalized();
+  c.centre = c.origin;
+  MeasureWheel(model, c);
+  return c;
+}
+
+void CheckPositive(const std::optional<double>& v, const char* field, const std::string& source) {
+  if (v && !(std::isfinite(*v) && *v > 0.0))
+    throw RobotError(source + ": DriveOverrides::" + field + " = " + Num(*v) + ": expected a finite value > 0");
+}
+
+}  // namespace
+
+int DriveModel::num_wheels(WheelSide side) const {
+  return static_cast<int>(std::count_if(wheels.begin(), wheels.end(), [side](const WheelInfo& w) { return w.side == side; }));
+}
+
+DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
+  const std::string& src = model.source();
+  CheckPositive(o.wheel_radius, "wheel_radius", src);
+  CheckPositive(o.track, "track", src);
+  CheckPositive(o.wheel_effort, "wheel_effort", src);
+  CheckPositive(o.wheel_speed_limit, "wheel_speed_limit", src);
+  if (o.left_wheels.empty() != o.right_wheels.empty())
+    throw RobotError(src + ": DriveOverrides: name both left_wheels and right_wheels, or neither");
+
+  std::vector<Candidate> left, right;
+  std::string considered;  // for the "no drivable wheels" message
+  auto note = [&considered, &model](const Candidate& c, const std::string& what) {
+    considered += (considered.empty() ? "" : "; ") + std::string("joint '") + model.joint(c.joint).name + "' " + what;
+  };
+
+  if (!o.left_wheels.empty()) {
+    auto take = [&](const std::vector<std::string>& names, const char* field, std::vector<Candidate>& out) {
+      for (const std::string& name : names) {
+        const int j = model.FindJoint(name);
+        if (j < 0) throw RobotError(src + ": DriveOverrides::" + field + ": no joint named '" + name + "'");
+        const JointType t = model.joint(j).type;
+        if (t != JointType::kContinuous && t != JointType::kRevolute)
+          throw RobotError(model.WhereJoint(j) + ": DriveOverrides::" + field + ": a wheel joint must be continuous or revolute, not " +
+                           std::string(ToString(t)));
+        out.push_back(MakeCandidate(model, j));
+      }
+    };
+    take(o.left_wheels, "left_wheels", left);
+    take(o.right_wheels, "right_wheels", right);
+  } else {
+    std::vector<Candidate> accepted;
+    for (int j = 0; j < static_cast<int>(model.joints().size()); ++j) {
+      const Joint& joint = model.joint(j);
+      if (joint.type != JointType::kContinuous && joint.type != JointType::kRevolute) continue;
+      Candidate c = MakeCandidate(model, j);
+      if (NamedCaster(joint.name) || NamedCaster(model.link(joint.child_link).name)) {
+        c.reject = "is named as a caster";
+      } else if (!RigidToRoot(model, joint.parent_link)) {
+        c.reject = "is mounted on a movable joint";
+      } else if (std::abs(c.axis.z()) >= kHorizontal) {
+        c.reject = "has an axis that is not horizontal";
+      } else if (std::abs(c.axis.y()) <= kLateral) {
+        c.reject = "has an axis that is not lateral";
+      } else if (!o.wheel_radius && !(c.radius > 0.0)) {
+        c.reject = "has no coaxial collision cylinder, sphere or loaded mesh to take a radius from";
+      }
+      if (c.reject.empty()) {
+        accepted.push_back(c);
+      } else {
+        note(c, c.reject);
+      }
+    }
+    double mean_y = 0.0;
+    for (const Candidate& c : accepted) mean_y += c.centre.y() / static_cast<double>(accepted.size());
+    for (const Candidate& c : accepted) {
+      if (c.centre.y() > mean_y + 1e-9) {
+        left.push_back(c);
+        note(c, "is a left wheel");
+      } else if (c.centre.y() < mean_y - 1e-9) {
+        right.push_back(c);
+        note(c, "is a right wheel");
+      } else {
+        note(c, "is on the centre line");
+      }
+    }
+    if (left.empty() || right.empty()) {
+      if (considered.empty()) considered = "no continuous or revolute joints";
+      throw RobotError(src + ": robot '" + model.name() + "': no drivable wheels " +
+                       (left.empty() && right.empty() ? "" : left.empty() ? "on the left " : "on the right ") +
+                       "(need continuous or revolute joints with a horizontal, lateral axis on each side): " +
+                       considered);
+    }
+  }
+
+  DriveModel d;
+  auto add = [&](const std::vector<Candidate>& side, WheelSide s) {
+    for (const Candidate& c : side) {
+      const Joint& joint = model.joint(c.joint);
+      WheelInfo w;
+      w.joint = c.joint;
+      w.link = joint.child_link;
+      w.side = s;
+      w.radius = o.wheel_radius ? *o.wheel_radius : c.radius;
+      if (!(w.radius > 0.0))
+        throw RobotError(model.WhereJoint(c.joint) + ": no wheel radius (no coaxial collision cylinder, sphere or mesh on link '" +
+                         model.link(w.link).name + "'): set DriveOverrides::wheel_radius");
+      w.centre = c.centre;
+      w.axis = c.axis;
+      // A positive spin about `axis` rolls the wheel along axis x z.
+      const double forward = c.axis.cross(Eigen::Vector3d::UnitZ()).x();
+      if (std::abs(forward) < 0.1)
+        throw RobotError(model.WhereJoint(c.joint) + ": the wheel axis does not point sideways, the wheel cannot drive the robot forward");
+      w.forward_sign = forward > 0.0 ? 1.0 : -1.0;
+      if (o.wheel_effort) {
+        w.effort = *o.wheel_effort;
+      } else if (joint.effort > 0.0) {
+        w.effort = joint.effort;
+      }
+      if (o.wheel_speed_limit) {
+        w.speed_limit = *o.wheel_speed_limit;
+      } else if (joint.velocity > 0.0) {
+        w.speed_limit = joint.velocity;
+      }
+      d.wheels.push_back(w);
+    }
+  };
+  std::sort(left.begin(), left.end(), [](const Candidate& a, const Candidate& b) { return a.joint < b.joint; });
+  std::sort(right.begin(), right.end(), [](const Candidate& a, const Candidate& b) { return a.joint < b.joint; });
+  add(left, WheelSide::kLeft);
+  add(right, WheelSide::kRight);
+
+  Eigen::Vector3d mean_left = Eigen::Vector3d::Zero(), mean_right = Eigen::Vector3d::Zero();
+  double radius_sum = 0.0;
+  for (const WheelInfo& w : d.wheels) {
+    (w.side == WheelSide::kLeft ? mean_left : mean_right) += w.centre;
+    radius_sum += w.radius;
+  }
+  mean_left /= static_cast<double>(left.size());
+  mean_right /= static_cast<double>(right.size());
+  d.wheel_radius = radius_sum / static_cast<double>(d.wheels.size());
+  d.axle_centre = 0.5 * (mean_left + mean_right);
+  d.track = o.track ? *o.track : mean_left.y() - mean_right.y();
+  if (!(d.track > 0.0))
+    throw RobotError(src + ": robot '" + model.name() + "': the left wheels are not to the left (+y) of the right wheels (track " +
+                     Num(d.track) + " m): check DriveOverrides::left_wheels/right_wheels or set track");
+
+  // Passive joints, and the casters: named links, and every link beyond a passive joint.
+  std::vector<char> is_wheel_joint(model.joints().size(), 0), is_wheel_link(model.links().size(), 0);
+  for (const WheelInfo& w : d.wheels) {
+    is_wheel_joint[w.joint] = 1;
+    is_wheel_link[w.link] = 1;
+  }
+  for (int j = 0; j < static_cast<int>(model.joints().size()); ++j)
+    if (model.joint(j).movable() && !is_wheel_joint[j]) d.passive_joints.push_back(j);
+  if (o.casters) {
+    for (const std::string& name : *o.casters) {
+      const int l = model.FindLink(name);
+      if (l < 0) throw RobotError(src + ": DriveOverrides::casters: no link named '" + name + "'");
+      d.casters.push_back(l);
+    }
+  } else {
+    for (int l = 0; l < static_cast<int>(model.links().size()); ++l) {
+      if (is_wheel_link[l]) continue;
+      bool caster = NamedCaster(model.link(l).name);
+      for (int k = l; !caster && model.link(k).parent_joint >= 0;) {
+        const int pj = model.link(k).parent_joint;
+        if (model.joint(pj).movable() && !is_wheel_joint[pj]) caster = true;
+        k = model.joint(pj).parent_link;
+      }
+      if (caster) d.casters.push_back(l);
+    }
+  }
+  return d;
+}
+
+}  // namespace formation

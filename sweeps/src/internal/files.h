@@ -1,0 +1,35 @@
+// Files of a sweep folder: whole-file reads, atomic writes, run records.
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+namespace formation::internal {
+
+// The file's bytes, or nullopt when it cannot be read.
+std::optional<std::string> ReadFile(const std::string& path);
+
+// Writes through a temporary file unique to this process and call
+// (PATH.tmp.<pid>.<n>), then renames it over PATH: readers see the old file
+// or the new one, never part of one, even when several processes write the
+// same PATH at once.
+void WriteFileAtomic(const std::string& path, const std::string& contents);
+
+// DIR/runs/<id>.json for a run id.
+std::string RunRecordPath(const std::string& dir, std::size_t id);
+
+// The run records in DIR/runs/ by id. A file that is not valid JSON (left
+// by a disk failure, say) is skipped, as if the run had not finished; a
+// record of another sweep (fingerprint) is an error.
+std::map<std::size_t, nlohmann::ordered_json> ReadRunRecords(const std::string& dir, const std::string& fingerprint);
+
+// DIR/sweep.json, or throws WorldError when DIR is not a sweep folder.
+nlohmann::ordered_json ReadSweepMetadata(const std::string& dir);
+
+// A record without what may differ between two runs of the same id (wall time).
+nlohmann::ordered_json Comparable(nlohmann::ordered_json record);
+
+}  // namespace formation::internal

@@ -1,0 +1,98 @@
+#include "formation/sweeps/slurm.h"
+
+#include <filesystem>
+
+#include "formation/worlds/world_file.h"
+#include "internal/files.h"
+
+namespace formation {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One word for the shell.
+std::string Quote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) {
+    if (c == '\'') out += "'\\''";
+    else out.push_back(c);
+  }
+  return out + "'";
+}
+
+// #SBATCH lines are not shell: they cannot quote.
+void CheckSbatchWord(const std::string& what, const std::string& s) {
+  if (s.find_first_of(" \t\n\"'%#") != std::string::npos)
+    throw WorldError(what + " '" + s + "': an #SBATCH line cannot hold spaces, quotes, '%' or '#'; choose another");
+}
+
+std::string JobName(const SweepSpec& sweep) {
+  std::string name = "sweep-" + sweep.name;
+  for (char& c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
+  return name;
+}
+
+}  // namespace
+
+SlurmScripts MakeSlurmScripts(const SweepSpec& sweep, const SlurmOptions& options) {
+  if (options.shards < 1) throw WorldError("--shards: expected at least one shard");
+  if (options.cpus_per_task < 1) throw WorldError("--cpus-per-task: expected at least one CPU");
+  CheckSbatchWord("--out", options.out_dir);
+  if (!options.time_limit.empty()) CheckSbatchWord("--time", options.time_limit);
+  if (!options.partition.empty()) CheckSbatchWord("--partition", options.partition);
+  const std::string dir = options.out_dir;
+  const std::string n = std::to_string(options.shards);
+  const std::string header_options =
+      (options.time_limit.empty() ? "" : "#SBATCH --time=" + options.time_limit + "\n") +
+      (options.partition.empty() ? "" : "#SBATCH --partition=" + options.partition + "\n");
+
+  SlurmScripts s;
+  s.array = "#!/bin/bash\n"
+            "# Sweep " + sweep.name + " (" + std::to_string(sweep.num_runs()) + " runs) as a Slurm job array: task I\n"
+            "# runs shard I of " + n + " (the runs whose id % " + n + " == I) into " + dir + "/shards/I.\n"
+            "# A resubmitted task resumes: runs already finished are kept. Submit, then merge\n"
+            "# when every task has ended:\n"
+            "#   jid=$(sbatch --parsable " + Quote(dir + "/sweep.sbatch") + ")\n"
+            "#   sbatch --dependency=afterany:$jid " + Quote(dir + "/merge.sbatch") + "\n"
+            "#SBATCH --job-name=" + JobName(sweep) + "\n"
+            "#SBATCH --array=0-" + std::to_string(options.shards - 1) + "\n"
+            "#SBATCH --cpus-per-task=" + std::to_string(options.cpus_per_task) + "\n"
+            "#SBATCH --output=" + dir + "/slurm/%A_%a.out\n" + header_options +
+            "set -eu\n"
+            "exec " + Quote(options.formation) + " sweep " + Quote(options.sweep_file) + " --out " + Quote(dir) +
+            "/shards/\"${SLURM_ARRAY_TASK_ID}\" --shards " + n + " --jobs \"${SLURM_CPUS_PER_TASK:-" +
+            std::to_string(options.cpus_per_task) + "}\"" + (options.keep_logs ? " --keep-logs" : "") + "\n";
+
+  std::string shards;
+  for (int i = 0; i < options.shards; ++i) {
+    shards.push_back(' ');
+    shards += Quote(dir + "/shards/" + std::to_string(i));
+  }
+  s.merge = "#!/bin/bash\n"
+            "# Joins the shards of sweep " + sweep.name + " into " + dir + " (results.csv, summary.md).\n"
+            "#SBATCH --job-name=" + JobName(sweep) + "-merge\n"
+            "#SBATCH --cpus-per-task=1\n"
+            "#SBATCH --output=" + dir + "/slurm/%j_merge.out\n" + header_options +
+            "set -eu\n"
+            "exec " + Quote(options.formation) + " sweep --merge" + shards + " --out " + Quote(dir) + "\n";
+  return s;
+}
+
+std::string WriteSlurmScripts(const SweepSpec& sweep, const SlurmOptions& options) {
+  const SlurmScripts scripts = MakeSlurmScripts(sweep, options);
+  const fs::path dir(options.out_dir);
+  std::error_code ec;
+  fs::create_directories(dir / "slurm", ec);
+  if (ec) throw std::runtime_error(options.out_dir + ": cannot create the output folder: " + ec.message());
+  const fs::path array = dir / "sweep.sbatch", merge = dir / "merge.sbatch";
+  internal::WriteFileAtomic(array.string(), scripts.array);
+  internal::WriteFileAtomic(merge.string(), scripts.merge);
+  const auto exec = fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                    fs::perms::others_exec;
+  fs::permissions(array, exec, ec);
+  fs::permissions(merge, exec, ec);
+  return array.string();
+}
+
+}  // namespace formation

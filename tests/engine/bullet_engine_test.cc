@@ -1,0 +1,509 @@
+#include "formation/engine/bullet_engine.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "formation/controllers/geometry.h"
+#include "formation/engine/kinematic_engine.h"
+#include "formation/robots/urdf.h"
+#include "../robots/test_urdfs.h"
+
+namespace formation {
+namespace {
+
+constexpr double kDt = 1e-3;
+
+Command Vel(double v, double w) { return {Command::Mode::kVelocity, v, w}; }
+
+BulletWorldSpec Burgers(std::vector<Pose2> poses) {
+  BulletWorldSpec spec;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    std::string name = "r";
+    name += std::to_string(i);
+    spec.robots.push_back(TurtleBot3RobotSpec(name, poses[i]));
+  }
+  return spec;
+}
+
+void RunFor(BulletEngine& e, double seconds) {
+  const long long n = std::llround(seconds / e.time_step());
+  for (long long k = 0; k < n; ++k) e.Step();
+}
+
+double Distance(const Pose2& a, const Pose2& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+// ---- the drive against the unicycle model ---------------------------------
+
+// A burger already rolling at (0.2 m/s, 0.5 rad/s), held for 10 s on mu = 1,
+// against the exact unicycle arc from the same pose. Measured (10 solver
+// iterations, 1 kHz): 0.34 mm and 0.9 mrad; bounds: 3 mm and 5 mrad.
+TEST(BulletEngine, FollowsTheUnicycleModelOnHighFriction) {
+  BulletWorldSpec spec = Burgers({{0.5, -0.2, 0.3}});
+  spec.robots[0].body.v0 = 0.2;
+  spec.robots[0].body.w0 = 0.5;
+  BulletEngine e(spec);
+  e.ApplyCommand(0, Vel(0.2, 0.5));
+  Pose2 ref = spec.robots[0].body.initial;
+  double pos_err = 0.0, heading_err = 0.0;
+  for (int k = 0; k < 10000; ++k) {
+    e.Step();
+    ref = IntegrateUnicycle(ref, 0.2, 0.5, kDt);
+    const BodyState s = e.State(0);
+    pos_err = std::max(pos_err, Distance(s.pose, ref));
+    heading_err = std::max(heading_err, std::abs(WrapAngle(s.pose.theta - ref.theta)));
+  }
+  EXPECT_LT(pos_err, 3e-3);
+  EXPECT_LT(heading_err, 5e-3);
+  const BodyState s = e.State(0);
+  EXPECT_NEAR(s.v, 0.2, 2e-3);  // 1 %
+  EXPECT_NEAR(s.w, 0.5, 5e-3);
+  const Odometry odo = e.ReadOdometry(0);
+  EXPECT_NEAR(odo.v, 0.2, 2e-3);
+  EXPECT_NEAR(odo.w, 0.5, 5e-3);
+}
+
+// From rest the robot needs a few tens of milliseconds to reach the
+// commanded speeds (friction-limited acceleration) and then tracks them:
+// measured 9 mm and 13 mrad behind the ideal unicycle after 10 s (all of it
+// from the start-up); bounds: 2 cm and 30 mrad.
+TEST(BulletEngine, FromRestLagsTheUnicycleOnlyByItsStartUp) {
+  BulletEngine e(Burgers({{0, 0, 0}}));
+  e.ApplyCommand(0, Vel(0.2, 0.5));
+  Pose2 ref;
+  for (int k = 0; k < 10000; ++k) {
+    e.Step();
+    ref = IntegrateUnicycle(ref, 0.2, 0.5, kDt);
+  }
+  EXPECT_LT(Distance(e.State(0).pose, ref), 0.02);
+  EXPECT_LT(std::abs(WrapAngle(e.State(0).pose.theta - ref.theta)), 0.03);
+}
+
+// (0, 1 rad/s) for 3 s: the axle centre stays put (measured 0.2 mm, bound
+// 3 mm) and the yaw rate matches (measured within 0.1 %, bound 2 %).
+TEST(BulletEngine, TurnsInPlace) {
+  BulletEngine e(Burgers({{1.0, 2.0, 0.0}}));
+  e.ApplyCommand(0, Vel(0.0, 1.0));
+  double max_offset = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    e.Step();
+    max_offset = std::max(max_offset, Distance(e.State(0).pose, {1.0, 2.0, 0.0}));
+  }
+  EXPECT_LT(max_offset, 3e-3);
+  EXPECT_NEAR(e.State(0).w, 1.0, 0.02);
+  EXPECT_NEAR(e.State(0).v, 0.0, 1e-3);
+  // About 3 rad turned, less the start-up lag (measured 3 mrad).
+  EXPECT_NEAR(WrapAngle(e.State(0).pose.theta - 3.0), 0.0, 0.02);
+}
+
+// Driven, then commanded to stop: after a 0.5 s braking window, the next 3 s
+// move the axle centre by less than 0.5 mm and the heading by less than
+// 1 mrad (measured: micrometres); the encoders read zero.
+TEST(BulletEngine, DoesNotCreepWhenStopped) {
+  BulletEngine e(Burgers({{0, 0, 0}}));
+  e.ApplyCommand(0, Vel(0.2, 0.3));
+  RunFor(e, 1.0);
+  e.ApplyCommand(0, Vel(0.0, 0.0));
+  RunFor(e, 0.5);
+  const Pose2 stopped = e.State(0).pose;
+  RunFor(e, 3.0);
+  EXPECT_LT(Distance(e.State(0).pose, stopped), 5e-4);
+  EXPECT_LT(std::abs(WrapAngle(e.State(0).pose.theta - stopped.theta)), 1e-3);
+  EXPECT_NEAR(e.ReadOdometry(0).v, 0.0, 1e-4);
+  EXPECT_NEAR(e.State(0).v, 0.0, 1e-4);
+}
+
+// Two burgers side by side, one on a patch with mu = 0.05, the other on the
+// default mu = 1, both given a step to 0.22 m/s. The motors spin the wheels
+// up in milliseconds; on mu = 0.05 the body can accelerate at most at
+// mu g = 0.49 m/s^2, so over 0.05..0.25 s the wheels slip: slip ratio
+// (rim - ground) / rim measured ~0.6, bound > 0.3. On mu = 1 the same
+// window shows rolling: measured < 0.01, bound < 0.05.
+TEST(BulletEngine, WheelsSlipOnALowFrictionPatch) {
+  BulletWorldSpec spec = Burgers({{0, 0, 0}, {0, 2, 0}});
+  FrictionPatch ice;
+  ice.name = "ice";
+  ice.x_min = -1.0;
+  ice.x_max = 1.0;
+  ice.y_min = -0.5;
+  ice.y_max = 0.5;
+  ice.surface.friction = 0.05;
+  spec.ground.patches.push_back(ice);
+  BulletEngine e(spec);
+  e.ApplyCommand(0, Vel(0.22, 0.0));
+  e.ApplyCommand(1, Vel(0.22, 0.0));
+  RunFor(e, 0.05);
+  double ice_ratio = 0.0, grip_ratio = 0.0, odo_minus_truth = 0.0;
+  int samples = 0;
+  for (int k = 0; k < 200; ++k, ++samples) {
+    e.Step();
+    for (int w = 0; w < e.num_wheels(0); ++w) {
+      ice_ratio += e.Slip(0, w).slip_ratio / e.num_wheels(0);
+      grip_ratio += std::abs(e.Slip(1, w).slip_ratio) / e.num_wheels(1);
+    }
+    odo_minus_truth += e.ReadOdometry(0).v - e.State(0).v;
+  }
+  ice_ratio /= samples;
+  grip_ratio /= samples;
+  EXPECT_GT(ice_ratio, 0.3);
+  EXPECT_LT(grip_ratio, 0.05);
+  // The encoders report the spinning wheels, not the ground speed.
+  EXPECT_GT(odo_minus_truth / samples, 0.05);
+  // The slip is longitudinal: the wheels do not slide sideways.
+  EXPECT_LT(std::abs(e.Slip(0, 0).lateral_speed), 0.01);
+  // Commanded and measured rim speeds agree (the motor is strong enough).
+  EXPECT_NEAR(e.Slip(0, 0).rim_speed, e.Slip(0, 0).commanded_rim_speed, 1e-3);
+  EXPECT_NEAR(e.Slip(0, 0).commanded_rim_speed, 0.22, 1e-12);
+}
+
+// Head-on at 0.2 m/s from 0.6 m apart for 3 s: without contact they would
+// meet at 1.5 s and end swapped, 0.6 m apart. Their fronts are 38 mm ahead
+// of the axle (chassis box and lidar), so their axle centres cannot come
+// closer than ~76 mm; bound 60 mm, and they never swap sides.
+TEST(BulletEngine, TwoRobotsDrivenIntoEachOtherCollide) {
+  BulletEngine e(Burgers({{-0.3, 0, 0}, {0.3, 0, std::numbers::pi}}));
+  e.ApplyCommand(0, Vel(0.2, 0.0));
+  e.ApplyCommand(1, Vel(0.2, 0.0));
+  double closest = 1.0;
+  for (int k = 0; k < 3000; ++k) {
+    e.Step();
+    closest = std::min(closest, Distance(e.State(0).pose, e.State(1).pose));
+    ASSERT_LT(e.State(0).pose.x, e.State(1).pose.x) << "passed through at t = " << e.time();
+  }
+  EXPECT_GT(closest, 0.06);
+  EXPECT_LT(closest, 0.1);  // and they did touch
+}
+
+// ---- obstacles, bumps, payload ----------------------------------------------
+
+// A static box across the path stops a robot driving at it for 4 s.
+TEST(BulletEngine, StaticObstaclesStopRobots) {
+  BulletWorldSpec spec = Burgers({{0, 0, 0}});
+  ObstacleSpec wall;
+  wall.name = "wall";
+  wall.size = {0.1, 1.0, 0.3};
+  wall.pose = {0.5, 0.0, 0.0};
+  spec.obstacles.push_back(wall);
+  BulletEngine e(spec);
+  e.ApplyCommand(0, Vel(0.2, 0.0));
+  RunFor(e, 4.0);
+  // The wall's face is at x = 0.45; the robot's front is 38 mm ahead of its axle.
+  EXPECT_LT(e.State(0).pose.x, 0.45 - 0.03);
+  EXPECT_GT(e.State(0).pose.x, 0.3);
+}
+
+// A kinematic box moving at +0.2 m/s keeps its velocity and shoves a
+// standing robot ahead of it.
+TEST(BulletEngine, MovingObstaclesMoveAtTheirVelocityAndPushRobots) {
+  BulletWorldSpec spec = Burgers({{0.3, 0, std::numbers::pi / 2}});
+  ObstacleSpec box;
+  box.name = "box";
+  box.size = {0.2, 0.4, 0.2};
+  box.pose = {-0.2, 0.0, 0.0};
+  box.velocity = {0.2, 0.0};
+  spec.obstacles.push_back(box);
+  BulletEngine e(spec);
+  ASSERT_EQ(e.num_obstacles(), 1);
+  RunFor(e, 3.0);
+  EXPECT_NEAR(e.Obstacle(0).pose.x, -0.2 + 0.2 * 3.0, 1e-9);
+  EXPECT_DOUBLE_EQ(e.Obstacle(0).vx, 0.2);
+  // Contact at ~1.25 s (box face at x = -0.1 + 0.2 t meets the robot's side
+  // at x = 0.3 - 0.09): pushed ~0.35 m by t = 3 s.
+  EXPECT_GT(e.State(0).pose.x, 0.5);
+}
+
+// A 1 cm ramp bump (5 cm ramps, 10 cm top) across the path: the robot
+// climbs it (its base rises by about the bump's height) and crosses it.
+TEST(BulletEngine, RobotsDriveOverBumps) {
+  BulletWorldSpec spec = Burgers({{0, 0, 0}});
+  BumpSpec bump;
+  bump.name = "bump";
+  bump.pose = {0.4, 0.0, 0.0};
+  bump.length = 0.1;
+  bump.width = 1.0;
+  bump.height = 0.01;
+  bump.ramp_length = 0.05;
+  spec.bumps.push_back(bump);
+  BulletEngine e(spec);
+  e.ApplyCommand(0, Vel(0.2, 0.0));
+  double top = 0.0;
+  for (int k = 0; k < 5000; ++k) {
+    e.Step();
+    top = std::max(top, e.RootPose(0).position.z());
+  }
+  EXPECT_GT(top, 0.006);
+  EXPECT_LT(top, 0.02);
+  EXPECT_GT(e.State(0).pose.x, 0.7);                // past the bump (ends at x = 0.5)
+  EXPECT_LT(std::abs(e.State(0).pose.y), 0.02);     // and still on course
+  EXPECT_LT(e.RootPose(0).position.z(), 0.002);     // back on the ground
+}
+
+// Rolling and spinning friction come from the patch under the wheels. With
+// weak motors (0.01 and 0.05 N m), a patch with rolling friction 0.01 m
+// (resisting ~0.04 N m per wheel at ~4 N load) holds a robot that drives
+// freely beside it (measured 0.165 m in 1 s), and spinning friction 0.05 m
+// stops a turn in place that succeeds off the patch (measured 0.99 rad).
+TEST(BulletEngine, RollingAndSpinningFrictionComeFromThePatch) {
+  for (const bool spinning : {false, true}) {
+    BulletWorldSpec spec = Burgers({{0, 0, 0}, {0, 1, 0}});
+    for (BulletRobotSpec& r : spec.robots) r.drive.wheel_effort = spinning ? 0.05 : 0.01;
+    FrictionPatch p;
+    p.x_min = p.y_min = -0.5;
+    p.x_max = p.y_max = 0.5;
+    (spinning ? p.surface.spinning_friction : p.surface.rolling_friction) = spinning ? 0.05 : 0.01;
+    spec.ground.patches.push_back(p);
+    BulletEngine e(spec);
+    const Command c = spinning ? Vel(0.0, 1.0) : Vel(0.2, 0.0);
+    e.ApplyCommand(0, c);
+    e.ApplyCommand(1, c);
+    RunFor(e, 1.0);
+    if (spinning) {
+      EXPECT_LT(std::abs(e.State(0).pose.theta), 0.05);
+      EXPECT_GT(e.State(1).pose.theta, 0.9);
+    } else {
+      EXPECT_LT(e.State(0).pose.x, 0.01);
+      EXPECT_GT(e.State(1).pose.x, 0.15);
+    }
+  }
+}
+
+// A soft ground (contact spring 2e4 N/m per contact point, damped) lets
+// the robot sink: the ~10 N weight over its three or four contact points
+// gives a few tenths of a millimetre (measured 0.24 mm); rigid ground: none.
+TEST(BulletEngine, ContactStiffnessMakesTheGroundSoft) {
+  BulletWorldSpec spec = Burgers({{0, 0, 0}, {0, 1, 0}});
+  FrictionPatch mud;
+  mud.x_min = -0.5;
+  mud.x_max = 0.5;
+  mud.y_min = -0.5;
+  mud.y_max = 0.5;
+  mud.surface.contact_stiffness = 2e4;
+  mud.surface.contact_damping = 200.0;
+  spec.ground.patches.push_back(mud);
+  BulletEngine e(spec);
+  RunFor(e, 1.0);
+  EXPECT_LT(e.RootPose(0).position.z(), -1e-4);
+  EXPECT_GT(e.RootPose(0).position.z(), -3e-3);
+  EXPECT_GT(e.RootPose(1).position.z(), -5e-5);
+}
+
+// Payload: the mass reports it, and a burger carrying 2 kg still drives as
+// commanded (measured within 0.5 % of 0.2 m/s).
+TEST(BulletEngine, PayloadAddsMassAndTheRobotStillDrives) {
+  BulletWorldSpec spec = Burgers({{0, 0, 0}, {0, 1, 0}});
+  spec.robots[1].payload_mass = 2.0;
+  BulletEngine e(spec);
+  EXPECT_NEAR(e.mass(1) - e.mass(0), 2.0, 1e-12);
+  EXPECT_NEAR(e.mass(0), e.model(0).total_mass(), 1e-12);
+  e.ApplyCommand(1, Vel(0.2, 0.0));
+  RunFor(e, 2.0);
+  EXPECT_NEAR(e.State(1).v, 0.2, 2e-3);
+  EXPECT_NEAR(e.State(1).pose.x, 0.4, 0.01);
+}
+
+// ---- limits, state, models ----------------------------------------------------
+
+TEST(BulletEngine, LimitsClipCommandsAndSaturationIsReported) {
+  BulletWorldSpec spec = Burgers({{0, 0, 0}, {0, 1, 0}});
+  spec.robots[1].body.limits.a_max = 0.5;
+  BulletEngine e(spec);
+  e.ApplyCommand(0, Vel(1.0, 0.0));  // beyond v_max = 0.22
+  e.ApplyCommand(1, Vel(0.2, 0.0));  // ramped at 0.5 m/s^2
+  e.Step();
+  EXPECT_TRUE(e.Saturated(0));
+  EXPECT_TRUE(e.Saturated(1));
+  EXPECT_NEAR(e.Reference(0).v, 0.22, 1e-12);
+  EXPECT_NEAR(e.Reference(1).v, 0.5 * kDt, 1e-12);
+  RunFor(e, 1.0);
+  EXPECT_FALSE(e.Saturated(1));  // reached 0.2 after 0.4 s
+  EXPECT_NEAR(e.State(0).v, 0.22, 2e-3);
+  EXPECT_NEAR(e.State(1).v, 0.2, 2e-3);
+  // Acceleration commands integrate into the speed the wheels track.
+  e.ApplyCommand(1, {Command::Mode::kAcceleration, -0.1, 0.0});
+  RunFor(e, 1.0);
+  EXPECT_NEAR(e.Reference(1).v, 0.1, 1e-9);
+  EXPECT_NEAR(e.State(1).v, 0.1, 3e-3);
+}
+
+TEST(BulletEngine, StateIsTheAxleCentreOnTheGround) {
+  BulletWorldSpec spec = Burgers({{1.5, -0.5, 2.0}});
+  spec.robots.push_back(TurtleBot3RobotSpec("w", {-1, 1, -1.0}, TurtleBot3Model::kWafflePi));
+  BulletEngine e(spec);
+  for (int i = 0; i < 2; ++i) {
+    const BodyState s = e.State(i);
+    EXPECT_NEAR(s.pose.x, spec.robots[i].body.initial.x, 1e-9);
+    EXPECT_NEAR(s.pose.y, spec.robots[i].body.initial.y, 1e-9);
+    EXPECT_NEAR(s.pose.theta, spec.robots[i].body.initial.theta, 1e-9);
+    EXPECT_NEAR(e.RootPose(i).position.z(), 0.0, 1e-6);  // wheels on the ground (to a micrometre)
+  }
+  EXPECT_NEAR(e.drive(1).track, 0.288, 1e-12);
+  // Link poses: the left wheel is 80 mm to the robot's left, 33 mm up.
+  const int wheel = e.model(0).FindLink("wheel_left_link");
+  const Eigen::Vector3d p = e.LinkPose(0, wheel).position;
+  EXPECT_NEAR(p.x(), 1.5 - 0.08 * std::sin(2.0), 1e-6);
+  EXPECT_NEAR(p.y(), -0.5 + 0.08 * std::cos(2.0), 1e-6);
+  EXPECT_NEAR(p.z(), 0.033, 1e-6);
+  // Settles onto its caster within a millimetre, heading unchanged.
+  RunFor(e, 0.5);
+  EXPECT_LT(Distance(e.State(0).pose, spec.robots[0].body.initial), 1e-3);
+  EXPECT_NEAR(e.State(0).pose.theta, 2.0, 1e-3);
+}
+
+TEST(BulletEngine, StartsAtTheGivenSpeeds) {
+  BulletWorldSpec spec = Burgers({{0, 0, 0}});
+  spec.robots[0].body.v0 = 0.15;
+  spec.robots[0].body.w0 = -0.4;
+  BulletEngine e(spec);
+  EXPECT_NEAR(e.State(0).v, 0.15, 1e-9);
+  EXPECT_NEAR(e.State(0).w, -0.4, 1e-9);
+  EXPECT_NEAR(e.ReadOdometry(0).v, 0.15, 1e-9);
+  EXPECT_NEAR(e.ReadOdometry(0).w, -0.4, 1e-9);
+}
+
+// A robot from an inline URDF with two wheels per side and axes of both
+// signs drives straight and turns.
+TEST(BulletEngine, DrivesASkidSteerRobot) {
+  BulletWorldSpec spec;
+  BulletRobotSpec r;
+  r.body.name = "skid";
+  r.model = ParseRobotModel(testing::SkidSteerUrdf(), "/tmp");
+  spec.robots.push_back(r);
+  BulletEngine e(spec);
+  EXPECT_EQ(e.num_wheels(0), 4);
+  e.ApplyCommand(0, Vel(0.2, 0.0));
+  RunFor(e, 2.0);
+  EXPECT_NEAR(e.State(0).v, 0.2, 5e-3);
+  EXPECT_NEAR(e.State(0).pose.x, 0.4, 0.02);
+  EXPECT_NEAR(e.State(0).pose.y, 0.0, 0.01);
+  // Turning in place a skid steer drags its wheels sideways: it turns, but
+  // slower than the unicycle model says (measured 0.23 rad/s for 1 rad/s).
+  e.ApplyCommand(0, Vel(0.0, 1.0));
+  RunFor(e, 1.0);
+  EXPECT_GT(e.State(0).w, 0.1);
+  EXPECT_LT(e.State(0).w, 1.0);
+  EXPECT_GT(e.State(0).pose.theta, 0.1);
+}
+
+TEST(BulletEngine, DrivesAWheelWithANegativeAxis) {
+  BulletWorldSpec spec;
+  BulletRobotSpec r;
+  r.body.name = "diff";
+  r.model = ParseRobotModel(testing::DiffDriveUrdf(), "/tmp");
+  spec.robots.push_back(r);
+  BulletEngine e(spec);
+  e.ApplyCommand(0, Vel(0.2, 0.5));
+  RunFor(e, 2.0);
+  EXPECT_NEAR(e.State(0).v, 0.2, 4e-3);
+  EXPECT_NEAR(e.State(0).w, 0.5, 0.02);
+  EXPECT_NEAR(e.ReadOdometry(0).w, 0.5, 0.02);
+}
+
+// ---- bad input ------------------------------------------------------------------
+
+std::string InvalidArgument(const BulletWorldSpec& spec) {
+  try {
+    BulletEngine e(spec);
+  } catch (const std::invalid_argument& ex) {
+    return ex.what();
+  }
+  return "";
+}
+
+TEST(BulletEngine, BadSpecsNameTheFieldAndTheValue) {
+  BulletWorldSpec s = Burgers({{0, 0, 0}});
+  s.time_step = 0.0;
+  EXPECT_EQ(InvalidArgument(s), "bullet world: time_step = 0: expected a finite value > 0");
+  s = Burgers({{0, 0, 0}});
+  s.robots[0].payload_mass = -1.0;
+  EXPECT_EQ(InvalidArgument(s), "bullet world: robots[0] 'r0': payload_mass = -1: expected a finite value >= 0");
+  s = Burgers({{0, 0, 0}});
+  s.ground.patches.push_back({"p", 1.0, 0.0, 0.5, 1.0, {}});
+  EXPECT_NE(InvalidArgument(s).find("ground.patches[0] 'p': x_max = 0.5: expected a value > x_min = 1"),
+            std::string::npos);
+  s = Burgers({{0, 0, 0}});
+  s.ground.surface.restitution = 2.0;
+  EXPECT_NE(InvalidArgument(s).find("ground.surface: restitution = 2"), std::string::npos);
+  s = Burgers({{0, 0, 0}, {1, 0, 0}});
+  s.robots[1].body.name = "r0";
+  EXPECT_NE(InvalidArgument(s).find("'r0' is used twice"), std::string::npos);
+  s = Burgers({{0, 0, 0}});
+  s.robots[0].model = nullptr;
+  EXPECT_NE(InvalidArgument(s).find("model: missing"), std::string::npos);
+  s = Burgers({{0, 0, 0}});
+  s.robots[0].body.disturbance.v = 0.1;
+  EXPECT_NE(InvalidArgument(s).find("robots[0] 'r0': body.disturbance: not supported"), std::string::npos);
+  s = Burgers({{0, 0, 0}});
+  s.solver_iterations = 0;
+  EXPECT_NE(InvalidArgument(s).find("solver_iterations = 0"), std::string::npos);
+}
+
+TEST(BulletEngine, AWheelWithoutATorqueLimitIsARobotError) {
+  BulletWorldSpec spec = Burgers({{0, 0, 0}});
+  spec.robots[0].drive = DriveOverrides{};  // the TurtleBot3 URDF has no <limit effort>
+  try {
+    BulletEngine e(spec);
+    FAIL() << "no error";
+  } catch (const RobotError& ex) {
+    const std::string msg = ex.what();
+    EXPECT_NE(msg.find("turtlebot3_burger.urdf"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("wheel_left_joint"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("DriveOverrides::wheel_effort"), std::string::npos) << msg;
+  }
+}
+
+TEST(BulletEngine, AMovingLinkWithoutMassIsARobotError) {
+  const std::string urdf = testing::Robot(
+      "massless", testing::Wheel("left", 0, 0.1, 0.04) + testing::Wheel("right", 0, -0.1, 0.04) +
+                      "<link name=\"flap\"><collision><geometry><box size=\"0.01 0.01 0.01\"/></geometry></collision>"
+                      "</link><joint name=\"flap_joint\" type=\"revolute\"><parent link=\"base\"/>"
+                      "<child link=\"flap\"/><origin xyz=\"0 0 0.1\"/><axis xyz=\"1 0 0\"/>"
+                      "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>");
+  BulletWorldSpec spec;
+  BulletRobotSpec r;
+  r.body.name = "m";
+  r.model = ParseRobotModel(urdf, "/tmp");
+  spec.robots.push_back(r);
+  try {
+    BulletEngine e(spec);
+    FAIL() << "no error";
+  } catch (const RobotError& ex) {
+    EXPECT_NE(std::string(ex.what()).find("link 'flap'"), std::string::npos) << ex.what();
+    EXPECT_NE(std::string(ex.what()).find("no <inertial> mass"), std::string::npos) << ex.what();
+  }
+}
+
+// Collision meshes become convex hulls: a robot whose chassis is a mesh
+// box (OBJ, scaled) stands on its wheels and is stopped by a wall.
+TEST(BulletEngine, CollisionMeshesAreConvexHulls) {
+  testing::TempDir dir;
+  dir.Write("meshes/cube.obj", testing::CubeObj());
+  const std::string urdf = dir.Write(
+      "hull.urdf",
+      testing::Robot("hull", testing::Wheel("left", 0, 0.1, 0.04) + testing::Wheel("right", 0, -0.1, 0.04) +
+                                 testing::BallCaster(-0.08) +
+                                 "<link name=\"shell\">" + testing::Inertial(0.01, 1e-5) +
+                                 "<collision><origin xyz=\"-0.05 -0.05 0.03\"/><geometry><mesh "
+                                 "filename=\"meshes/cube.obj\" scale=\"0.1 0.1 0.05\"/></geometry></collision></link>"
+                                 "<joint name=\"shell_joint\" type=\"fixed\"><parent link=\"base\"/>"
+                                 "<child link=\"shell\"/><origin xyz=\"0.1 0 0\"/></joint>"));
+  BulletWorldSpec spec;
+  BulletRobotSpec r;
+  r.body.name = "hull";
+  r.model = LoadRobotModel(urdf);
+  spec.robots.push_back(r);
+  ObstacleSpec wall;
+  wall.size = {0.1, 1.0, 0.3};
+  wall.pose = {0.6, 0.0, 0.0};
+  spec.obstacles.push_back(wall);
+  BulletEngine e(spec);
+  e.ApplyCommand(0, Vel(0.2, 0.0));
+  RunFor(e, 4.0);
+  // The hull's front is at x = 0.1 (joint) + 0.05 (cube half) ahead of the
+  // axle; the wall's face at 0.55.
+  EXPECT_LT(e.State(0).pose.x, 0.55 - 0.14);
+  EXPECT_GT(e.State(0).pose.x, 0.3);
+}
+
+}  // namespace
+}  // namespace formation

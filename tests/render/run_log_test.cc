@@ -1,0 +1,66 @@
+// Reading log.csv: numeric columns by name, the status and mode columns as
+// text, and malformed files rejected with the file and line.
+#include "formation/render/run_log.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "formation/render/render_error.h"
+
+namespace formation::render {
+namespace {
+
+constexpr const char* kLog =
+    "t,r1.x,r1.y,r1.theta,r1.v,r1.w,r2.l,r2.psi,r2.u0,r2.u1,r2.mode,r2.status\n"
+    "0,0,0,0,0.1,0,0.5,2.1,0,0,leader_follower,hold_no_sample\n"
+    "0.02,0.002,0,0,0.1,0,0.5,2.1,0.1,-0.2,leader_obstacle,ok\r\n"
+    "0.04,0.004,1e-3,-3.14,0.1,0,nan,inf,0.1,-0.2,leader_obstacle,ok\n";
+
+TEST(RunLog, ReadsNumbersByNameAndStatusesAsText) {
+  const RunLog log = ParseRunLog(kLog, "log.csv");
+  EXPECT_EQ(log.rows, 3u);
+  ASSERT_EQ(log.columns.size(), 12u);
+  EXPECT_EQ(log.t(), (std::vector<double>{0.0, 0.02, 0.04}));
+  EXPECT_DOUBLE_EQ(log.Numbers("r1.y")[2], 1e-3);
+  EXPECT_DOUBLE_EQ(log.Numbers("r1.theta")[2], -3.14);
+  EXPECT_TRUE(std::isnan(log.Numbers("r2.l")[2]));
+  EXPECT_TRUE(std::isinf(log.Numbers("r2.psi")[2]));
+  const RunLog::Column& status = log.columns[log.Find("r2.status")];
+  EXPECT_TRUE(status.is_text);
+  EXPECT_EQ(status.text, (std::vector<std::string>{"hold_no_sample", "ok", "ok"}));
+  EXPECT_EQ(log.columns[log.Find("r2.mode")].text[1], "leader_obstacle");
+  EXPECT_EQ(log.Find("r9.x"), -1);
+}
+
+TEST(RunLog, AskingForAMissingOrTextColumnNamesIt) {
+  const RunLog log = ParseRunLog(kLog, "DIR/log.csv");
+  try {
+    log.Numbers("r3.x");
+    FAIL();
+  } catch (const RenderError& e) {
+    EXPECT_STREQ(e.what(), "DIR/log.csv: no column r3.x");
+  }
+  EXPECT_THROW(log.Numbers("r2.status"), RenderError);
+}
+
+void ExpectError(const std::string& text, const std::string& expected) {
+  try {
+    ParseRunLog(text, "log.csv");
+    FAIL() << "no error for: " << text;
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
+}
+
+TEST(RunLog, RejectsMalformedFilesWithTheLine) {
+  ExpectError("", "empty log");
+  ExpectError("x,t\n1,2\n", "log.csv:1: expected a header starting with the time column t");
+  ExpectError("t,a.x\n0,1\n0.1\n", "log.csv:3: expected 2 values, found 1");
+  ExpectError("t,a.x\n0,1\n0.1,one\n", "log.csv:3: a.x: expected a number, found 'one'");
+  ExpectError("t,a.x\n0.2,1\n0.1,1\n", "log.csv:3: t goes backwards");
+  EXPECT_THROW(ReadRunLog("/nonexistent/log.csv"), RenderError);
+}
+
+}  // namespace
+}  // namespace formation::render

@@ -1,0 +1,32 @@
+#include "formation/robots/shipped.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace formation {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Shipped, TurtleBot3FilesAreInTheTreeWithTheirLicence) {
+  for (TurtleBot3Model m : {TurtleBot3Model::kBurger, TurtleBot3Model::kWafflePi})
+    EXPECT_TRUE(fs::is_regular_file(TurtleBot3UrdfPath(m))) << TurtleBot3UrdfPath(m);
+  const fs::path dir = fs::path(ShippedRobotsDir()) / "turtlebot3";
+  EXPECT_TRUE(fs::is_regular_file(dir / "LICENSE"));
+  EXPECT_TRUE(fs::is_regular_file(dir / "SOURCE.txt"));
+  EXPECT_TRUE(fs::equivalent(ShippedRobotsDir(), fs::path(FORMATION_SOURCE_DIR) / "robots"));
+  ASSERT_EQ(ShippedPackages().size(), 1u);
+  EXPECT_EQ(ShippedPackages()[0].first, "turtlebot3_description");
+  EXPECT_TRUE(fs::is_directory(ShippedPackages()[0].second));
+}
+
+TEST(Shipped, TurtleBot3OverridesSupplyTheMissingTorque) {
+  const DriveOverrides o = TurtleBot3DriveOverrides();
+  ASSERT_TRUE(o.wheel_effort);
+  EXPECT_DOUBLE_EQ(*o.wheel_effort, 1.4);
+  EXPECT_TRUE(o.left_wheels.empty());  // the wheels are detected
+}
+
+}  // namespace
+}  // namespace formation

@@ -1,0 +1,331 @@
+// `formation sweep` as a user (or Slurm) meets it, through real processes of
+// the built program: bad sweep files get one line and a non-zero exit; a
+// sweep killed mid-way (SIGKILL or SIGINT) and run again completes with no
+// run lost or duplicated; the emitted sbatch script run as Slurm would run
+// its array tasks (environment set, separate processes), then merged, gives
+// the unsharded result; and, where slurmctld and slurmd can be started, the
+// same through a real single-node Slurm.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sweep_test_util.h"
+
+extern char** environ;
+
+namespace formation {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunFiles;
+using testing::Slurp;
+using Clock = std::chrono::steady_clock;
+
+struct Result {
+  int exit_code = -1;  // -N: killed by signal N
+  std::string output;  // stdout and stderr
+};
+
+// Starts `argv` with `env` added to this process's environment, its stdout
+// and stderr into `output`.
+pid_t Spawn(const std::vector<std::string>& argv, const std::string& output,
+            const std::vector<std::string>& env = {}) {
+  std::vector<std::string> environment(env);
+  for (char** e = environ; *e; ++e) environment.emplace_back(*e);
+  std::vector<char*> args, envp;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  for (const std::string& e : environment) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1000;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? -WTERMSIG(status) : -1000;
+}
+
+class SweepCommand : public testing::TempDirTest {
+ protected:
+  Result Run(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
+    std::vector<std::string> argv = {FORMATION_CLI};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const std::string out = (dir_ / ("output." + std::to_string(outputs_++))).string();
+    Result r;
+    const pid_t pid = Spawn(argv, out, env);
+    if (pid < 0) return r;
+    r.exit_code = Wait(pid);
+    r.output = Slurp(out);
+    return r;
+  }
+  static std::size_t Count(const std::string& s, char c) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), c)); }
+  static std::size_t JsonFiles(const fs::path& dir) {
+    std::size_t n = 0;
+    for (const auto& [name, text] : RunFiles(dir)) n += name.size() > 5 && name.substr(name.size() - 5) == ".json";
+    return n;
+  }
+  // A sweep long enough to be interrupted: 60 runs of 20 s.
+  std::string LongSweep() { return testing::WriteSmallSweep(dir_, /*reps=*/15, /*duration=*/20.0); }
+
+  // Starts the long sweep into `out`, waits until a few runs are recorded,
+  // sends `signal`, and returns how the process ended.
+  int Interrupt(const std::string& sweep, const fs::path& out, int signal) {
+    const pid_t pid = Spawn({FORMATION_CLI, "sweep", sweep, "--out", out.string(), "--jobs", "2"},
+                            (dir_ / "interrupted.out").string());
+    EXPECT_GT(pid, 0);
+    const auto deadline = Clock::now() + std::chrono::seconds(60);
+    while (JsonFiles(out) < 5 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    int status = 0;
+    EXPECT_EQ(waitpid(pid, &status, WNOHANG), 0) << "the sweep ended before it could be interrupted";
+    kill(pid, signal);
+    return Wait(pid);
+  }
+  // Every record in out/runs/ is whole JSON, and the run is not complete.
+  void ExpectWholeRecordsOfAPartialSweep(const fs::path& out) {
+    std::size_t records = 0;
+    for (const auto& [name, text] : RunFiles(out)) {
+      if (name.find(".tmp") != std::string::npos) continue;  // a write in flight, never a record
+      ++records;
+      EXPECT_FALSE(nlohmann::json::parse(text, nullptr, false).is_discarded()) << name;
+    }
+    EXPECT_GE(records, 5u);
+    EXPECT_LT(records, 60u);
+    EXPECT_FALSE(fs::exists(out / "results.csv"));
+  }
+  void ExpectSameResults(const fs::path& a, const fs::path& b) {
+    EXPECT_EQ(Slurp(a / "results.csv"), Slurp(b / "results.csv"));
+    EXPECT_EQ(Slurp(a / "summary.md"), Slurp(b / "summary.md"));
+  }
+
+  int outputs_ = 0;
+};
+
+TEST_F(SweepCommand, HelpListsTheSweepCommand) {
+  const Result top = Run({"--help"});
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_NE(top.output.find("sweep"), std::string::npos);
+  const Result help = Run({"sweep", "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* option : {"--out", "--jobs", "--shard", "--shards", "--emit-slurm", "--merge", "--keep-logs"})
+    EXPECT_NE(help.output.find(option), std::string::npos) << option;
+}
+
+TEST_F(SweepCommand, BadSweepFilesAreOneLineNamingFileLineAndKey) {
+  const std::string base = "base: " + testing::SourceFile("worlds/default.yaml") + "\n";
+  struct Case {
+    const char* name;
+    std::string text;
+    std::string expected;  // after "FILE:"
+  };
+  const std::vector<Case> cases = {
+      {"unknown_axis", base + "axes:\n  - name: latency\n    path: robots[name=r9].sensor.latency\n    values: [0]\n",
+       "4: axes[0].path: unknown axis: 'robots[name=r9].sensor.latency' selects nothing"},
+      {"empty_range", base + "axes:\n  - path: robots[sensor].sensor.latency\n    range: {from: 0, to: 0.1, steps: 0}\n",
+       "4: axes[0].range: empty range (steps: 0)"},
+      {"unknown_law", base + "axes:\n  - name: law\n    path: formation[*].controller\n    values:\n      - {type: pid}\n",
+       "6: axes[0].values[0] (law = {type: pid}): "},
+  };
+  for (const Case& c : cases) {
+    const fs::path file = dir_ / (std::string(c.name) + ".yaml");
+    testing::WriteText(file, c.text);
+    const Result r = Run({"sweep", file.string(), "--out", (dir_ / "out").string()});
+    EXPECT_EQ(r.exit_code, 1) << c.name;
+    EXPECT_EQ(Count(r.output, '\n'), 1u) << c.name << ": " << r.output;
+    EXPECT_EQ(r.output.rfind("formation: error: " + file.string() + ":" + c.expected, 0), 0u) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "out" / "runs")) << c.name;
+  }
+  const Result law = Run({"sweep", (dir_ / "unknown_law.yaml").string(), "--dry-run"});
+  EXPECT_NE(law.output.find("formation[0].controller.type: unknown controller 'pid'"), std::string::npos) << law.output;
+  const Result missing = Run({"sweep", (dir_ / "nope.yaml").string(), "--out", (dir_ / "o").string()});
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.output.find("nope.yaml: cannot open the sweep file"), std::string::npos);
+  const Result shards = Run({"sweep", testing::WriteSmallSweep(dir_), "--out", (dir_ / "o").string(), "--shards", "2"});
+  EXPECT_EQ(shards.exit_code, 1);
+  EXPECT_NE(shards.output.find("SLURM_ARRAY_TASK_ID"), std::string::npos) << shards.output;
+}
+
+TEST_F(SweepCommand, KilledSweepResumesWithNoRunLostOrDuplicated) {
+  const std::string sweep = LongSweep();
+  ASSERT_EQ(Run({"sweep", sweep, "--out", (dir_ / "reference").string(), "--quiet"}).exit_code, 0);
+  ASSERT_EQ(JsonFiles(dir_ / "reference"), 60u);
+
+  EXPECT_EQ(Interrupt(sweep, dir_ / "killed", SIGKILL), -SIGKILL);
+  ExpectWholeRecordsOfAPartialSweep(dir_ / "killed");
+  const Result resumed = Run({"sweep", sweep, "--out", (dir_ / "killed").string()});
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("found done"), std::string::npos) << resumed.output;
+  EXPECT_EQ(JsonFiles(dir_ / "killed"), 60u);
+  EXPECT_EQ(RunFiles(dir_ / "killed").size(), 60u);  // no temporary file left
+  ExpectSameResults(dir_ / "killed", dir_ / "reference");
+}
+
+TEST_F(SweepCommand, InterruptedSweepSaysHowToResumeAndDoes) {
+  const std::string sweep = LongSweep();
+  ASSERT_EQ(Run({"sweep", sweep, "--out", (dir_ / "reference").string(), "--quiet", "--jobs", "1"}).exit_code, 0);
+
+  EXPECT_EQ(Interrupt(sweep, dir_ / "stopped", SIGINT), 128 + SIGINT);
+  const std::string said = Slurp(dir_ / "interrupted.out");
+  EXPECT_NE(said.find("interrupted"), std::string::npos) << said;
+  EXPECT_NE(said.find("run the same command again to resume"), std::string::npos) << said;
+  ExpectWholeRecordsOfAPartialSweep(dir_ / "stopped");
+  EXPECT_EQ(RunFiles(dir_ / "stopped").size(), JsonFiles(dir_ / "stopped"));  // runs in flight left nothing
+  ASSERT_EQ(Run({"sweep", sweep, "--out", (dir_ / "stopped").string(), "--quiet"}).exit_code, 0);
+  EXPECT_EQ(JsonFiles(dir_ / "stopped"), 60u);
+  ExpectSameResults(dir_ / "stopped", dir_ / "reference");
+}
+
+TEST_F(SweepCommand, SbatchArrayTasksRunAsSlurmWouldThenMergeEqualTheUnshardedSweep) {
+  const std::string sweep = testing::WriteSmallSweep(dir_, /*reps=*/3);
+  ASSERT_EQ(Run({"sweep", sweep, "--out", (dir_ / "whole").string(), "--quiet"}).exit_code, 0);
+  const fs::path out = dir_ / "cluster";
+  const Result emitted = Run({"sweep", sweep, "--out", out.string(), "--emit-slurm", "--shards", "3",
+                              "--cpus-per-task", "1"});
+  ASSERT_EQ(emitted.exit_code, 0) << emitted.output;
+  EXPECT_NE(emitted.output.find("sbatch --dependency=afterany:$jid"), std::string::npos) << emitted.output;
+  // Each array task in its own process, at once, with the variables Slurm sets.
+  std::vector<pid_t> tasks;
+  for (int i = 0; i < 3; ++i)
+    tasks.push_back(Spawn({"bash", (out / "sweep.sbatch").string()}, (dir_ / ("task" + std::to_string(i))).string(),
+                          {"SLURM_ARRAY_TASK_ID=" + std::to_string(i), "SLURM_ARRAY_JOB_ID=4242",
+                           "SLURM_JOB_ID=" + std::to_string(4243 + i), "SLURM_CPUS_PER_TASK=1"}));
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(Wait(tasks[static_cast<std::size_t>(i)]), 0) << Slurp(dir_ / ("task" + std::to_string(i)));
+  EXPECT_EQ(JsonFiles(out / "shards" / "1"), 4u);  // ids 1, 4, 7, 10 of 12
+  const pid_t merge = Spawn({"bash", (out / "merge.sbatch").string()}, (dir_ / "merge").string());
+  ASSERT_EQ(Wait(merge), 0) << Slurp(dir_ / "merge");
+  ExpectSameResults(out, dir_ / "whole");
+  EXPECT_EQ(JsonFiles(out), 12u);
+}
+
+// A real single-node Slurm: munged, slurmctld and slurmd started here with a
+// configuration of their own (ports, spool and state in the test's folder),
+// the array submitted with sbatch --wait, then the merge job. Skipped when
+// Slurm or munge is not installed, its daemons do not come up, or
+// FORMATION_SKIP_SLURM_TEST is set.
+class RealSlurm : public SweepCommand {
+ protected:
+  static bool Have(const char* program) {
+    return std::system(("command -v " + std::string(program) + " >/dev/null 2>&1").c_str()) == 0;
+  }
+  void TearDown() override {
+    for (auto it = daemons_.rbegin(); it != daemons_.rend(); ++it) {
+      kill(*it, SIGTERM);
+      const auto deadline = Clock::now() + std::chrono::seconds(5);
+      int status = 0;
+      while (waitpid(*it, &status, WNOHANG) == 0 && Clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (waitpid(*it, &status, WNOHANG) == 0) {
+        kill(*it, SIGKILL);
+        waitpid(*it, &status, 0);
+      }
+    }
+    SweepCommand::TearDown();
+  }
+  std::string Capture(const std::string& command) {
+    std::string out;
+    if (std::FILE* p = popen(command.c_str(), "r")) {
+      char buffer[512];
+      for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, p)) > 0;) out.append(buffer, n);
+      pclose(p);
+    }
+    return out;
+  }
+  std::vector<pid_t> daemons_;
+};
+
+TEST_F(RealSlurm, SubmittedArrayAndMergeEqualTheUnshardedSweep) {
+  if (std::getenv("FORMATION_SKIP_SLURM_TEST")) GTEST_SKIP() << "FORMATION_SKIP_SLURM_TEST is set; skipped";
+  for (const char* program : {"slurmctld", "slurmd", "sbatch", "sinfo", "munged"})
+    if (!Have(program)) GTEST_SKIP() << program << " is not installed (apt-get install slurm-wlm munge); skipped";
+  if (geteuid() != 0) GTEST_SKIP() << "starting slurmd needs root; skipped";
+
+  // munge with a key and socket of its own.
+  const fs::path m = dir_ / "munge";
+  fs::create_directories(m);
+  testing::WriteText(m / "munge.key", std::string(1024, 'k'));
+  fs::permissions(m / "munge.key", fs::perms::owner_read);
+  fs::permissions(m, fs::perms::owner_all);
+  const std::string socket = (m / "munge.socket").string();
+  daemons_.push_back(Spawn({"munged", "--foreground", "--force", "--key-file=" + (m / "munge.key").string(),
+                            "--socket=" + socket, "--pid-file=" + (m / "munged.pid").string(),
+                            "--log-file=" + (m / "munged.log").string(), "--seed-file=" + (m / "seed").string()},
+                           (m / "munged.out").string()));
+
+  const std::string host = [] {
+    char name[256] = {};
+    gethostname(name, sizeof name - 1);
+    std::string h = name;
+    return h.substr(0, h.find('.'));
+  }();
+  const fs::path s = dir_ / "slurm";
+  fs::create_directories(s / "state");
+  fs::create_directories(s / "spool");
+  const std::string conf = (s / "slurm.conf").string();
+  const int port = 17000 + static_cast<int>(getpid() % 2000);
+  testing::WriteText(conf, "ClusterName=formationtest\nSlurmctldHost=" + host + "\nSlurmUser=root\nSlurmdUser=root\n"
+                           "AuthType=auth/munge\nCredType=cred/munge\nAuthInfo=socket=" + socket + "\n"
+                           "SlurmctldPort=" + std::to_string(port) + "\nSlurmdPort=" + std::to_string(port + 1) + "\n"
+                           "StateSaveLocation=" + (s / "state").string() + "\nSlurmdSpoolDir=" + (s / "spool").string() + "\n"
+                           "SlurmctldPidFile=" + (s / "slurmctld.pid").string() + "\nSlurmdPidFile=" + (s / "slurmd.pid").string() + "\n"
+                           "SlurmctldLogFile=" + (s / "slurmctld.log").string() + "\nSlurmdLogFile=" + (s / "slurmd.log").string() + "\n"
+                           "ProctrackType=proctrack/linuxproc\nTaskPlugin=task/none\nMpiDefault=none\n"
+                           "SelectType=select/cons_tres\nSelectTypeParameters=CR_CPU\nReturnToService=2\n"
+                           "SchedulerType=sched/builtin\nJobCompType=jobcomp/none\nJobAcctGatherType=jobacct_gather/none\n"
+                           "AccountingStorageType=accounting_storage/none\nMaxArraySize=1000\n"
+                           "NodeName=" + host + " CPUs=" + std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
+                           " State=UNKNOWN\nPartitionName=test Nodes=" + host + " Default=YES MaxTime=INFINITE State=UP\n");
+  const std::vector<std::string> env = {"SLURM_CONF=" + conf};
+  daemons_.push_back(Spawn({"slurmctld", "-D", "-i", "-f", conf}, (s / "slurmctld.out").string(), env));
+  daemons_.push_back(Spawn({"slurmd", "-D", "-f", conf, "-N", host}, (s / "slurmd.out").string(), env));
+  const std::string slurm_env = "SLURM_CONF='" + conf + "' ";
+  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  std::string state;
+  while (Clock::now() < deadline) {
+    state = Capture(slurm_env + "sinfo -h -o %T 2>/dev/null");
+    if (state.find("idle") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  if (state.find("idle") == std::string::npos)
+    GTEST_SKIP() << "Slurm did not come up within 30 s (sinfo: '" << state << "'); slurmctld: "
+                 << Slurp(s / "slurmctld.log").substr(0, 400) << " slurmd: " << Slurp(s / "slurmd.log").substr(0, 400);
+
+  const std::string sweep = testing::WriteSmallSweep(dir_, /*reps=*/3);
+  ASSERT_EQ(Run({"sweep", sweep, "--out", (dir_ / "whole").string(), "--quiet"}).exit_code, 0);
+  const fs::path out = dir_ / "cluster";
+  ASSERT_EQ(Run({"sweep", sweep, "--out", out.string(), "--emit-slurm", "--shards", "3", "--cpus-per-task", "1",
+                 "--time", "00:05:00"})
+                .exit_code,
+            0);
+  const std::string submitted = Capture(slurm_env + "sbatch --wait --parsable '" + (out / "sweep.sbatch").string() +
+                                        "' 2>&1; echo \"rc=$?\"");
+  ASSERT_NE(submitted.find("rc=0"), std::string::npos) << submitted << Slurp(s / "slurmctld.log").substr(0, 2000);
+  const std::string merged = Capture(slurm_env + "sbatch --wait --parsable '" + (out / "merge.sbatch").string() +
+                                     "' 2>&1; echo \"rc=$?\"");
+  ASSERT_NE(merged.find("rc=0"), std::string::npos) << merged;
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(JsonFiles(out / "shards" / std::to_string(i)), 4u) << i;
+  std::size_t task_outputs = 0;  // %A_%a.out of the array's tasks, %j_merge.out of the merge
+  for (const auto& entry : fs::directory_iterator(out / "slurm")) task_outputs += entry.path().extension() == ".out";
+  EXPECT_EQ(task_outputs, 4u);
+  ExpectSameResults(out, dir_ / "whole");
+}
+
+}  // namespace
+}  // namespace formation

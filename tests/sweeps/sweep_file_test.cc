@@ -1,0 +1,182 @@
+// Sweep files: axes expand into points on the base world's document, seeds
+// follow the documented formula, and every bad sweep file is one line naming
+// the file, the line and the key.
+#include "formation/sweeps/sweep_file.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+
+#include "formation/worlds/world_file.h"
+#include "sweep_test_util.h"
+
+namespace formation {
+namespace {
+
+using testing::SourceFile;
+
+class SweepFile : public testing::TempDirTest {
+ protected:
+  // Parses a sweep text written into the test's folder as s.yaml.
+  SweepSpec Parse(const std::string& text) { return ParseSweep(text, (dir_ / "s.yaml").string()); }
+  std::string Error(const std::string& text) {
+    try {
+      Parse(text);
+    } catch (const WorldError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+      return m;
+    }
+    ADD_FAILURE() << "no error for:\n" << text;
+    return "";
+  }
+  std::string Base() const { return "base: " + SourceFile("worlds/default.yaml") + "\n"; }
+  std::string where(int line) const { return (dir_ / "s.yaml").string() + ":" + std::to_string(line) + ": "; }
+};
+
+TEST_F(SweepFile, GridExpandsWithTheFirstAxisSlowest) {
+  const SweepSpec s = Parse(Base() +
+                            "repetitions: 3\n"
+                            "set: {duration: 5}\n"
+                            "axes:\n"
+                            "  - {name: latency, path: 'robots[sensor].sensor.latency', values: [0, 0.05]}\n"
+                            "  - name: gain\n"
+                            "    path: 'formation[*].controller.lambda'\n"
+                            "    range: {from: 0.5, to: 2, steps: 3}\n");
+  ASSERT_EQ(s.points.size(), 6u);
+  EXPECT_EQ(s.num_runs(), 18u);
+  EXPECT_EQ(s.points[0].labels, (std::vector<std::string>{"0", "0.5"}));
+  EXPECT_EQ(s.points[1].labels, (std::vector<std::string>{"0", "1.25"}));
+  EXPECT_EQ(s.points[5].labels, (std::vector<std::string>{"0.05", "2"}));
+  const WorldSpec& w = s.points[4].world;  // latency 0.05, lambda 1.25
+  EXPECT_DOUBLE_EQ(w.duration, 5.0);
+  EXPECT_DOUBLE_EQ(w.robots[1].sensor->latency, 0.05);
+  EXPECT_DOUBLE_EQ(w.robots[2].sensor->latency, 0.05);
+  EXPECT_FALSE(w.robots[0].sensor);  // the leader has none, and gets none
+  EXPECT_DOUBLE_EQ(std::get<FirstOrderSpec>(w.links[1].controller.law).gains.lambda(1), 1.25);
+  EXPECT_EQ(s.sampling, "grid");
+  EXPECT_EQ(s.name, "s");
+}
+
+TEST_F(SweepFile, AxesReachDisturbancesOffsetsVariantsAndGains) {
+  const SweepSpec s = Parse(Base() +
+                            "axes:\n"
+                            "  - {name: push, path: 'robots[name=r2].disturbance.v', values: [0.02]}\n"
+                            "  - {name: offset, path: 'robots[name=r3].pose', values: [[-0.7, -0.5, 0.1]]}\n"
+                            "  - {name: variant, path: 'formation[*].controller.variant', values: [published]}\n"
+                            "  - {name: gain, path: 'formation[follower=r3].controller.lambda', values: [[2, 3]]}\n"
+                            "  - {name: bias, path: 'robots[sensor].sensor.bias.bearing', values: [0.01]}\n");
+  ASSERT_EQ(s.points.size(), 1u);
+  const WorldSpec& w = s.points[0].world;
+  EXPECT_DOUBLE_EQ(w.robots[1].body.disturbance.v, 0.02);  // created: the base world has no disturbance
+  EXPECT_FALSE(w.robots[2].body.disturbance.active());
+  EXPECT_DOUBLE_EQ(w.robots[2].body.initial.x, -0.7);
+  EXPECT_DOUBLE_EQ(w.robots[2].body.initial.theta, 0.1);
+  for (const LinkSpec& link : w.links) EXPECT_EQ(link.controller.variant(), "published");
+  EXPECT_DOUBLE_EQ(std::get<FirstOrderSpec>(w.links[0].controller.law).gains.lambda(0), 1.0);
+  EXPECT_DOUBLE_EQ(std::get<FirstOrderSpec>(w.links[1].controller.law).gains.lambda(1), 3.0);
+  EXPECT_DOUBLE_EQ(w.robots[2].sensor->bias.bearing, 0.01);
+  EXPECT_EQ(s.points[0].labels[1], "[-0.7, -0.5, 0.1]");
+}
+
+TEST_F(SweepFile, RunIdsAndSeedsFollowTheDocumentedFormula) {
+  const SweepSpec s = Parse(Base() + "seed: 42\nrepetitions: 4\naxes:\n"
+                                     "  - {path: 'robots[sensor].sensor.dropout', values: [0, 0.1, 0.2]}\n");
+  std::set<std::uint64_t> seeds;
+  for (std::size_t id = 0; id < s.num_runs(); ++id) {
+    const SweepRunKey k = RunKeyOf(s, id);
+    EXPECT_EQ(k.point, id / 4);
+    EXPECT_EQ(k.repetition, static_cast<int>(id % 4));
+    EXPECT_EQ(k.seed, SplitMix64(SplitMix64(SplitMix64(42) ^ k.point) ^ static_cast<std::uint64_t>(k.repetition)));
+    seeds.insert(k.seed);
+  }
+  EXPECT_EQ(seeds.size(), s.num_runs());
+  EXPECT_EQ(SplitMix64(0), 0xE220A8397B1DCDAFULL);  // the published first output of SplitMix64 seeded with 0
+  EXPECT_EQ(s.axes[0].name, "robots[sensor].sensor.dropout");  // the path names an unnamed axis
+}
+
+TEST_F(SweepFile, RandomSamplingIsDeterministicAndInRange) {
+  const std::string text = Base() + "sampling: random\nsamples: 25\nseed: 9\naxes:\n"
+                                    "  - {name: noise, path: 'robots[sensor].sensor.noise.range', range: {from: 0, to: 0.05}}\n"
+                                    "  - {name: law, path: 'formation[*].controller', values: [{type: desai}, {type: first_order}]}\n";
+  const SweepSpec a = Parse(text), b = Parse(text);
+  ASSERT_EQ(a.points.size(), 25u);
+  std::set<std::string> laws;
+  for (std::size_t p = 0; p < a.points.size(); ++p) {
+    EXPECT_EQ(a.points[p].labels, b.points[p].labels);
+    const double noise = std::stod(a.points[p].labels[0]);
+    EXPECT_GE(noise, 0.0);
+    EXPECT_LE(noise, 0.05);
+    EXPECT_DOUBLE_EQ(a.points[p].world.robots[1].sensor->noise_sigma.range, noise);
+    laws.insert(a.points[p].labels[1]);
+  }
+  EXPECT_EQ(laws, (std::set<std::string>{"{type: desai}", "{type: first_order}"}));
+  EXPECT_EQ(a.fingerprint, b.fingerprint);
+  EXPECT_NE(a.fingerprint, Parse(text + "repetitions: 2\n").fingerprint);
+}
+
+TEST_F(SweepFile, UnknownAxisIsReportedAtItsPath) {
+  const std::string m = Error(Base() + "axes:\n  - name: latency\n    path: robots[name=r9].sensor.latency\n"
+                                       "    values: [0]\n");
+  EXPECT_EQ(m.rfind(where(4) + "axes[0].path: unknown axis: 'robots[name=r9].sensor.latency' selects nothing", 0), 0u)
+      << m;
+  EXPECT_NE(m.find("(name: r1, r2, r3)"), std::string::npos) << m;
+  EXPECT_NE(Error(Base() + "axes:\n  - {path: 'obstacles[*].radius', values: [1]}\n").find(where(3) + "axes[0].path"),
+            std::string::npos);
+  EXPECT_NE(Error(Base() + "axes:\n  - {path: 'robots[x', values: [1]}\n").find("bad path"), std::string::npos);
+}
+
+TEST_F(SweepFile, EmptyRangesAndValuesAreRejected) {
+  EXPECT_EQ(Error(Base() + "axes:\n  - path: duration\n    range: {from: 1, to: 2, steps: 0}\n"),
+            where(4) + "axes[0].range: empty range (steps: 0); give steps >= 1");
+  EXPECT_EQ(Error(Base() + "axes:\n  - path: duration\n    range: {from: 2, to: 1, steps: 3}\n"),
+            where(4) + "axes[0].range: empty range (from 2 > to 1)");
+  EXPECT_EQ(Error(Base() + "axes:\n  - path: duration\n    values: []\n"), where(4) + "axes[0].values: empty list of values");
+  EXPECT_NE(Error(Base() + "axes:\n  - path: duration\n    range: {from: 1, to: 2}\n").find("missing steps"),
+            std::string::npos);
+}
+
+TEST_F(SweepFile, UnknownLawGetsTheParsersMessageAtTheValuesLine) {
+  const std::string m = Error(Base() +
+                              "axes:\n"
+                              "  - name: law\n"
+                              "    path: formation[*].controller\n"
+                              "    values:\n"
+                              "      - {type: first_order}\n"
+                              "      - {type: first_ordr}\n");
+  EXPECT_EQ(m.rfind(where(7) + "axes[0].values[1] (law = {type: first_ordr}): " + SourceFile("worlds/default.yaml") + ":"),
+            0u)
+      << m;
+  EXPECT_NE(m.find("formation[0].controller.type: unknown controller 'first_ordr' (known: first_order, second_order, desai)"),
+            std::string::npos)
+      << m;
+}
+
+TEST_F(SweepFile, BadValuesAndTyposGetTheWorldParsersMessage) {
+  // A value the parser rejects.
+  const std::string m = Error(Base() + "axes:\n  - {path: 'robots[sensor].sensor.latency', values: [0, -1]}\n");
+  EXPECT_EQ(m.rfind(where(3) + "axes[0].values[1]", 0), 0u) << m;
+  EXPECT_NE(m.find("latency"), std::string::npos) << m;
+  // A misspelt key is created, then rejected by the parser as unknown.
+  const std::string typo = Error(Base() + "axes:\n  - {path: 'robots[sensor].sensr.latency', values: [0]}\n");
+  EXPECT_NE(typo.find("robots[1].sensr: unknown key"), std::string::npos) << typo;
+}
+
+TEST_F(SweepFile, OtherMistakesNameTheirKey) {
+  EXPECT_EQ(Error(Base() + "colour: red\n").rfind(where(2) + "colour: unknown key", 0), 0u);
+  EXPECT_EQ(Error("seed: 1\n"), where(1) + "base: missing required key");
+  EXPECT_EQ(Error("base: nope.yaml\n").rfind(where(1) + "base: cannot open the world file", 0), 0u);
+  EXPECT_EQ(Error(Base() + "repetitions: 0\n"), where(2) + "repetitions: expected a whole number >= 1, got 0");
+  EXPECT_EQ(Error(Base() + "sampling: sobol\n"), where(2) + "sampling: unknown sampling 'sobol' (known: grid, random)");
+  EXPECT_EQ(Error(Base() + "criteria: {band: {x: 1}}\n"),
+            where(2) + "criteria.band.x: unknown error name (known: l, psi, l13, l23)");
+  EXPECT_EQ(Error(Base() + "criteria:\n  after: 50\n  band: {l: 1}\n").rfind(where(3) + "criteria.after: 50 s is not before the end", 0), 0u);
+  EXPECT_EQ(Error(Base() + "set: {'robots[name=r7].d': 1}\n").rfind(where(2) + "set.robots[name=r7].d: unknown key", 0), 0u);
+  EXPECT_EQ(Error(Base() + "axes:\n  - {name: pass, path: duration, values: [1]}\n"),
+            where(3) + "axes[0].name: 'pass' names a column of the results; choose another name");
+  EXPECT_NE(Error(Base() + "axes:\n  - {path: duration, values: [1, 1]}\n").find("'1' appears twice"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace formation

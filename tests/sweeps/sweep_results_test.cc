@@ -1,0 +1,89 @@
+// Results from run records: the CSV and the summary tables, and merging the
+// shards of a sweep into what one unsharded run gives.
+#include "formation/sweeps/sweep_results.h"
+
+#include <gtest/gtest.h>
+
+#include "formation/sweeps/sweep_runner.h"
+#include "formation/worlds/world_file.h"
+#include "sweep_test_util.h"
+
+namespace formation {
+namespace {
+
+using testing::RunFiles;
+using testing::Slurp;
+using Json = nlohmann::ordered_json;
+
+class SweepResults : public testing::TempDirTest {
+ protected:
+  void Run(const SweepSpec& s, const std::string& out, int shard = 0, int shards = 1) {
+    SweepRunOptions o;
+    o.out_dir = (dir_ / out).string();
+    o.shard = shard;
+    o.shards = shards;
+    o.progress = false;
+    RunSweep(s, o);
+  }
+};
+
+TEST_F(SweepResults, MergedShardsEqualTheUnshardedSweep) {
+  const SweepSpec s = LoadSweepFile(testing::WriteSmallSweep(dir_, 3));
+  Run(s, "whole");
+  for (int i = 0; i < 3; ++i) Run(s, "shard" + std::to_string(i), i, 3);
+  EXPECT_EQ(RunFiles(dir_ / "shard1").size(), 4u);  // ids 1, 4, 7, 10 of 12
+  EXPECT_NE(Slurp(dir_ / "shard1" / "summary.md").find("4 of 12 runs"), std::string::npos);
+  const SweepResultsReport r = MergeSweepResults(
+      {(dir_ / "shard0").string(), (dir_ / "shard1").string(), (dir_ / "shard2").string()}, (dir_ / "merged").string());
+  EXPECT_EQ(r.present, 12u);
+  EXPECT_TRUE(r.missing.empty());
+  EXPECT_EQ(Slurp(dir_ / "merged" / "results.csv"), Slurp(dir_ / "whole" / "results.csv"));
+  EXPECT_EQ(Slurp(dir_ / "merged" / "summary.md"), Slurp(dir_ / "whole" / "summary.md"));
+  EXPECT_EQ(RunFiles(dir_ / "merged").size(), 12u);
+  // Merging again, or a shard twice, changes nothing.
+  MergeSweepResults({(dir_ / "shard0").string(), (dir_ / "shard0").string()}, (dir_ / "merged").string());
+  EXPECT_EQ(Slurp(dir_ / "merged" / "results.csv"), Slurp(dir_ / "whole" / "results.csv"));
+}
+
+TEST_F(SweepResults, MergeReportsMissingRunsAndRefusesOtherSweeps) {
+  const SweepSpec s = LoadSweepFile(testing::WriteSmallSweep(dir_, 2));
+  Run(s, "shard0", 0, 2);
+  const SweepResultsReport r = MergeSweepResults({(dir_ / "shard0").string()}, (dir_ / "merged").string());
+  EXPECT_EQ(r.present, 4u);
+  EXPECT_EQ(r.missing, (std::vector<std::size_t>{1, 3, 5, 7}));
+  EXPECT_NE(Slurp(dir_ / "merged" / "summary.md").find("**Incomplete:** 4 runs missing (ids 1, 3, 5, 7)"),
+            std::string::npos);
+  const SweepSpec other = LoadSweepFile(testing::WriteSmallSweep(dir_, 3));
+  Run(other, "other", 0, 2);
+  EXPECT_THROW(MergeSweepResults({(dir_ / "shard0").string(), (dir_ / "other").string()}, (dir_ / "m2").string()),
+               WorldError);
+  EXPECT_THROW(MergeSweepResults({(dir_ / "nothing").string()}, (dir_ / "m3").string()), WorldError);
+}
+
+TEST_F(SweepResults, TablesGroupByAxisValueAndByLaw) {
+  Json meta = {{"name", "t"}, {"runs", 4}, {"points", 2}, {"repetitions", 2}, {"seed", 1}, {"sampling", "grid"},
+               {"base", "/x/default.yaml"},
+               {"axes", Json::array({{{"name", "gain"}, {"paths", {"a"}}, {"labels", {"low", "high"}}}})},
+               {"criteria", {{"after", 1.0}, {"band", {{"l", 0.1}}}, {"max_error", nullptr}, {"min_separation", 0.0}}}};
+  auto run = [](int id, const char* gain, bool pass, const char* failure, Json settling, double distance) {
+    return Json{{"id", id}, {"point", id / 2}, {"repetition", id % 2}, {"seed", 7}, {"values", {{"gain", gain}}},
+                {"controllers", "desai/oracle"}, {"pass", pass}, {"failure", failure}, {"detail", "a, \"quoted\""},
+                {"failure_time", nullptr}, {"band_settling_time", settling}, {"final_distance_error", distance},
+                {"final_bearing_error", nullptr}, {"min_separation", 0.5}, {"max_error_after", {{"b.l", 0.01}}},
+                {"links", Json::array()}};
+  };
+  const std::vector<Json> runs = {run(0, "low", true, "", 1.0, 0.01), run(1, "low", true, "", 3.0, 0.03),
+                                  run(2, "high", false, "band", nullptr, 0.2), run(3, "high", true, "", 2.0, 0.02)};
+  const std::string md = SummaryMarkdown(meta, runs);
+  EXPECT_NE(md.find("| low | 2 | 2 | 100 % | – | 2 | 0.02 | – |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| high | 2 | 1 | 50 % | band 1 | never | 0.11 | – |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| desai/oracle | 4 | 3 | 75 % | band 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Passed: 3 of 4 (75 %)"), std::string::npos) << md;
+  const std::string csv = ResultsCsv(meta, runs);
+  EXPECT_NE(csv.find("\n2,1,0,7,high,desai/oracle,false,band,,inf,0.2,,0.5,0.01,\"a, \"\"quoted\"\"\"\n"),
+            std::string::npos)
+      << csv;
+}
+
+}  // namespace
+}  // namespace formation

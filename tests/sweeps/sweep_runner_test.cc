@@ -1,0 +1,154 @@
+// The runner: serial and parallel runs give the same bytes, finished runs are
+// kept and skipped, a stop abandons runs in flight, a folder of another sweep
+// is refused, and a run's kept world file repeats the run.
+#include "formation/sweeps/sweep_runner.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "formation/worlds/run_outputs.h"
+#include "formation/worlds/simulation.h"
+#include "formation/worlds/world_file.h"
+#include "sweep_test_util.h"
+
+namespace formation {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunFiles;
+using testing::Slurp;
+
+class SweepRunner : public testing::TempDirTest {
+ protected:
+  SweepRunReport Run(const SweepSpec& s, const std::string& out, int jobs, int shard = 0, int shards = 1) {
+    SweepRunOptions o;
+    o.out_dir = (dir_ / out).string();
+    o.jobs = jobs;
+    o.shard = shard;
+    o.shards = shards;
+    o.progress = false;
+    return RunSweep(s, o);
+  }
+  // Run records without their wall times.
+  std::map<std::string, nlohmann::json> Records(const std::string& out) {
+    std::map<std::string, nlohmann::json> records;
+    for (const auto& [name, text] : RunFiles(dir_ / out)) {
+      nlohmann::json j = nlohmann::json::parse(text);
+      j.erase("wall_seconds");
+      records[name] = j;
+    }
+    return records;
+  }
+};
+
+TEST_F(SweepRunner, SerialAndParallelGiveTheSameResults) {
+  const SweepSpec s = LoadSweepFile(testing::WriteSmallSweep(dir_));
+  const SweepRunReport serial = Run(s, "serial", 1);
+  const SweepRunReport parallel = Run(s, "parallel", 2);
+  EXPECT_EQ(serial.ran, 8u);
+  EXPECT_EQ(parallel.ran, 8u);
+  EXPECT_FALSE(parallel.interrupted);
+  EXPECT_EQ(serial.failed, parallel.failed);
+  EXPECT_EQ(Records("serial"), Records("parallel"));
+  EXPECT_EQ(Records("serial").size(), 8u);
+  EXPECT_EQ(Slurp(dir_ / "serial" / "results.csv"), Slurp(dir_ / "parallel" / "results.csv"));
+  EXPECT_EQ(Slurp(dir_ / "serial" / "summary.md"), Slurp(dir_ / "parallel" / "summary.md"));
+  EXPECT_EQ(Slurp(dir_ / "serial" / "sweep.json"), Slurp(dir_ / "parallel" / "sweep.json"));
+  // One CSV row per run, after the header.
+  const std::string csv = Slurp(dir_ / "serial" / "results.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
+  EXPECT_EQ(csv.rfind("id,point,repetition,seed,latency,law,controllers,pass,failure,", 0), 0u) << csv.substr(0, 200);
+}
+
+TEST_F(SweepRunner, RecordsCarryTheVerdictAndTheMetrics) {
+  const SweepSpec s = LoadSweepFile(testing::WriteSmallSweep(dir_));
+  const nlohmann::ordered_json r = RunOne(s, 5);
+  EXPECT_EQ(r["id"], 5);
+  EXPECT_EQ(r["point"], 2);
+  EXPECT_EQ(r["repetition"], 1);
+  EXPECT_EQ(r["seed"], RunSeed(11, 2, 1));
+  EXPECT_EQ(r["values"]["latency"], "0.05");
+  EXPECT_EQ(r["values"]["law"], "{type: first_order, variant: published}");
+  EXPECT_EQ(r["controllers"], "first_order/published");
+  EXPECT_TRUE(r["pass"].is_boolean());
+  EXPECT_DOUBLE_EQ(r["simulated"].get<double>(), 3.0);
+  ASSERT_EQ(r["links"].size(), 2u);
+  EXPECT_TRUE(r["links"][0]["errors"].contains("psi"));
+  EXPECT_TRUE(r["max_error_after"].contains("r3.l23"));
+  nlohmann::ordered_json again = RunOne(s, 5);
+  again.erase("wall_seconds");
+  nlohmann::ordered_json first = r;
+  first.erase("wall_seconds");
+  EXPECT_EQ(first, again);
+}
+
+TEST_F(SweepRunner, FinishedRunsAreKeptAndSkipped) {
+  const SweepSpec s = LoadSweepFile(testing::WriteSmallSweep(dir_));
+  Run(s, "reference", 2);
+  const SweepRunReport half = Run(s, "resumed", 2, /*shard=*/1, /*shards=*/2);
+  EXPECT_EQ(half.selected, 4u);
+  EXPECT_EQ(half.ran, 4u);
+  EXPECT_EQ(RunFiles(dir_ / "resumed").size(), 4u);
+  // A temporary file a killed writer left behind is cleaned up.
+  testing::WriteText(dir_ / "resumed" / "runs" / "2.json.tmp.999.0", "{\"partial");
+  const SweepRunReport rest = Run(s, "resumed", 2);
+  EXPECT_EQ(rest.already_done, 4u);
+  EXPECT_EQ(rest.ran, 4u);
+  EXPECT_EQ(Records("resumed"), Records("reference"));
+  EXPECT_EQ(Slurp(dir_ / "resumed" / "results.csv"), Slurp(dir_ / "reference" / "results.csv"));
+  const SweepRunReport nothing = Run(s, "resumed", 2);
+  EXPECT_EQ(nothing.ran, 0u);
+  EXPECT_EQ(nothing.already_done, 8u);
+}
+
+TEST_F(SweepRunner, AStopWritesNothingMoreAndTheSweepResumes) {
+  const SweepSpec s = LoadSweepFile(testing::WriteSmallSweep(dir_));
+  std::atomic<bool> stop{true};
+  SweepRunOptions o;
+  o.out_dir = (dir_ / "stopped").string();
+  o.progress = false;
+  o.stop = &stop;
+  const SweepRunReport r = RunSweep(s, o);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.ran, 0u);
+  EXPECT_TRUE(RunFiles(dir_ / "stopped").empty());
+  EXPECT_FALSE(fs::exists(dir_ / "stopped" / "results.csv"));
+  EXPECT_TRUE(RunOne(s, 0, {.logs_dir = "", .stop = &stop}).is_null());
+  stop = false;
+  EXPECT_EQ(RunSweep(s, o).ran, 8u);
+}
+
+TEST_F(SweepRunner, AFolderOfAnotherSweepIsRefused) {
+  const SweepSpec a = LoadSweepFile(testing::WriteSmallSweep(dir_, 2));
+  Run(a, "out", 2);
+  const SweepSpec b = LoadSweepFile(testing::WriteSmallSweep(dir_, 3));
+  try {
+    Run(b, "out", 2);
+    FAIL();
+  } catch (const WorldError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds the results of another sweep"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(SweepRunner, KeptLogsHoldAWorldFileThatRepeatsTheRun) {
+  const SweepSpec s = LoadSweepFile(testing::WriteSmallSweep(dir_, 1, 2.0));
+  SweepRunOptions o;
+  o.out_dir = (dir_ / "logs").string();
+  o.progress = false;
+  o.keep_logs = true;
+  o.jobs = 2;
+  RunSweep(s, o);
+  const fs::path run = dir_ / "logs" / "logs" / "3";
+  ASSERT_TRUE(fs::exists(run / "log.csv"));
+  ASSERT_TRUE(fs::exists(run / "summary.json"));
+  const WorldSpec world = LoadWorldFile((run / "world.yaml").string());
+  EXPECT_EQ(world.seed, RunSeed(11, 3, 0));
+  Simulation sim(world);
+  CsvLogger logger(sim);
+  sim.Run({&logger});
+  EXPECT_EQ(logger.text(), Slurp(run / "log.csv"));
+}
+
+}  // namespace
+}  // namespace formation

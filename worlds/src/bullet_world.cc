@@ -1,0 +1,154 @@
+#include "formation/worlds/bullet_world.h"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "formation/engine/bullet_engine.h"
+#include "formation/robots/shipped.h"
+#include "formation/robots/urdf.h"
+#include "formation/worlds/engines.h"
+#include "formation/worlds/world_file.h"
+
+namespace formation {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The world's bodies over a BulletEngine: robots first (engine bodies), then
+// obstacles (the engine's solid obstacles, moving at constant velocity).
+class BulletWorldEngine final : public Engine {
+ public:
+  BulletWorldEngine(const BulletWorldSpec& spec, std::vector<std::string> robot_names)
+      : engine_(spec), robot_names_(std::move(robot_names)) {
+    for (int r = 0; r < engine_.num_bodies(); ++r)
+      for (int k = 0; k < engine_.num_wheels(r); ++k) {
+        const std::string prefix = robot_names_[r] + ".wheel" + std::to_string(k);
+        channel_names_.push_back(prefix + ".slip_ratio");
+        channel_names_.push_back(prefix + ".lateral_slip");
+      }
+  }
+
+  int num_bodies() const override { return engine_.num_bodies() + engine_.num_obstacles(); }
+  double time() const override { return engine_.time(); }
+  double time_step() const override { return engine_.time_step(); }
+  void ApplyCommand(int body, const Command& command) override {
+    if (body < engine_.num_bodies()) engine_.ApplyCommand(body, command);  // obstacles keep their velocity
+  }
+  void Step() override { engine_.Step(); }
+  BodyState State(int body) const override {
+    if (body < engine_.num_bodies()) return engine_.State(body);
+    const ObstacleState o = engine_.Obstacle(body - engine_.num_bodies());
+    return {o.pose, std::hypot(o.vx, o.vy), o.yaw_rate};
+  }
+  Odometry ReadOdometry(int body) const override {
+    if (body < engine_.num_bodies()) return engine_.ReadOdometry(body);
+    const BodyState s = State(body);
+    return {s.v, s.w};
+  }
+  bool Saturated(int body) const override { return body < engine_.num_bodies() && engine_.Saturated(body); }
+  std::vector<std::string> ChannelNames() const override { return channel_names_; }
+  void ReadChannels(std::vector<double>& values) const override {
+    values.clear();
+    for (int r = 0; r < engine_.num_bodies(); ++r)
+      for (const WheelSlip& slip : engine_.Slips(r)) {
+        values.push_back(slip.slip_ratio);
+        values.push_back(slip.lateral_speed);
+      }
+  }
+
+ private:
+  BulletEngine engine_;
+  std::vector<std::string> robot_names_;
+  std::vector<std::string> channel_names_;
+};
+
+std::string Resolve(const WorldSpec& world, const std::string& path) {
+  const fs::path p(path);
+  if (p.is_absolute()) return path;
+  const fs::path base = fs::path(world.source).parent_path();
+  return (base / p).lexically_normal().string();
+}
+
+}  // namespace
+
+std::unique_ptr<Engine> MakeBulletWorldEngine(const WorldSpec& world) {
+  auto fail = [&](int line, const std::string& what) {
+    throw WorldError(world.source + (line > 0 ? ":" + std::to_string(line) : "") + ": " + what);
+  };
+  BulletWorldSpec spec;
+  spec.time_step = world.time_step;
+  spec.seed = world.seed;
+  spec.solver_iterations = world.solver_iterations;
+  spec.contact_erp = world.contact_erp;
+  spec.ground = world.ground;
+  spec.bumps = world.bumps;
+
+  UrdfOptions urdf;
+  urdf.load_visual_meshes = false;  // physics needs collision geometry only
+  for (const std::string& entry : world.package_path) {
+    const auto eq = entry.find('=');
+    if (eq == std::string::npos) urdf.package_path.roots.push_back(Resolve(world, entry));
+    else urdf.package_path.packages.emplace_back(entry.substr(0, eq), Resolve(world, entry.substr(eq + 1)));
+  }
+  std::map<std::string, std::shared_ptr<const RobotModel>> models;  // one load per URDF
+
+  std::vector<std::string> names;
+  bool seen_obstacle = false;
+  for (const RobotSpec& r : world.robots) {
+    if (r.obstacle) {
+      seen_obstacle = true;
+      ObstacleSpec o;
+      o.name = r.body.name;
+      o.pose = r.body.initial;
+      o.shape = r.shape.cylinder ? ObstacleShape::kCylinder : ObstacleShape::kBox;
+      o.radius = r.radius > 0.0 ? r.radius : 0.1;
+      o.height = r.shape.height;
+      o.size = r.shape.size;
+      o.friction = r.shape.friction;
+      if (r.trajectory) {
+        const auto* constant = std::get_if<ConstantVelocitySpec>(&*r.trajectory);
+        if (!constant || constant->w != 0.0)
+          fail(r.line, "obstacle '" + r.body.name +
+                           "': on engine: bullet an obstacle moves straight at constant speed "
+                           "(trajectory: {type: constant, v: ..., w: 0})");
+        o.velocity = {constant->v * std::cos(r.body.initial.theta), constant->v * std::sin(r.body.initial.theta)};
+      }
+      spec.obstacles.push_back(o);
+      continue;
+    }
+    if (seen_obstacle) fail(r.line, "robots must be listed before obstacles");
+    if (!r.physical || r.physical->urdf.empty())
+      fail(r.line, "robot '" + r.body.name + "': engine: bullet needs a 'urdf' (e.g. turtlebot3_burger)");
+    const PhysicalRobotSpec& p = *r.physical;
+    BulletRobotSpec robot;
+    if (p.urdf == "turtlebot3_burger" || p.urdf == "turtlebot3_waffle_pi") {
+      const TurtleBot3Model which = p.urdf == "turtlebot3_burger" ? TurtleBot3Model::kBurger : TurtleBot3Model::kWafflePi;
+      robot = TurtleBot3RobotSpec(r.body.name, r.body.initial, which);
+    } else {
+      const std::string path = Resolve(world, p.urdf);
+      auto& model = models[path];
+      if (!model) model = LoadRobotModel(path, urdf);
+      robot.model = model;
+    }
+    robot.body = r.body;  // name, pose, speeds, limits and disturbance as the world says
+    if (p.wheel_radius) robot.drive.wheel_radius = p.wheel_radius;
+    if (p.track) robot.drive.track = p.track;
+    if (p.wheel_effort) robot.drive.wheel_effort = p.wheel_effort;
+    robot.payload_mass = p.payload_mass;
+    robot.payload_offset = p.payload_offset;
+    robot.caster_friction = p.caster_friction;
+    robot.chassis_friction = p.chassis_friction;
+    spec.robots.push_back(std::move(robot));
+    names.push_back(r.body.name);
+  }
+  try {
+    return std::make_unique<BulletWorldEngine>(spec, std::move(names));
+  } catch (const std::invalid_argument& e) {
+    throw WorldError(world.source + ": " + e.what());
+  }
+}
+
+void RegisterBulletEngine() { RegisterEngine("bullet", MakeBulletWorldEngine); }
+
+}  // namespace formation
