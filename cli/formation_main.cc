@@ -3,6 +3,7 @@
 //   formation check WORLD
 //   formation reproduce [--out DIR] [--report FILE]
 //   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
+//   formation render DIR (see cli/render_command.h)
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -13,12 +14,13 @@
 #include "formation/worlds/reproduction.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/world_file.h"
+#include "render_command.h"
 #include "sweep_command.h"
 
 namespace {
 
 int RunCommand(const std::string& world_path, const std::string& out_dir, std::optional<std::uint64_t> seed,
-               std::optional<double> duration, bool quiet) {
+               std::optional<double> duration, bool quiet, bool render) {
   formation::WorldSpec world = formation::LoadWorldFile(world_path);
   if (seed) world.seed = *seed;
   if (duration) {
@@ -41,6 +43,12 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, std::o
       std::printf("\n");
     }
   }
+  if (render) {
+    // Pictures, video and plots of the run just written, from its log.
+    formation::RenderOptions options;
+    options.quiet = quiet;
+    return formation::RenderCommand(out_dir, options);
+  }
   return 0;
 }
 
@@ -61,6 +69,15 @@ int main(int argc, char** argv) {
   run->add_option("--seed", seed, "Override the world's random seed");
   run->add_option("--duration", duration, "Override the world's duration, s");
   run->add_flag("--quiet,-q", quiet, "No progress line or summary on the terminal");
+  bool render_after = false;
+  run->add_flag("--render", render_after,
+                "Also write snapshots, video.mp4 and plots/ (as `formation render DIR` with its defaults)");
+
+  std::string render_dir;
+  formation::RenderOptions render_options;
+  CLI::App* render = app.add_subcommand("render", "Snapshots, video and plots of a finished run, from its log");
+  render->add_option("dir", render_dir, "Run folder (holds log.csv and world.yaml)")->required();
+  formation::AddRenderOptions(*render, render_options);
 
   std::string check_path;
   CLI::App* check = app.add_subcommand("check", "Validate a world file and exit");
@@ -79,7 +96,8 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet);
+    if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet, render_after);
+    if (*render) return formation::RenderCommand(render_dir, render_options);
     if (*sweep) return formation::SweepCommand(sweep_options);
     if (*reproduce) {
       repro.progress = !quiet;
