@@ -148,3 +148,15 @@ TEST_F(FormationCli, ReproduceRegeneratesTheCommittedReport) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(FormationCli, RunWithRenderLeavesPicturesVideoAndPlots) {
+  const fs::path out = dir_ / "out";
+  const Result r = RunCli("run " + World("default.yaml") + " --quiet --duration 1 --render --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* file : {"snapshot_final.png", "snapshot_chase_final.png", "video.mp4", "plots/formation_errors.png"})
+    EXPECT_GT(fs::exists(out / file) ? fs::file_size(out / file) : 0u, 1000u) << file;
+}
+
+}  // namespace
