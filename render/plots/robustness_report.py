@@ -1,0 +1,289 @@
+#!/usr/bin/env python3
+"""The robustness report of the TurtleBot3-on-Bullet campaign (ROBUSTNESS.md).
+
+Usage: robustness_report.py [--runs out/robustness] [--md ROBUSTNESS.md]
+                            [--images docs/robustness] [--wall-seconds S]
+
+Reads RUNS/<sweep>/sweep.json and RUNS/<sweep>/results.csv of the sweeps in
+worlds/sweeps/robustness_bullet/ (run by scripts/robustness.sh) and writes:
+  MD                              the envelope of each law on each axis, the
+                                  pass rates behind it, the failures
+  IMAGES/curve_<axis>.png         pass rate against the axis, one line per law
+  IMAGES/heatmap_<a>_<b>.png      pass rate over the two-axis grid, a panel per law
+A law's envelope on an axis is the harshest value up to which (from the mildest
+value on) every value's pass rate is >= 80 %: "none" if the mildest value already
+fails, "beyond range" if every value passes. Each file is written to NAME.tmp and
+renamed. Exit codes: 0 done, 2 bad input, 3 matplotlib missing.
+"""
+import argparse
+import csv
+import json
+import os
+import sys
+
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError as error:  # pragma: no cover - depends on the machine
+    print("robustness_report.py: matplotlib is missing (%s): install the Debian package python3-matplotlib"
+          % error, file=sys.stderr)
+    sys.exit(3)
+
+THRESHOLD = 0.8
+# The one-axis sweeps, in report order: (sweep, axis column, what, unit, harsher is).
+CURVES = [
+    ("friction", "friction", "ground friction (Coulomb, lateral)", "", "lower"),
+    ("noise", "noise", "sensor noise (range, bearing sigma; heading 2x)", "m, rad", "higher"),
+    ("latency", "latency", "sensor latency", "s", "higher"),
+    ("dropout", "dropout", "sensor dropout", "probability", "higher"),
+    ("payload", "payload", "payload per follower", "kg", "higher"),
+]
+HEATMAP = ("friction_latency", "friction", "latency")
+LAWS = ["first_order/published", "first_order/lyapunov", "second_order/published", "second_order/mapped", "desai"]
+# The renderer's palette (render/src/scene.cc).
+PALETTE = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00"]
+MARKERS = ["o", "s", "^", "D", "v"]
+STYLES = ["-", "--", ":", "-.", "-"]
+
+
+def fail(message):
+    print("robustness_report.py: " + message, file=sys.stderr)
+    sys.exit(2)
+
+
+def read_sweep(folder):
+    try:
+        with open(os.path.join(folder, "sweep.json")) as f:
+            sweep = json.load(f)
+        with open(os.path.join(folder, "results.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+    except OSError as error:
+        fail("%s: %s (run scripts/robustness.sh first)" % (error.filename, error.strerror))
+    if len(rows) != sweep["runs"]:
+        fail("%s: %d of %d runs in results.csv: finish the sweep (run it again to resume)"
+             % (folder, len(rows), sweep["runs"]))
+    labels = {axis["name"]: axis["labels"] for axis in sweep["axes"]}
+    return sweep, rows, labels
+
+
+def tally(rows, keys):
+    """{(key values...): [passed, total, {failure: count}]}"""
+    out = {}
+    for row in rows:
+        entry = out.setdefault(tuple(row[k] for k in keys), [0, 0, {}])
+        entry[1] += 1
+        if row["pass"] == "true":
+            entry[0] += 1
+        else:
+            entry[2][row["failure"]] = entry[2].get(row["failure"], 0) + 1
+    return out
+
+
+def envelope(rates):
+    """rates: pass rates from the mildest value to the harshest. Index of the envelope, or None / 'beyond'."""
+    last = None
+    for i, rate in enumerate(rates):
+        if rate < THRESHOLD:
+            break
+        last = i
+    else:
+        return "beyond"
+    return last
+
+
+def save(fig, path):
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp, dpi=100)
+    plt.close(fig)
+    os.replace(tmp, path)
+    print("wrote " + path)
+
+
+def curve_plot(axis, what, unit, values, table, path):
+    fig, ax = plt.subplots(figsize=(9, 4.2))
+    n = len(LAWS)
+    for k, law in enumerate(LAWS):
+        shift = (k - (n - 1) / 2) * 0.06  # a little apart, so equal curves stay visible
+        lift = (k - (n - 1) / 2) * 1.2
+        rates = [100.0 * table[(v, law)][0] / table[(v, law)][1] + lift for v in values]
+        ax.plot([i + shift for i in range(len(values))], rates, STYLES[k], marker=MARKERS[k],
+                color=PALETTE[k], label=law, linewidth=1.6, markersize=6)
+    ax.axhline(100 * THRESHOLD, color="#888888", linewidth=0.8, linestyle="--")
+    ax.text(len(values) - 1 + 0.3, 100 * THRESHOLD + 1.5, "80 %", color="#666666", ha="right", fontsize=8)
+    ax.set_xticks(range(len(values)))
+    ax.set_xticklabels(values)
+    ax.set_xlim(-0.4, len(values) - 0.6)
+    ax.set_ylim(-6, 106)
+    ax.set_xlabel("%s%s  (harsher to the right)" % (what, " [%s]" % unit if unit else ""))
+    ax.set_ylabel("pass rate [%]  (lines offset by ~1 for visibility)")
+    ax.set_title("Holding the formation on Bullet: %s" % axis)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.tight_layout()
+    save(fig, path)
+
+
+def heatmap_plot(a, b, values_a, values_b, table, path):
+    fig, axes = plt.subplots(1, len(LAWS), figsize=(3.0 * len(LAWS), 3.6), sharey=True)
+    image = None
+    for k, (law, ax) in enumerate(zip(LAWS, axes)):
+        grid = [[100.0 * table[(va, vb, law)][0] / table[(va, vb, law)][1] for vb in values_b] for va in values_a]
+        image = ax.imshow(grid, cmap="RdYlGn", vmin=0, vmax=100, origin="upper", aspect="auto")
+        for i in range(len(values_a)):
+            for j in range(len(values_b)):
+                ax.text(j, i, "%.0f" % grid[i][j], ha="center", va="center", fontsize=9,
+                        color="black")
+        ax.set_xticks(range(len(values_b)))
+        ax.set_xticklabels(values_b, fontsize=8)
+        ax.set_xlabel("%s [s]" % b)
+        ax.set_title(law, fontsize=9)
+        if k == 0:
+            ax.set_yticks(range(len(values_a)))
+            ax.set_yticklabels(values_a, fontsize=8)
+            ax.set_ylabel("ground %s" % a)
+    fig.suptitle("Pass rate [%%] over %s x %s (TurtleBot3s on Bullet)" % (a, b), fontsize=10)
+    fig.tight_layout(rect=(0, 0, 0.93, 1))
+    cax = fig.add_axes((0.94, 0.18, 0.012, 0.62))
+    fig.colorbar(image, cax=cax)
+    save(fig, path)
+
+
+def cell(entry):
+    passed, total, failures = entry
+    text = "%.0f %%" % (100.0 * passed / total)
+    if failures:
+        text += " (" + ", ".join("%s %d" % (kind, n) for kind, n in sorted(failures.items())) + ")"
+    return text
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--runs", default="out/robustness")
+    parser.add_argument("--md", default="ROBUSTNESS.md")
+    parser.add_argument("--images", default="docs/robustness")
+    parser.add_argument("--wall-seconds", type=float, help="the campaign's wall time, for the report")
+    args = parser.parse_args()
+    os.makedirs(args.images, exist_ok=True)
+    md_dir = os.path.dirname(os.path.abspath(args.md))
+
+    def link(path):
+        return os.path.relpath(os.path.abspath(path), md_dir).replace(os.sep, "/")
+
+    total_runs = 0
+    sections, env_rows, criteria, base, reps = [], {law: [] for law in LAWS}, None, None, set()
+    for sweep_name, axis, what, unit, harsher in CURVES:
+        sweep, rows, labels = read_sweep(os.path.join(args.runs, sweep_name))
+        total_runs += len(rows)
+        criteria, base = sweep["criteria"], sweep["base"]
+        reps.add(sweep["repetitions"])
+        values = labels[axis]
+        if labels["law"] != LAWS:
+            fail("%s: laws %s, expected %s" % (sweep_name, labels["law"], LAWS))
+        table = tally(rows, [axis, "law"])
+        png = os.path.join(args.images, "curve_%s.png" % axis)
+        curve_plot(axis, what, unit, values, table, png)
+        for law in LAWS:
+            e = envelope([table[(v, law)][0] / table[(v, law)][1] for v in values])
+            env_rows[law].append("beyond range (%s)" % values[-1] if e == "beyond"
+                                 else "none (fails at %s)" % values[0] if e is None else values[e])
+        lines = ["### %s" % what[0].upper() + what[1:], "",
+                 "`worlds/sweeps/robustness_bullet/%s.yaml`; %s is harsher; values%s; %d runs per cell."
+                 % (sweep_name, harsher, " in %s" % unit if unit else "", sweep["repetitions"]), "",
+                 "![pass rate against %s](%s)" % (axis, link(png)), "",
+                 "| %s | " % axis + " | ".join(LAWS) + " |",
+                 "|---|" + "---|" * len(LAWS)]
+        for v in values:
+            lines.append("| %s | " % v + " | ".join(cell(table[(v, law)]) for law in LAWS) + " |")
+        sections.append("\n".join(lines))
+
+    sweep, rows, labels = read_sweep(os.path.join(args.runs, HEATMAP[0]))
+    total_runs += len(rows)
+    _, a, b = HEATMAP
+    table = tally(rows, [a, b, "law"])
+    heat_png = os.path.join(args.images, "heatmap_%s_%s.png" % (a, b))
+    heatmap_plot(a, b, labels[a], labels[b], table, heat_png)
+    heat_lines = ["| %s \\ %s | " % (a, b) + " | ".join(labels[b]) + " |", "|---|" + "---|" * len(labels[b])]
+    for law in LAWS:
+        heat_lines.append("| **%s** |" % law + " |" * len(labels[b]))
+        for va in labels[a]:
+            heat_lines.append("| %s | " % va + " | ".join(
+                "%.0f" % (100.0 * table[(va, vb, law)][0] / table[(va, vb, law)][1]) for vb in labels[b]) + " |")
+
+    band = ", ".join("%s %g" % kv for kv in criteria["band"].items())
+    out = [
+        "# Robustness of the laws on TurtleBot3s on Bullet",
+        "",
+        "Generated by `render/plots/robustness_report.py` from the campaign's sweeps; do not edit by hand.",
+        "Reproduce everything (the sweeps into `out/robustness/`, then this file and `docs/robustness/*.png`):",
+        "",
+        "```sh",
+        "scripts/robustness.sh",
+        "```",
+        "",
+        "**Scenario** (`worlds/bullet/robustness_base.yaml`): three TurtleBot3 burgers from their URDF on Bullet",
+        "(physics 1 kHz, control 100 Hz, 22 s). r1 leads on a 3 m circle at 0.1 m/s; r2 and r3 keep l-psi",
+        "links to r1 at l = 0.5 m, psi = +-2 pi/3 (behind left and right), starting about 0.1 m and 0.2 rad off.",
+        "The followers' sensor: 30 Hz, 20 ms latency, noise 5 mm / 5 mrad / 10 mrad, 2 % dropouts, rate",
+        "estimates low-passed (tau 0.1 s). Each sweep changes one thing from there (the heat map two).",
+        "",
+        "**Laws**: first-order (17)-(18) `published` and `lyapunov` (Lambda = 1); second-order (22)-(28)",
+        "`published` and `mapped` with the *same* gains, scaled to metres (k = [2, 2], lambda_r = [0.5, 0.5],",
+        "gamma = 0.05, theta_hat0 = [0.005, 0.01, 0.01], sigma = 0.2); Desai et al. (Lambda = 1), which is",
+        "given the leader's true speeds (oracle).",
+        "",
+        "**Holding the formation** (a run passes): from t = %g s on, every link's |true error| stays within"
+        % criteria["after"],
+        "%s (m, rad); no error above %g m (diverged); axle centres never closer than %g m (collision)."
+        % (band, criteria["max_error"], criteria["min_separation"]),
+        "",
+        "**Envelope**: the harshest value up to which every value of the axis (from the mildest on) has a",
+        "pass rate >= %.0f %%. *none*: the mildest value already fails; *beyond range*: every value passes."
+        % (100 * THRESHOLD),
+        "",
+        "%d runs, %s repetitions per point (each with its own seed)%s." % (
+            total_runs, "/".join(str(r) for r in sorted(reps | {sweep["repetitions"]})),
+            ", %.0f s of wall time on two cores" % args.wall_seconds if args.wall_seconds else ""),
+        "",
+        "## Envelopes",
+        "",
+        "| law | " + " | ".join("%s%s" % (c[1], " [%s]" % c[3] if c[3] else "")
+                               for c in CURVES) + " |",
+        "|---|" + "---|" * len(CURVES),
+    ]
+    for law in LAWS:
+        out.append("| %s | " % law + " | ".join(env_rows[law]) + " |")
+    out += [
+        "",
+        "For friction the envelope is the lowest friction still held (lower is harsher). Low friction",
+        "is how slip enters: the campaign sweeps friction and does not threshold the logged wheel slip",
+        "itself. Noise is the range and bearing sigma (the heading's is twice that). **Disturbance is",
+        "not swept**: the `disturbance` key is not available on the Bullet engine, so payload and",
+        "friction stand in for it here.",
+        "",
+        "## Heat map: %s x %s" % (a, b),
+        "",
+        "`worlds/sweeps/robustness_bullet/%s.yaml`, %d runs per cell; pass rate in %%."
+        % (HEATMAP[0], sweep["repetitions"]),
+        "",
+        "![pass rate over %s and %s](%s)" % (a, b, link(heat_png)),
+        "",
+    ] + heat_lines + [
+        "",
+        "## Pass rates per axis",
+        "",
+        "Each cell: pass rate, then the failures by kind (`band`, `diverged`, `collision`).",
+        "",
+    ]
+    out.append("\n\n".join(sections))
+    text = "\n".join(out) + "\n"
+    tmp = args.md + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, args.md)
+    print("wrote " + args.md)
+
+
+if __name__ == "__main__":
+    main()
