@@ -100,26 +100,34 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& options) {
     ro.progress = !options.quiet && isatty(2);  // a progress line only on a terminal
     if (!summary_world.empty()) ro.title = fs::path(summary_world).filename().string();
 
-    // Robot looks: TurtleBot3 burger meshes when asked, or (auto) when the
-    // meshes are at hand and the formation is on the burger's scale.
+    // Robot looks: TurtleBot3 burger meshes when asked; with auto, for the
+    // robots a physics world names turtlebot3_burger, and on the kinematic
+    // engine when the meshes are at hand and the formation is on the
+    // burger's scale. Other robots are discs.
     if (options.robot_model != "disc") {
       const std::string tb3 = render::FindTurtlebot3Dir();
       const double radius = render::LogScene(log, world ? &*world : nullptr, ro).robot_radius();
       const bool metric = radius >= 0.02 && radius <= 0.5;  // desired distances of 0.2 .. 5 m
-      if (options.robot_model == "turtlebot3_burger" && tb3.empty())
+      const bool forced = options.robot_model == "turtlebot3_burger";
+      if (forced && tb3.empty())
         throw render::RenderError(
             "--robot-model turtlebot3_burger: the TurtleBot3 meshes were not found (set FORMATION_TURTLEBOT3_DIR to "
             "the folder holding meshes/bases/burger_base.stl)");
-      if (!tb3.empty() && (options.robot_model == "turtlebot3_burger" || metric)) {
-        const std::vector<render::MeshPart> burger = render::Turtlebot3BurgerVisual(tb3);
-        if (world) {
-          for (const RobotSpec& r : world->robots)
-            if (!r.obstacle) ro.visuals[r.body.name] = burger;
-        } else {
-          for (const render::RunLog::Column& c : log.columns)
-            if (c.name.size() > 2 && c.name.compare(c.name.size() - 2, 2, ".x") == 0)
-              ro.visuals[c.name.substr(0, c.name.size() - 2)] = burger;
+      std::vector<std::string> burgers;
+      if (world) {
+        for (const RobotSpec& r : world->robots) {
+          if (r.obstacle) continue;
+          const bool named = r.physical && r.physical->urdf == "turtlebot3_burger";
+          if (forced || named || (!r.physical && metric)) burgers.push_back(r.body.name);
         }
+      } else if (forced || metric) {
+        for (const render::RunLog::Column& c : log.columns)
+          if (c.name.size() > 2 && c.name.compare(c.name.size() - 2, 2, ".x") == 0)
+            burgers.push_back(c.name.substr(0, c.name.size() - 2));
+      }
+      if (!tb3.empty() && !burgers.empty()) {
+        const std::vector<render::MeshPart> burger = render::Turtlebot3BurgerVisual(tb3);
+        for (const std::string& name : burgers) ro.visuals[name] = burger;
       }
     }
 

@@ -31,7 +31,7 @@ struct RenderOptions {
   bool require_video = false;  // without ffmpeg: fail instead of skipping the video
   std::vector<double> snapshot_times;  // also snapshot_t<T>.png
   std::string camera = "follow";       // video camera: follow | whole | chase
-  std::string robot_model = "auto";    // disc | turtlebot3_burger | auto (burger meshes for metre-scale worlds)
+  std::string robot_model = "auto";    // disc | turtlebot3_burger | auto (the world's burgers; metre-scale kinematic worlds)
   double robot_radius = 0.0;           // disc radius; 0: from the formation's size
   double trail_seconds = 0.0;          // 0: whole paths
   std::string ffmpeg = "ffmpeg";

@@ -81,6 +81,11 @@ LogScene::LogScene(const RunLog& log, const WorldSpec* world, const ReplayOption
       r.d = spec.d;
       r.obstacle = spec.obstacle;
       r.obstacle_radius = spec.radius;
+      if (spec.obstacle && world->engine != "kinematic") {  // a solid of the physics engine
+        r.obstacle_box = !spec.shape.cylinder;
+        r.box_x = spec.shape.size[0], r.box_y = spec.shape.size[1];
+        r.obstacle_height = spec.shape.cylinder ? spec.shape.height : spec.shape.size[2];
+      }
       if (spec.sensor) {
         r.has_sensor = true;
         r.sensor_range = spec.sensor->range_max;
@@ -120,6 +125,23 @@ LogScene::LogScene(const RunLog& log, const WorldSpec* world, const ReplayOption
         l.avoid_role = "avoiding: l-l to " + lead + " and the obstacle" + law(spec.avoid->controller);
       }
       links_.push_back(l);
+    }
+    // Friction patches, shaded by how their friction compares with the ground's.
+    const double ground_mu = world->ground.surface.friction;
+    for (const FrictionPatch& p : world->ground.patches) {
+      const Colour ground = Ground{}.colour;
+      const double ratio = ground_mu > 0.0 ? p.surface.friction / ground_mu : 1.0;
+      const Colour ice{0.50f, 0.70f, 0.92f, 1.0f}, grip{0.78f, 0.62f, 0.42f, 1.0f};
+      const float k = static_cast<float>(ratio < 1.0 ? std::clamp(1.0 - ratio, 0.25, 0.9)
+                                                     : std::clamp(ratio - 1.0, 0.25, 0.9));
+      const Colour& tint = ratio < 1.0 ? ice : grip;
+      const Colour c{ground.r + (tint.r - ground.r) * k, ground.g + (tint.g - ground.g) * k,
+                     ground.b + (tint.b - ground.b) * k, 1.0f};
+      patches_.push_back({p.x_min, p.y_min, p.x_max, p.y_max, c});
+      char label[96];
+      std::snprintf(label, sizeof label, "%s: friction %.3g (ground %.3g)", p.name.empty() ? "patch" : p.name.c_str(),
+                    p.surface.friction, ground_mu);
+      patch_legend_.push_back({LegendEntry::Symbol::kPatch, c, label});
     }
     for (std::size_t i = 0; i < robots_.size(); ++i) {
       Robot& r = robots_[i];
@@ -210,6 +232,7 @@ LogScene::LogScene(const RunLog& log, const WorldSpec* world, const ReplayOption
   if (!links_.empty())
     legend_.push_back({LegendEntry::Symbol::kGhost, {0.25f, 0.25f, 0.25f, 1.0f}, "desired position of point C"});
   legend_.push_back({LegendEntry::Symbol::kTrail, {0.25f, 0.25f, 0.25f, 1.0f}, "path so far"});
+  legend_.insert(legend_.end(), patch_legend_.begin(), patch_legend_.end());
   for (const Robot& r : robots_)
     if (r.has_sensor && (std::isfinite(r.sensor_range) || r.sensor_fov < 2.0 * kPi - 1e-9)) {
       legend_.push_back({LegendEntry::Symbol::kSensor, {0.25f, 0.25f, 0.25f, 1.0f}, "sensor range and field of view"});
@@ -275,8 +298,10 @@ RenderScene LogScene::At(double t) const {
     if (r.obstacle) {
       Obstacle o;
       o.pose = poses[i];
+      o.kind = r.obstacle_box ? Obstacle::Kind::kBox : Obstacle::Kind::kCylinder;
       o.radius = r.obstacle_radius;
-      o.height = r.obstacle_radius;
+      o.size_x = r.box_x, o.size_y = r.box_y;
+      o.height = r.obstacle_height > 0.0 ? r.obstacle_height : r.obstacle_radius;
       o.colour = r.colour;
       scene.obstacles.push_back(o);
     } else {
@@ -294,6 +319,7 @@ RenderScene LogScene::At(double t) const {
     scene.trails.push_back(std::move(trail));
   }
   scene.legend = legend_;
+  scene.patches = patches_;
   double max_q = 0.0;
   for (const Link& l : links_) max_q = std::max({max_q, l.q0, l.lpsi ? 0.0 : l.q1});
   for (const Link& l : links_) {

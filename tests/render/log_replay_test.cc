@@ -174,6 +174,42 @@ formation:
   EXPECT_EQ(before.legend[1].label.find("avoiding"), std::string::npos) << before.legend[1].label;
 }
 
+TEST(LogScene, APhysicsWorldGivesShadedFrictionPatchesAndSolidObstacles) {
+  const WorldSpec world = ParseWorld(R"(
+engine: bullet
+duration: 1
+ground:
+  friction: 1.0
+  patches:
+    - {name: ice, x_min: 1, y_min: -1, x_max: 3, y_max: 1, friction: 0.05}
+    - {name: rubber, x_min: -3, y_min: -1, x_max: -1, y_max: 1, friction: 1.8}
+robots:
+  - name: r1
+    urdf: turtlebot3_burger
+    pose: [0, 0, 0]
+    trajectory: {type: constant, v: 0.1}
+obstacles:
+  - name: crate
+    pose: [0, 2, 0.3]
+    shape: {type: box, size: [0.4, 0.2, 0.5]}
+)",
+                                     "physics.yaml");
+  const RunLog log = ParseRunLog("t,r1.x,r1.y,r1.theta,crate.x,crate.y,crate.theta\n0,0,0,0,0,2,0.3\n", "log.csv");
+  const RenderScene s = LogScene(log, &world, ReplayOptions{}).At(0.0);
+  ASSERT_EQ(s.patches.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.patches[0].x_min, 1.0);
+  EXPECT_GT(s.patches[0].colour.b, s.patches[0].colour.r);  // slippery: blue
+  EXPECT_GT(s.patches[1].colour.r, s.patches[1].colour.b);  // grippy: brown
+  bool listed = false;
+  for (const LegendEntry& e : s.legend) listed = listed || e.label == "ice: friction 0.05 (ground 1)";
+  EXPECT_TRUE(listed);
+  ASSERT_EQ(s.obstacles.size(), 1u);
+  EXPECT_EQ(s.obstacles[0].kind, Obstacle::Kind::kBox);
+  EXPECT_DOUBLE_EQ(s.obstacles[0].size_x, 0.4);
+  EXPECT_DOUBLE_EQ(s.obstacles[0].height, 0.5);
+  EXPECT_DOUBLE_EQ(s.obstacles[0].pose.theta, 0.3);
+}
+
 TEST(LogScene, WithoutAWorldDrawsTheLoggedRobots) {
   const RunLog log = ParseRunLog(kLog, "log.csv");
   const RenderScene s = LogScene(log, nullptr, ReplayOptions{}).At(0.25);

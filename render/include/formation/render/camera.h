@@ -18,8 +18,9 @@ struct Region {
 };
 
 // Looks straight down. Without a fixed region it fits the bodies, ghosts and
-// obstacles (and trails, when include_trails), plus a margin, and grows the
-// shorter side to the image's aspect ratio.
+// obstacles (and trails, when include_trails), plus a margin, below the
+// title and legend panels, and grows the shorter side to the aspect ratio.
+// A fixed region is centred in the whole image.
 struct TopDownCamera {
   std::optional<Region> region;  // fixed view, centred, grown to the aspect ratio
   bool include_trails = true;

@@ -11,7 +11,9 @@
 // radius l13, l23 about the two leaders nearer to the follower's C (none
 // when the circles do not meet); while a link avoids an obstacle (F.mode is
 // leader_obstacle), the same with the leader and the nearest obstacle.
-// Bodies declared under `obstacles:` are drawn as obstacles.
+// Bodies declared under `obstacles:` are drawn as obstacles (boxes or
+// cylinders as a physics engine has them); the ground's friction patches are
+// shaded blue where slipperier than the ground, brown where grippier.
 #pragma once
 
 #include <map>
@@ -100,6 +102,8 @@ class LogScene {
     double sensor_range = 0.0, sensor_fov = 0.0;
     bool obstacle = false;  // drawn as an obstacle, not a robot
     double obstacle_radius = 0.0;
+    bool obstacle_box = false;  // a physics engine's box (else an upright cylinder)
+    double box_x = 0.0, box_y = 0.0, obstacle_height = 0.0;
     std::string role;  // for the legend
   };
   struct Link {
@@ -121,6 +125,8 @@ class LogScene {
   std::vector<Robot> robots_;
   std::vector<Link> links_;
   std::vector<LegendEntry> legend_;  // robots first, in order, then the symbols
+  std::vector<GroundPatch> patches_;  // the ground's friction patches, shaded by their friction
+  std::vector<LegendEntry> patch_legend_;
   std::string title_;
   double radius_ = 0.1;
   double follow_span_ = 1.0;

@@ -4,8 +4,10 @@
 // do not need it at all.
 //
 // Geometry lives in GPU buffers: unit shapes and meshes are uploaded once
-// (meshes keyed by their shared TriangleMesh), trails grow by appending only
-// their new points; a frame sends only matrices, colours and the text.
+// (meshes keyed by their shared TriangleMesh, at levels of detail chosen by
+// their size on screen), trails grow by appending only their new points; a
+// frame sends only matrices, colours and the text. Bodies and obstacles are
+// multisampled where they are on screen; lines anti-alias themselves.
 #pragma once
 
 #include <memory>

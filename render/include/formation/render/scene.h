@@ -98,7 +98,8 @@ struct Ghost {
   double radius = 0.05;
 };
 
-// A relative sensor's footprint: range and field of view from its apex.
+// A relative sensor's footprint: range and field of view from its apex. A
+// wedge is filled; a full circle is drawn as its rim with a band inside it.
 struct SensorWedge {
   std::string body;
   Colour colour;
