@@ -1,5 +1,10 @@
 #include "render_command.h"
 
+#include <map>
+
+#include "formation/robots/shipped.h"
+#include "formation/robots/urdf.h"
+
 #include <unistd.h>
 
 #include <cmath>
@@ -36,6 +41,7 @@ std::string SummaryWorld(const fs::path& dir) {
 }  // namespace
 
 void AddRenderOptions(CLI::App& c, RenderOptions& o) {
+  o.command = &c;
   c.add_option("--world", o.world, "World file of the run (default: DIR/world.yaml)");
   c.add_option("--out,-o", o.out_dir, "Output folder (default: DIR)");
   c.add_option("--width", o.width, "Image width, pixels")->check(CLI::Range(16, 8192));
@@ -58,7 +64,27 @@ void AddRenderOptions(CLI::App& c, RenderOptions& o) {
   c.add_flag("--quiet,-q", o.quiet, "Print nothing but errors");
 }
 
-int RenderCommand(const std::string& log_dir, const RenderOptions& options) {
+namespace {
+
+// The world file's `render:` settings under the command line's flags.
+RenderOptions WithWorldSettings(RenderOptions o, const RenderSettings& w) {
+  auto given = [&](const char* flag) { return o.command && o.command->count(flag) > 0; };
+  if (w.width && !given("--width")) o.width = *w.width;
+  if (w.height && !given("--height")) o.height = *w.height;
+  if (w.fps && !given("--fps")) o.fps = *w.fps;
+  if (w.speed && !given("--speed")) o.speed = *w.speed;
+  if (w.camera && !given("--camera")) o.camera = *w.camera;
+  if (w.video && !given("--no-video")) o.video = *w.video;
+  if (w.plots && !given("--no-plots")) o.plots = *w.plots;
+  if (w.trail && !given("--trail")) o.trail_seconds = *w.trail;
+  if (!given("--snapshot")) o.snapshot_times.insert(o.snapshot_times.end(), w.snapshots.begin(), w.snapshots.end());
+  return o;
+}
+
+}  // namespace
+
+int RenderCommand(const std::string& log_dir, const RenderOptions& given_options) {
+  RenderOptions options = given_options;
   try {
     const fs::path dir(log_dir);
     const render::RunLog log = render::ReadRunLog((dir / "log.csv").string());
@@ -73,6 +99,7 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& options) {
     std::optional<WorldSpec> world;
     if (!world_path.empty()) {
       world = LoadWorldFile(world_path);
+      options = WithWorldSettings(options, world->render);
     } else {
       std::fprintf(stderr,
                    "formation: warning: %s has no world.yaml (and --world was not given): drawing the robots "
@@ -128,6 +155,30 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& options) {
       if (!tb3.empty() && !burgers.empty()) {
         const std::vector<render::MeshPart> burger = render::Turtlebot3BurgerVisual(tb3);
         for (const std::string& name : burgers) ro.visuals[name] = burger;
+      }
+      // Every other robot a physics world names by URDF: drawn from that URDF's visuals.
+      if (world) {
+        std::map<std::string, std::vector<render::MeshPart>> by_urdf;
+        for (const RobotSpec& r : world->robots) {
+          if (r.obstacle || !r.physical || ro.visuals.count(r.body.name)) continue;
+          const std::string& urdf = r.physical->urdf;
+          try {
+            if (!by_urdf.count(urdf)) {
+              std::string path = urdf;
+              if (urdf == "turtlebot3_waffle_pi") path = TurtleBot3UrdfPath(TurtleBot3Model::kWafflePi);
+              else if (urdf == "turtlebot3_burger") path = TurtleBot3UrdfPath(TurtleBot3Model::kBurger);
+              else if (fs::path(urdf).is_relative() && !summary_world.empty())
+                path = (fs::path(summary_world).parent_path() / urdf).string();  // as the run resolved it
+              UrdfOptions load;
+              load.load_collision_meshes = false;
+              const auto model = LoadRobotModel(path, load);
+              by_urdf[urdf] = render::UrdfVisual(*model, FindDrive(*model));
+            }
+            ro.visuals[r.body.name] = by_urdf[urdf];
+          } catch (const std::exception& e) {
+            std::fprintf(stderr, "formation: warning: %s drawn as a disc: %s\n", r.body.name.c_str(), e.what());
+          }
+        }
       }
     }
 

@@ -36,6 +36,10 @@ struct RenderOptions {
   double trail_seconds = 0.0;          // 0: whole paths
   std::string ffmpeg = "ffmpeg";
   bool quiet = false;
+  // The command line these options came from (AddRenderOptions sets it): a
+  // flag given there wins over the world file's `render:`; otherwise the
+  // world's value, then the default above.
+  const CLI::App* command = nullptr;
 };
 
 // Registers --world, --out, --width, --height, --samples, --fps, --speed,

@@ -72,6 +72,49 @@ std::vector<MeshPart> Turtlebot3BurgerVisual(const std::string& dir, const MeshL
   return parts;
 }
 
+std::vector<MeshPart> UrdfVisual(const RobotModel& model, const DriveModel& drive, std::size_t max_triangles) {
+  // Root frame -> body frame: the axle centre to the origin, its wheels' lowest point to z = 0.
+  double ground = drive.axle_centre.z();
+  for (const WheelInfo& w : drive.wheels) ground = std::min(ground, w.centre.z() - w.radius);
+  const Eigen::Vector3d shift{-drive.axle_centre.x(), -drive.axle_centre.y(), -ground};
+  std::size_t total = 0;
+  for (const Link& link : model.links())
+    for (const Visual& v : link.visuals)
+      if (v.geometry.type == GeometryType::kMesh && v.geometry.mesh) total += v.geometry.mesh->num_triangles();
+  std::vector<MeshPart> parts;
+  for (std::size_t l = 0; l < model.links().size(); ++l) {
+    const Pose3 link_pose = model.rest_poses()[l];
+    for (const Visual& v : model.links()[l].visuals) {
+      TriangleMesh mesh;
+      const Geometry& g = v.geometry;
+      switch (g.type) {
+        case GeometryType::kBox: mesh = BoxMesh(g.box_size.x(), g.box_size.y(), g.box_size.z()); break;
+        case GeometryType::kCylinder: mesh = CylinderMesh(g.radius, g.length); break;
+        case GeometryType::kSphere: mesh = SphereMesh(g.radius); break;
+        case GeometryType::kMesh: {
+          if (!g.mesh) continue;  // not loaded: nothing to draw
+          mesh.positions = g.mesh->positions;
+          mesh.normals = g.mesh->normals;
+          mesh.indices = g.mesh->indices;
+          const std::size_t budget = total ? max_triangles * g.mesh->num_triangles() / total : max_triangles;
+          if (max_triangles > 0 && mesh.triangle_count() > std::max<std::size_t>(budget, 64))
+            mesh = SimplifyMesh(mesh, std::max<std::size_t>(budget, 64));
+          break;
+        }
+      }
+      const Pose3 pose = link_pose * v.origin;
+      MeshPart part;
+      part.mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
+      part.origin = Eigen::Translation3d(pose.position + shift) * pose.rotation;
+      part.colour = {v.color.r, v.color.g, v.color.b, v.color.a};
+      // Parts without a URDF colour take the body's, so that robots tell apart.
+      part.use_body_colour = !v.has_color;
+      parts.push_back(std::move(part));
+    }
+  }
+  return parts;
+}
+
 RenderScene ThreeRobotScene(const BodyShape& shape, double t) {
   // The leader r1 drives a circle of radius 1.5 at 0.15 m/s; r2 keeps
   // (l, psi) = (0.5, 2 pi / 3), r3 (0.5, -2 pi / 3), both 5 cm short of it.

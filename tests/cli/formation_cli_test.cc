@@ -160,3 +160,37 @@ TEST_F(FormationCli, RunWithRenderLeavesPicturesVideoAndPlots) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(FormationCli, TheWorldFilesRenderSettingsApplyUnderTheFlags) {
+  const fs::path world = dir_ / "world.yaml";
+  std::ofstream(world) << Slurp(World("default.yaml"))
+                       << "render: {width: 320, height: 240, video: false, plots: false, snapshots: [1]}\n";
+  const fs::path out = dir_ / "out";
+  ASSERT_EQ(RunCli("run " + world.string() + " --quiet --duration 2 --render --out " + out.string()).exit_code, 0);
+  EXPECT_TRUE(fs::exists(out / "snapshot_t1.png"));
+  EXPECT_FALSE(fs::exists(out / "video.mp4"));
+  // PNG header: width and height, big-endian, at bytes 16-23.
+  auto size_of = [&](const fs::path& png) {
+    const std::string bytes = Slurp(png);
+    auto be32 = [&](std::size_t at) {
+      return (static_cast<unsigned>(static_cast<unsigned char>(bytes[at])) << 24) |
+             (static_cast<unsigned>(static_cast<unsigned char>(bytes[at + 1])) << 16) |
+             (static_cast<unsigned>(static_cast<unsigned char>(bytes[at + 2])) << 8) |
+             static_cast<unsigned>(static_cast<unsigned char>(bytes[at + 3]));
+    };
+    return std::pair{be32(16), be32(20)};
+  };
+  EXPECT_EQ(size_of(out / "snapshot_final.png"), (std::pair{320u, 240u}));
+  // A flag on the command line wins over the world file.
+  ASSERT_EQ(RunCli("render " + out.string() + " --quiet --width 400 --no-video --no-plots").exit_code, 0);
+  EXPECT_EQ(size_of(out / "snapshot_final.png"), (std::pair{400u, 240u}));
+  // A bad value is rejected where it is written.
+  std::ofstream(world) << Slurp(World("default.yaml")) << "render: {camera: drone}\n";
+  const Result bad = RunCli("check " + world.string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("render.camera"), std::string::npos) << bad.output;
+}
+
+}  // namespace

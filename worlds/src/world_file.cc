@@ -405,6 +405,41 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   w.log_rate = r.Number("log_rate", w.log_rate);
   if (!(w.log_rate > 0.0)) r.Fail("log_rate", "expected a value > 0");
   w.seed = r.Unsigned("seed", w.seed);
+  if (auto view = r.OptionalMap("render")) {
+    RenderSettings& v = w.render;
+    auto pixels = [&](const char* key, std::optional<int>& out) {
+      if (!view->Has(key)) return;
+      const double x = view->Number(key);
+      if (x < 16 || x > 8192 || x != std::floor(x)) view->Fail(key, "expected a whole number of pixels in [16, 8192]");
+      out = static_cast<int>(x);
+    };
+    pixels("width", v.width);
+    pixels("height", v.height);
+    for (auto [key, out] : {std::pair{"fps", &v.fps}, std::pair{"speed", &v.speed}}) {
+      if (!view->Has(key)) continue;
+      *out = view->Number(key);
+      if (!(**out > 0.0)) view->Fail(key, "expected a value > 0");
+    }
+    if (view->Has("camera")) {
+      v.camera = view->String("camera");
+      if (*v.camera != "follow" && *v.camera != "whole" && *v.camera != "chase")
+        view->Fail("camera", "unknown camera '" + *v.camera + "' (known: follow, whole, chase)");
+    }
+    if (view->Has("video")) v.video = view->Bool("video", true);
+    if (view->Has("plots")) v.plots = view->Bool("plots", true);
+    if (view->Has("snapshots")) {
+      for (const std::string& t : view->StringList("snapshots")) {
+        auto value = internal::ParseNumberOrPi(t);
+        if (!value || *value < 0.0) view->Fail("snapshots", "expected times >= 0, got '" + t + "'");
+        v.snapshots.push_back(*value);
+      }
+    }
+    if (view->Has("trail")) {
+      v.trail = view->Number("trail");
+      if (*v.trail < 0.0) view->Fail("trail", "expected a value >= 0");
+    }
+    view->Finish();
+  }
 
   for (YamlReader& robot : r.List("robots")) {
     RobotSpec spec = ReadRobot(robot, w.robots, physics);

@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "formation/render/mesh_loader.h"
+#include "formation/robots/drive.h"
+#include "formation/robots/robot_model.h"
 #include "formation/render/scene.h"
 
 namespace formation::render {
@@ -29,5 +31,13 @@ std::vector<MeshPart> Turtlebot3BurgerVisual(const std::string& turtlebot3_dir,
 // ghosts, sensor wedges, a time stamp and a legend: the scene of the
 // rendering benchmark. `t` moves the formation along a circle (radius 1.5).
 RenderScene ThreeRobotScene(const BodyShape& shape, double t);
+
+// Any URDF robot's visuals (meshes and primitives with their URDF colours),
+// each link at its rest pose, placed in the body frame the engines report:
+// x forward, origin at the drive's axle centre on the ground (the lowest
+// wheel contact). Meshes above `max_triangles` (the whole robot's budget,
+// shared by mesh size) are simplified. Visual meshes must have been loaded
+// (UrdfOptions::load_visual_meshes).
+std::vector<MeshPart> UrdfVisual(const RobotModel& model, const DriveModel& drive, std::size_t max_triangles = 8000);
 
 }  // namespace formation::render

@@ -98,6 +98,17 @@ struct LinkSpec {
   int line = 0;
 };
 
+// `render:` in a world file: what `formation run --render` and `formation
+// render` draw for this world unless their command-line flags say otherwise.
+struct RenderSettings {
+  std::optional<int> width, height;         // pixels
+  std::optional<double> fps, speed;         // video frame rate; simulated s per video s
+  std::optional<std::string> camera;        // follow | whole | chase
+  std::optional<bool> video, plots;
+  std::vector<double> snapshots;            // extra snapshot times, s
+  std::optional<double> trail;              // trail length, s (0: whole paths)
+};
+
 struct WorldSpec {
   std::string source = "<memory>";  // file the spec came from, for messages
   std::string engine = "kinematic";
@@ -114,6 +125,7 @@ struct WorldSpec {
   std::uint64_t seed = 1;
   std::vector<RobotSpec> robots;
   std::vector<LinkSpec> links;
+  RenderSettings render;
 };
 
 // A first-order controller spec (what a world file's `controller:` with
