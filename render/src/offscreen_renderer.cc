@@ -1366,3 +1366,10 @@ void OffscreenRenderer::Render(const RenderScene& scene, const Camera& camera, I
 }
 
 }  // namespace formation::render
+
+#if defined(__SANITIZE_ADDRESS__)
+// Mesa keeps a few hundred bytes per OSMesa context it never frees; under
+// LeakSanitizer (the sanitizer build only) every program that renders would
+// otherwise fail at exit on a leak that is not its own.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+#endif

@@ -16,10 +16,8 @@
 #include "formation/render/render_error.h"
 #include "formation/render/robot_visuals.h"
 
-// Under LeakSanitizer: libOSMesa keeps about 200 bytes per context it has
-// made current (its framebuffer records) after the context is destroyed.
-// That is Mesa's, bounded, and not ours to free.
-extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+// Under LeakSanitizer, Mesa's own leak is suppressed by the render library
+// (offscreen_renderer.cc), for every program that renders.
 
 namespace formation::render {
 namespace {
