@@ -65,11 +65,7 @@ std::unique_ptr<Controller> MakeDesaiLaw(FormationKind kind, const DesaiGains& g
                                          const Eigen::Vector2d& q_desired, double d) {
   internal::RequirePositive("lambda[0]", gains.lambda(0));
   internal::RequirePositive("lambda[1]", gains.lambda(1));
-  internal::RequirePositive("min_range", gains.min_range);
-  internal::RequirePositive("singular_sine", gains.singular_sine);
-  internal::RequirePositive("d", d);
-  internal::RequireFinite("desired[0]", q_desired(0));
-  internal::RequireFinite("desired[1]", q_desired(1));
+  internal::RequireLinkGeometry(kind, gains.min_range, gains.singular_sine, q_desired, d);
   return std::make_unique<DesaiLaw>(kind, gains, q_desired, d);
 }
 

@@ -79,15 +79,9 @@ std::unique_ptr<Controller> MakeFirstOrderLaw(FormationKind kind, FirstOrderVari
   RequireFinite("gamma_bar0[0]", gains.gamma_bar0(0));
   RequireFinite("gamma_bar0[1]", gains.gamma_bar0(1));
   RequirePositive("adaptation_rate", gains.adaptation_rate);
-  RequirePositive("min_range", gains.min_range);
-  RequirePositive("singular_sine", gains.singular_sine);
   if (!(gains.gamma_bar_max > 0.0))
     throw std::invalid_argument("gamma_bar_max = " + FormatNumber(gains.gamma_bar_max) + ": expected a value > 0");
-  RequirePositive("d", d);
-  RequireFinite("desired[0]", q_desired(0));
-  RequireFinite("desired[1]", q_desired(1));
-  if (q_desired(0) <= 0.0 || (kind == FormationKind::kLL && q_desired(1) <= 0.0))
-    throw std::invalid_argument("desired distances must be > 0");
+  internal::RequireLinkGeometry(kind, gains.min_range, gains.singular_sine, q_desired, d);
   return std::make_unique<FirstOrderLaw>(kind, variant, gains, q_desired, d);
 }
 

@@ -113,11 +113,7 @@ std::unique_ptr<Controller> MakeSecondOrderLaw(FormationKind kind, SecondOrderVa
   }
   RequireFinite("sigma", g.sigma);
   if (g.sigma < 0.0) throw std::invalid_argument("sigma = " + FormatNumber(g.sigma) + ": expected a value >= 0");
-  RequirePositive("min_range", g.min_range);
-  RequirePositive("singular_sine", g.singular_sine);
-  RequirePositive("d", d);
-  RequireFinite("desired[0]", q_desired(0));
-  RequireFinite("desired[1]", q_desired(1));
+  internal::RequireLinkGeometry(kind, g.min_range, g.singular_sine, q_desired, d);
   return std::make_unique<SecondOrderLaw>(kind, variant, g, q_desired, d);
 }
 

@@ -21,6 +21,19 @@ inline void RequirePositive(const char* field, double value) {
     throw std::invalid_argument(std::string(field) + " = " + FormatNumber(value) + ": expected a value > 0");
 }
 
+// What every law checks alike: its geometry thresholds, the sensor offset d
+// and the desired formation (finite; distances > 0).
+inline void RequireLinkGeometry(FormationKind kind, double min_range, double singular_sine,
+                                const Eigen::Vector2d& q_desired, double d) {
+  RequirePositive("min_range", min_range);
+  RequirePositive("singular_sine", singular_sine);
+  RequirePositive("d", d);
+  RequireFinite("desired[0]", q_desired(0));
+  RequireFinite("desired[1]", q_desired(1));
+  if (q_desired(0) <= 0.0 || (kind == FormationKind::kLL && q_desired(1) <= 0.0))
+    throw std::invalid_argument("desired distances must be > 0");
+}
+
 // Holds the last command when there is no fresh, usable sample; returns true
 // if it did. An acceleration-mode law holds its speeds (zero acceleration).
 inline bool HoldIfNoFreshSample(const ControlInput& in, FormationKind kind, const ControllerState& state,
