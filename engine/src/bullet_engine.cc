@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -187,10 +188,19 @@ void ValidateBulletWorld(const BulletWorldSpec& s) {
     limit("limits.w_max", r.body.limits.w_max);
     limit("limits.a_max", r.body.limits.a_max);
     limit("limits.alpha_max", r.body.limits.alpha_max);
-    if (r.body.disturbance.active())
+    const Disturbance& d = r.body.disturbance;
+    if (d.has_speed_terms())
       throw std::invalid_argument("bullet world: " + w +
-                                  ": body.disturbance: not supported by the Bullet engine (a speed offset has no "
-                                  "force equivalent on velocity-servoed wheels; use obstacles, patches or payload)");
+                                  ": body.disturbance: speed terms (v, w, v_amplitude, w_amplitude) are not supported "
+                                  "by the Bullet engine (a speed offset has no force equivalent on velocity-servoed "
+                                  "wheels); push the robot with force_x, force_y, torque and their amplitudes");
+    Finite(w, "body.disturbance.force_x", d.force_x);
+    Finite(w, "body.disturbance.force_y", d.force_y);
+    Finite(w, "body.disturbance.torque", d.torque);
+    Finite(w, "body.disturbance.force_x_amplitude", d.force_x_amplitude);
+    Finite(w, "body.disturbance.force_y_amplitude", d.force_y_amplitude);
+    Finite(w, "body.disturbance.torque_amplitude", d.torque_amplitude);
+    AtLeastZero(w, "body.disturbance.frequency", d.frequency);
     AtLeastZero(w, "payload_mass", r.payload_mass);
     Finite(w, "payload_offset[0]", r.payload_offset[0]);
     Finite(w, "payload_offset[1]", r.payload_offset[1]);
@@ -213,6 +223,8 @@ struct RobotRuntime {
   std::vector<double> target;       // joint speed target per wheel, rad/s
   bool saturated = false;
   Pose3 root_in_com;  // the root link frame in the base's centre-of-mass frame
+  Disturbance disturbance;   // its forces only (the spec's speed terms are rejected)
+  DisturbanceForce applied;  // over the last step, body frame
 };
 
 struct StaticObject {
@@ -379,6 +391,23 @@ struct BulletEngine::Impl {
     r.saturated = clipped;
   }
 
+  // The disturbance's force and torque on the base for the step starting at
+  // `t`, its sinusoidal part taken at the middle of the step.
+  void Disturb(RobotRuntime& r, double t, double dt) const {
+    const Disturbance& d = r.disturbance;
+    if (!d.has_forces()) return;
+    const double phase = std::sin(2.0 * std::numbers::pi * d.frequency * (t + 0.5 * dt));
+    r.applied = {d.force_x + d.force_x_amplitude * phase, d.force_y + d.force_y_amplitude * phase,
+                 d.torque + d.torque_amplitude * phase};
+    const Eigen::Vector3d x_axis = Root(r).R().col(0);
+    Eigen::Vector3d heading(x_axis.x(), x_axis.y(), 0.0);
+    if (heading.norm() < 1e-9) return;  // the robot stands on its nose: no heading to push along
+    heading.normalize();
+    const Eigen::Vector3d left(-heading.y(), heading.x(), 0.0);
+    r.inst.mb->addBaseForce(ToBt(r.applied.force_x * heading + r.applied.force_y * left));
+    r.inst.mb->addBaseTorque(btVector3(0.0, 0.0, r.applied.torque));
+  }
+
   Pose3 Root(const RobotRuntime& r) const {
     return FromBt(r.inst.mb->getBaseWorldTransform()) * r.root_in_com;
   }
@@ -428,6 +457,7 @@ BulletEngine::BulletEngine(const BulletWorldSpec& spec) : impl_(std::make_unique
     r.w_ref = rs.body.w0;
     r.target.assign(t->drive.wheels.size(), 0.0);
     r.root_in_com = t->bodies[0].com_frame.Inverse();
+    r.disturbance = rs.body.disturbance;
     ColliderTag tag;
     tag.caster_friction = rs.caster_friction;
     tag.chassis_friction = rs.chassis_friction;
@@ -448,7 +478,11 @@ void BulletEngine::ApplyCommand(int body, const Command& command) { impl_->robot
 void BulletEngine::Step() {
   Impl& m = *impl_;
   const double dt = m.spec.time_step;
-  for (RobotRuntime& r : m.robots) m.Actuate(r, dt);
+  const double t = static_cast<double>(m.steps) * dt;
+  for (RobotRuntime& r : m.robots) {
+    m.Actuate(r, dt);
+    m.Disturb(r, t, dt);
+  }
   // Kinematic obstacles: Bullet takes their velocity from the pose they
   // reach at the end of the step.
   const double t_next = static_cast<double>(m.steps + 1) * dt;
@@ -507,6 +541,8 @@ Odometry BulletEngine::Reference(int body) const {
   const RobotRuntime& r = impl_->robots.at(body);
   return {r.v_ref, r.w_ref};
 }
+
+DisturbanceForce BulletEngine::AppliedDisturbance(int body) const { return impl_->robots.at(body).applied; }
 
 WheelSlip BulletEngine::Slip(int body, int wheel) const {
   const RobotRuntime& r = impl_->robots.at(body);

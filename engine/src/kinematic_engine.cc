@@ -53,6 +53,10 @@ KinematicEngine::KinematicEngine(double time_step, const std::vector<BodySpec>& 
     CheckLimit(b.limits.w_max, b.name, "w_max");
     CheckLimit(b.limits.a_max, b.name, "a_max");
     CheckLimit(b.limits.alpha_max, b.name, "alpha_max");
+    if (b.disturbance.has_forces())
+      throw std::invalid_argument("body '" + b.name +
+                                  "': disturbance: forces and torques need a physics engine (engine: bullet); "
+                                  "the kinematic engine takes speed terms (v, w, v_amplitude, w_amplitude)");
     BodyState s;
     s.pose = b.initial;
     s.pose.theta = WrapAngle(b.initial.theta);
@@ -106,7 +110,7 @@ void KinematicEngine::Step() {
       w_step = 0.5 * (s.w + w_next);
     }
     const Disturbance& dist = disturbance_[i];
-    if (dist.active()) {
+    if (dist.has_speed_terms()) {
       const double phase = std::sin(2.0 * std::numbers::pi * dist.frequency * (static_cast<double>(steps_) + 0.5) * dt);
       disturbed_[i] = {dist.v + dist.v_amplitude * phase, dist.w + dist.w_amplitude * phase};
       v_step += disturbed_[i].v;

@@ -302,6 +302,164 @@ TEST(BulletEngine, PayloadAddsMassAndTheRobotStillDrives) {
   EXPECT_NEAR(e.State(1).pose.x, 0.4, 0.01);
 }
 
+// ---- disturbance forces -----------------------------------------------------
+
+// One stopped burger (commanded to stand still) on ground of friction mu,
+// pushed by `push`.
+BulletWorldSpec Pushed(double mu, const Disturbance& push, double heading = 0.0) {
+  BulletWorldSpec spec = Burgers({{0, 0, heading}});
+  spec.ground.surface.friction = mu;
+  spec.robots[0].body.disturbance = push;
+  return spec;
+}
+
+Eigen::Vector2d Position(const BulletEngine& e) { return {e.State(0).pose.x, e.State(0).pose.y}; }
+
+// Acceleration along `direction` from three positions h apart, from t0 on.
+double Acceleration(BulletEngine& e, double t0, double h, const Eigen::Vector2d& direction) {
+  RunFor(e, t0 - e.time());
+  const Eigen::Vector2d p0 = Position(e);
+  RunFor(e, h);
+  const Eigen::Vector2d p1 = Position(e);
+  RunFor(e, h);
+  const Eigen::Vector2d p2 = Position(e);
+  return (p2 - 2.0 * p1 + p0).dot(direction) / (h * h);
+}
+
+// A constant 2 N to the left on mu = 0.05 (friction can hold at most
+// mu m g = 0.49 N): the burger (1.0 kg) slides to its left, with an
+// acceleration between (F - mu m g) / m and F / m (measured 1.52 m/s^2;
+// bounds 1.51 and 2.0).
+// Turned to face +y, the same body-frame force pushes it towards -x. The
+// base's centre of mass is 4 mm behind the axle and the caster grips less
+// than the wheels, so the robot also yaws a little clockwise (measured
+// 0.055 rad after 0.5 s; bound 0.1 rad).
+TEST(BulletEngine, ALateralForceOnLowFrictionSlidesTheRobotSideways) {
+  Disturbance push;
+  push.force_y = 2.0;
+  for (const double heading : {0.0, std::numbers::pi / 2}) {
+    BulletEngine e(Pushed(0.05, push, heading));
+    e.ApplyCommand(0, Vel(0.0, 0.0));
+    const double m = e.mass(0), g = e.spec().gravity;
+    const Eigen::Vector2d left(-std::sin(heading), std::cos(heading));
+    const double a = Acceleration(e, 0.1, 0.2, left);
+    EXPECT_GT(a, 0.95 * (2.0 - 0.05 * m * g) / m) << "heading " << heading;
+    EXPECT_LT(a, 2.0 / m) << "heading " << heading;
+    // Sideways: along the heading less than 5 % of that.
+    const Eigen::Vector2d forward(std::cos(heading), std::sin(heading));
+    EXPECT_GT(Position(e).dot(left), 0.15) << "heading " << heading;
+    EXPECT_LT(std::abs(Position(e).dot(forward)), 0.05 * Position(e).dot(left)) << "heading " << heading;
+    EXPECT_LT(std::abs(WrapAngle(e.State(0).pose.theta - heading)), 0.1) << "heading " << heading;
+    // The wheels' lateral slip shows it.
+    EXPECT_GT(e.Slip(0, 0).lateral_speed, 0.3) << "heading " << heading;
+    EXPECT_DOUBLE_EQ(e.AppliedDisturbance(0).force_y, 2.0);
+  }
+}
+
+// On mu = 1, static friction holds a sideways force well below mu m g (0.3
+// of it): the axle centre stays put (measured 0.07 mm over 2 s, bound
+// 0.5 mm) and the heading creeps only as the solver lets it (measured
+// 9 mrad, bound 20 mrad). 1.5 mu m g slides the burger at between
+// (F - mu m g) / m = 4.9 m/s^2 and F / m = 14.7 m/s^2 (measured 5.4 across
+// and 5.2 along; along the heading the braked wheels slide).
+TEST(BulletEngine, StaticFrictionHoldsASmallForceButNotOneAboveMuMG) {
+  BulletEngine probe(Pushed(1.0, {}));
+  const double m = probe.mass(0);
+  const double limit = 1.0 * m * probe.spec().gravity;  // mu m g, N
+  Disturbance small;
+  small.force_y = 0.3 * limit;
+  BulletEngine held(Pushed(1.0, small));
+  held.ApplyCommand(0, Vel(0.0, 0.0));
+  RunFor(held, 0.2);
+  const Eigen::Vector2d start = Position(held);
+  const double heading = held.State(0).pose.theta;
+  RunFor(held, 2.0);
+  EXPECT_LT((Position(held) - start).norm(), 5e-4);
+  EXPECT_LT(std::abs(held.State(0).pose.theta - heading), 0.02);
+
+  for (const bool along : {false, true}) {
+    Disturbance large;
+    (along ? large.force_x : large.force_y) = 1.5 * limit;
+    BulletEngine slides(Pushed(1.0, large));
+    slides.ApplyCommand(0, Vel(0.0, 0.0));
+    const double a = Acceleration(slides, 0.05, 0.05, along ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1));
+    EXPECT_GT(a, 0.9 * (1.5 * limit - limit) / m) << (along ? "along" : "across");
+    EXPECT_LT(a, 1.5 * limit / m) << (along ? "along" : "across");
+  }
+}
+
+// Along the heading it is the wheels' velocity motors that hold a stopped
+// robot, not friction, and under a steady load they give way slowly: 1 N
+// creeps it forward at about 2.2 mm/s, the wheels rolling (bound 1 cm over
+// 2 s, and rolling, not sliding).
+TEST(BulletEngine, APushAlongTheHeadingIsHeldByTheMotorsWhichGiveWaySlowly) {
+  Disturbance push;
+  push.force_x = 1.0;
+  BulletEngine e(Pushed(1.0, push));
+  e.ApplyCommand(0, Vel(0.0, 0.0));
+  RunFor(e, 0.2);
+  const Eigen::Vector2d start = Position(e);
+  RunFor(e, 2.0);
+  const double moved = (Position(e) - start).x();
+  EXPECT_GT(moved, 0.0);
+  EXPECT_LT(moved, 0.01);
+  EXPECT_NEAR(e.Slip(0, 0).rim_speed, e.Slip(0, 0).longitudinal_speed, 5e-4);
+}
+
+// A torque of 0.1 N m about the vertical (friction resists about
+// mu m g track / 2 = 0.04 N m) turns a stopped burger on mu = 0.05
+// counter-clockwise, the negative torque clockwise, without moving its axle
+// centre far.
+TEST(BulletEngine, ATorqueTurnsTheRobot) {
+  for (const double torque : {0.1, -0.1}) {
+    Disturbance d;
+    d.torque = torque;
+    BulletEngine e(Pushed(0.05, d));
+    e.ApplyCommand(0, Vel(0.0, 0.0));
+    RunFor(e, 0.3);
+    const double sign = torque > 0.0 ? 1.0 : -1.0;
+    EXPECT_GT(sign * e.State(0).w, 1.0) << torque;  // measured 4.9 rad/s
+    EXPECT_GT(sign * e.State(0).pose.theta, 0.2) << torque;
+    EXPECT_LT(Position(e).norm(), 0.01) << torque;
+  }
+}
+
+// The sinusoidal parts are taken at the middle of each step, and two engines
+// from the same spec give the same states, bit for bit.
+TEST(BulletEngine, ASinusoidalForceIsAppliedAtMidStepAndIsDeterministic) {
+  Disturbance d;
+  d.force_x = 0.5;
+  d.force_x_amplitude = 1.0;
+  d.force_y_amplitude = 3.0;
+  d.torque_amplitude = 0.1;
+  d.frequency = 2.0;
+  BulletWorldSpec spec = Pushed(0.2, d);
+  spec.robots[0].body.v0 = 0.1;
+  BulletEngine a(spec), b(spec);
+  a.ApplyCommand(0, Vel(0.1, 0.2));
+  b.ApplyCommand(0, Vel(0.1, 0.2));
+  EXPECT_EQ(a.AppliedDisturbance(0).force_y, 0.0);  // nothing applied yet
+  for (int k = 0; k < 3000; ++k) {
+    a.Step();
+    b.Step();
+    const double phase = std::sin(2.0 * std::numbers::pi * 2.0 * (k + 0.5) * kDt);
+    ASSERT_NEAR(a.AppliedDisturbance(0).force_x, 0.5 + phase, 1e-12);
+    ASSERT_NEAR(a.AppliedDisturbance(0).force_y, 3.0 * phase, 1e-12);
+    ASSERT_NEAR(a.AppliedDisturbance(0).torque, 0.1 * phase, 1e-12);
+  }
+  const BodyState sa = a.State(0), sb = b.State(0);
+  EXPECT_EQ(sa.pose.x, sb.pose.x);
+  EXPECT_EQ(sa.pose.y, sb.pose.y);
+  EXPECT_EQ(sa.pose.theta, sb.pose.theta);
+  EXPECT_EQ(sa.v, sb.v);
+  // It did push: the undisturbed robot ends elsewhere.
+  spec.robots[0].body.disturbance = {};
+  BulletEngine calm(spec);
+  calm.ApplyCommand(0, Vel(0.1, 0.2));
+  RunFor(calm, 3.0);
+  EXPECT_GT(Distance(calm.State(0).pose, sa.pose), 0.01);
+}
+
 // ---- limits, state, models ----------------------------------------------------
 
 TEST(BulletEngine, LimitsClipCommandsAndSaturationIsReported) {
@@ -432,7 +590,18 @@ TEST(BulletEngine, BadSpecsNameTheFieldAndTheValue) {
   EXPECT_NE(InvalidArgument(s).find("model: missing"), std::string::npos);
   s = Burgers({{0, 0, 0}});
   s.robots[0].body.disturbance.v = 0.1;
-  EXPECT_NE(InvalidArgument(s).find("robots[0] 'r0': body.disturbance: not supported"), std::string::npos);
+  EXPECT_NE(InvalidArgument(s).find("robots[0] 'r0': body.disturbance: speed terms (v, w, v_amplitude, w_amplitude) "
+                                    "are not supported by the Bullet engine"),
+            std::string::npos)
+      << InvalidArgument(s);
+  EXPECT_NE(InvalidArgument(s).find("push the robot with force_x, force_y, torque"), std::string::npos);
+  s = Burgers({{0, 0, 0}});
+  s.robots[0].body.disturbance.force_y = std::nan("");
+  EXPECT_EQ(InvalidArgument(s), "bullet world: robots[0] 'r0': body.disturbance.force_y = nan: expected a finite value");
+  s = Burgers({{0, 0, 0}});
+  s.robots[0].body.disturbance.frequency = -1.0;
+  EXPECT_EQ(InvalidArgument(s),
+            "bullet world: robots[0] 'r0': body.disturbance.frequency = -1: expected a finite value >= 0");
   s = Burgers({{0, 0, 0}});
   s.solver_iterations = 0;
   EXPECT_NE(InvalidArgument(s).find("solver_iterations = 0"), std::string::npos);

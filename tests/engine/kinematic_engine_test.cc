@@ -396,5 +396,19 @@ TEST(KinematicEngineTest, DisturbanceMovesTheBodyButNotItsOdometry) {
   EXPECT_NEAR(waving.State(0).pose.x, 0.0, 1e-9);
 }
 
+TEST(KinematicEngineTest, ADisturbanceForceIsRejectedNamingTheAlternative) {
+  BodySpec spec = Body("a");
+  spec.disturbance.force_y = 1.0;
+  try {
+    KinematicEngine engine(0.01, {spec});
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("body 'a': disturbance: forces and torques need a physics engine"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("v, w, v_amplitude, w_amplitude"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace formation

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "formation/worlds/engines.h"
 #include "formation/worlds/run_outputs.h"
@@ -49,6 +50,74 @@ TEST_F(BulletWorld, ShippedTurtleBot3FormationConvergesAndLogsSlip) {
   EXPECT_GT(summary["engine_channels"]["r2.wheel0.slip_ratio"]["max_abs"].get<double>(), 0.0);
 }
 
+// A follower pushed by a sinusoidal sideways force (peaks above the
+// friction's mu m g = 2.9 N) and a torque on Bullet: the same world and seed
+// give the same log, byte for byte; the log and the summary carry the
+// applied force; the push moves the follower (measured 0.3 m off the
+// undisturbed run's end; bound 5 cm).
+TEST_F(BulletWorld, ASinusoidalPushIsLoggedAndDeterministic) {
+  const std::string world = R"(engine: bullet
+duration: 3
+control_rate: 100
+seed: 5
+ground: {friction: 0.3}
+robots:
+  - name: r1
+    urdf: turtlebot3_burger
+    pose: [0, 0, 0]
+    trajectory: {type: constant, v: 0.1}
+  - name: r2
+    urdf: turtlebot3_burger
+    pose: [-0.45, 0.25, 0]
+    d: 0.05
+    sensor: {rate: 30, noise: {range: 0.005, bearing: 0.005}, dropout: 0.05}
+    disturbance: {force_y_amplitude: 4, torque: 0.02, frequency: 0.5}
+formation:
+  - follower: r2
+    leader: r1
+    desired: {l: 0.5, psi: 2*pi/3}
+    controller: {type: first_order}
+)";
+  auto run = [](const std::string& text, nlohmann::json* summary = nullptr) {
+    WorldSpec w = ParseWorld(text, "push.yaml");
+    Simulation sim(w);
+    CsvLogger logger(sim);
+    MetricsObserver metrics(sim);
+    sim.Run({&logger, &metrics});
+    if (summary) *summary = metrics.Summary(sim);
+    return logger.text();
+  };
+  nlohmann::json summary;
+  const std::string log = run(world, &summary);
+  EXPECT_EQ(run(world), log);
+  const std::string header = log.substr(0, log.find('\n'));
+  EXPECT_NE(header.find(",r2.disturbance.force_x,r2.disturbance.force_y,r2.disturbance.torque"), std::string::npos)
+      << header;
+  EXPECT_EQ(header.find("r1.disturbance"), std::string::npos) << header;
+  // 4 sin(pi t) over 3 s peaks at 4 N; the torque is constant.
+  const auto& channels = summary["engine_channels"];
+  EXPECT_NEAR(channels["r2.disturbance.force_y"]["max_abs"].get<double>(), 4.0, 1e-4);
+  EXPECT_NEAR(channels["r2.disturbance.torque"]["max_abs"].get<double>(), 0.02, 1e-15);
+  EXPECT_EQ(channels["r2.disturbance.force_x"]["max_abs"].get<double>(), 0.0);
+  // Without the push, r2 ends elsewhere.
+  std::string calm = world;
+  calm.replace(calm.find("    disturbance:"), calm.find("formation:") - calm.find("    disturbance:"), "");
+  const std::string calm_log = run(calm);
+  auto last_row = [](const std::string& text) {
+    const std::string body = text.substr(0, text.size() - 1);
+    return body.substr(body.rfind('\n') + 1);
+  };
+  auto r2_position = [](const std::string& row) {  // t, r1.x..r1.w, r2.x, r2.y
+    std::stringstream s(row);
+    std::string cell;
+    for (int i = 0; i < 7; ++i) std::getline(s, cell, ',');
+    const double x = std::stod(cell);
+    std::getline(s, cell, ',');
+    return Eigen::Vector2d(x, std::stod(cell));
+  };
+  EXPECT_GT((r2_position(last_row(calm_log)) - r2_position(last_row(log))).norm(), 0.05);
+}
+
 TEST_F(BulletWorld, WorldErrorsNameTheFileAndTheProblem) {
   const std::string base = R"(engine: bullet
 duration: 1
@@ -62,6 +131,14 @@ robots:
   const std::string turning = base + "    urdf: turtlebot3_burger\nobstacles:\n  - {name: o, pose: [1, 0, 0], radius: 0.1, "
                                      "trajectory: {type: circle, v: 0.1, radius: 1}}\n";
   EXPECT_NE(ErrorOf(turning).find("constant speed"), std::string::npos) << ErrorOf(turning);
+  const std::string speed_push = base + "    urdf: turtlebot3_burger\n    disturbance: {force_y: 1, w: 0.2}\n";
+  EXPECT_NE(ErrorOf(speed_push).find("bad.yaml:7: robots[0].disturbance.w: a speed term is not available on engine: "
+                                     "bullet"),
+            std::string::npos)
+      << ErrorOf(speed_push);
+  EXPECT_NE(ErrorOf(speed_push).find("push the robot with force_x, force_y, torque"), std::string::npos);
+  const std::string nan_push = base + "    urdf: turtlebot3_burger\n    disturbance: {torque: .nan}\n";
+  EXPECT_NE(ErrorOf(nan_push).find("torque"), std::string::npos) << ErrorOf(nan_push);
   const std::string kinematic_ground = "duration: 1\nground: {friction: 0.5}\nrobots: [{name: a, pose: [0, 0, 0]}]\n";
   const std::string message = ErrorOf(kinematic_ground);
   EXPECT_NE(message.find("bad.yaml:2:"), std::string::npos) << message;

@@ -120,6 +120,10 @@ INSTANTIATE_TEST_SUITE_P(
                 {"bad.yaml:10:", "relative_to", "'zz'"}},
         BadCase{"PoseAndPlace", Mutated("pose: [-0.5, 0.2, 0]", "pose: [0, 0, 0]\n    place: {relative_to: a, l: 1, psi: 0}"),
                 {"exactly one"}},
+        BadCase{"ForceOnTheKinematicEngine",
+                Mutated("    d: 0.05\n", "    d: 0.05\n    disturbance: {v: 0.01, force_y: 2}\n"),
+                {"bad.yaml:12:", "robots[1].disturbance.force_y", "only available with engine: bullet",
+                 "v, w, v_amplitude, w_amplitude"}},
         BadCase{"NotYaml", "robots: [", {"bad.yaml:", "not valid YAML"}},
         BadCase{"Empty", "", {"bad.yaml", "empty"}}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });

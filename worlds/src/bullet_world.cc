@@ -27,6 +27,12 @@ class BulletWorldEngine final : public Engine {
         channel_names_.push_back(prefix + ".slip_ratio");
         channel_names_.push_back(prefix + ".lateral_slip");
       }
+    for (int r = 0; r < engine_.num_bodies(); ++r)
+      if (spec.robots[r].body.disturbance.has_forces()) {
+        pushed_.push_back(r);
+        for (const char* c : {".disturbance.force_x", ".disturbance.force_y", ".disturbance.torque"})
+          channel_names_.push_back(robot_names_[r] + c);
+      }
   }
 
   int num_bodies() const override { return engine_.num_bodies() + engine_.num_obstacles(); }
@@ -55,12 +61,17 @@ class BulletWorldEngine final : public Engine {
         values.push_back(slip.slip_ratio);
         values.push_back(slip.lateral_speed);
       }
+    for (int r : pushed_) {
+      const DisturbanceForce f = engine_.AppliedDisturbance(r);
+      values.insert(values.end(), {f.force_x, f.force_y, f.torque});
+    }
   }
 
  private:
   BulletEngine engine_;
   std::vector<std::string> robot_names_;
   std::vector<std::string> channel_names_;
+  std::vector<int> pushed_;  // robots with a disturbance force, logged after the slip channels
 };
 
 std::string Resolve(const WorldSpec& world, const std::string& path) {

@@ -19,6 +19,13 @@
 //   the robot's caster_friction and any other robot part chassis_friction.
 //   Robot-robot and robot-obstacle contacts multiply the two parts'
 //   frictions (Bullet's rule).
+// - Disturbance: a robot's body.disturbance forces are pushed on its base
+//   every step, before Bullet integrates (Bullet clears them after the
+//   step): force_x along the base's heading (its x axis projected onto the
+//   ground), force_y to its left, both horizontal, at the base's centre of
+//   mass (the base body, payload included; not the wheels), and the torque
+//   about the vertical. The sinusoidal part is evaluated at the middle of
+//   the step, as the kinematic engine does for its speed terms.
 // - Stepping: one fixed step (default 1 ms) per Step(); the control rate is
 //   the caller's (Simulation's control_rate). Bullet draws no random numbers
 //   unless randomize_solver_order is set, which the seed then seeds: a spec
@@ -120,9 +127,10 @@ struct BumpSpec {
 };
 
 struct BulletRobotSpec {
-  // Name, initial axle-centre pose and speeds, limits. An active
-  // body.disturbance is rejected (the kinematic engine's speed offset has no
-  // force equivalent here).
+  // Name, initial axle-centre pose and speeds, limits, and the disturbance:
+  // its forces and torque act on the base (above); its speed terms (v, w,
+  // v_amplitude, w_amplitude) are rejected (a speed offset has no force
+  // equivalent on velocity-servoed wheels).
   BodySpec body;
   std::shared_ptr<const RobotModel> model;    // required (LoadRobotModel)
   DriveOverrides drive;                       // wheel choice and figures (FindDrive)
@@ -178,6 +186,14 @@ struct WheelSlip {
   double rim_slip_ratio = 0.0;  // the same with the measured rim speed
 };
 
+// The disturbance pushed on a robot's base over the last step, in its body
+// frame (x along the heading, y to the left).
+struct DisturbanceForce {
+  double force_x = 0.0;  // N
+  double force_y = 0.0;  // N
+  double torque = 0.0;   // N m, about the vertical
+};
+
 // Pose and velocity of an obstacle.
 struct ObstacleState {
   Pose2 pose;
@@ -217,6 +233,8 @@ class BulletEngine final : public Engine {
   std::vector<WheelSlip> Slips(int body) const;
   // The speeds the drive is currently tracking after limits (m/s, rad/s).
   Odometry Reference(int body) const;
+  // The disturbance applied over the last step (zero before the first).
+  DisturbanceForce AppliedDisturbance(int body) const;
 
   // 3-D ground truth: the root link's frame, and any URDF link's frame, in
   // the world (for rendering and tests).

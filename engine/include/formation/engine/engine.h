@@ -25,16 +25,30 @@ struct DriveLimits {
   double alpha_max = std::numeric_limits<double>::infinity();  // rad/s^2, |w'| <= alpha_max
 };
 
-// An external disturbance acting on a body: on the kinematic engine an
-// additive term on its speeds, (v, w) += offset + amplitude sin(2 pi f t);
-// a physics engine applies the equivalent force and torque.
+// An external disturbance acting on a body, a constant part plus a
+// sinusoidal part, c + amplitude sin(2 pi frequency t). The kinematic engine
+// takes speed terms: (v, w) += ..., on the speeds the body moves with. A
+// physics engine (Bullet) takes forces: a horizontal force in the body frame
+// (x forward, y to the left) at the base's centre of mass and a torque about
+// the vertical. Each engine rejects the other's terms.
 struct Disturbance {
   double v = 0.0;            // m/s, constant part on v
   double w = 0.0;            // rad/s, constant part on w
   double v_amplitude = 0.0;  // m/s
   double w_amplitude = 0.0;  // rad/s
-  double frequency = 0.0;    // Hz of the sinusoidal part
-  bool active() const { return v != 0.0 || w != 0.0 || v_amplitude != 0.0 || w_amplitude != 0.0; }
+  double force_x = 0.0;      // N, constant part along the body's heading
+  double force_y = 0.0;      // N, constant part across it (to the left)
+  double torque = 0.0;       // N m, constant part about the vertical (counter-clockwise)
+  double force_x_amplitude = 0.0;  // N
+  double force_y_amplitude = 0.0;  // N
+  double torque_amplitude = 0.0;   // N m
+  double frequency = 0.0;    // Hz of every sinusoidal part
+  bool has_speed_terms() const { return v != 0.0 || w != 0.0 || v_amplitude != 0.0 || w_amplitude != 0.0; }
+  bool has_forces() const {
+    return force_x != 0.0 || force_y != 0.0 || torque != 0.0 || force_x_amplitude != 0.0 ||
+           force_y_amplitude != 0.0 || torque_amplitude != 0.0;
+  }
+  bool active() const { return has_speed_terms() || has_forces(); }
 };
 
 // What an engine needs to create one body.
