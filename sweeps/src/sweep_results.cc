@@ -142,11 +142,16 @@ std::string ResultsCsv(const Json& meta, const std::vector<Json>& runs) {
   std::vector<std::string> axes;
   for (const auto& axis : meta["axes"]) axes.push_back(axis["name"].get<std::string>());
   // Columns that depend on the links, in order of first appearance.
-  std::vector<std::string> max_after, link_columns;
+  std::vector<std::string> max_after, link_columns, channel_columns;
   std::set<std::string> seen;
+  constexpr const char* kChannelStats[] = {"mean_abs", "max_abs"};
   for (const Json& run : runs) {
     for (const auto& [name, v] : run["max_error_after"].items())
       if (seen.insert("max_after." + name).second) max_after.push_back(name);
+    if (run.contains("engine_channels"))
+      for (const auto& [name, stats] : run["engine_channels"].items())
+        for (const char* m : kChannelStats)
+          if (seen.insert(name + "." + m).second) channel_columns.push_back(name + "." + m);
     for (const auto& link : run["links"]) {
       const std::string f = link["follower"].get<std::string>() + ".";
       std::vector<std::string> columns = {f + "settling_time"};
@@ -163,6 +168,7 @@ std::string ResultsCsv(const Json& meta, const std::vector<Json>& runs) {
   s += ",controllers,pass,failure,failure_time,band_settling_time,final_distance_error,final_bearing_error,min_separation";
   for (const std::string& c : max_after) s += "," + CsvField("max_after." + c);
   for (const std::string& c : link_columns) s += "," + CsvField(c);
+  for (const std::string& c : channel_columns) s += "," + CsvField(c);
   s += ",detail\n";
   for (const Json& run : runs) {
     s += Cell(run["id"]) + "," + Cell(run["point"]) + "," + Cell(run["repetition"]) + "," + Cell(run["seed"]);
@@ -181,7 +187,14 @@ std::string ResultsCsv(const Json& meta, const std::vector<Json>& runs) {
       cells[f + "control_effort"] = link["control_effort"];
       cells[f + "saturation_time"] = link["saturation_time"];
     }
+    if (run.contains("engine_channels"))
+      for (const auto& [name, stats] : run["engine_channels"].items())
+        for (const char* m : kChannelStats) cells[name + "." + m] = stats.value(m, Json());
     for (const std::string& c : link_columns) {
+      auto it = cells.find(c);
+      s += "," + (it == cells.end() ? std::string() : Cell(it->second));
+    }
+    for (const std::string& c : channel_columns) {
       auto it = cells.find(c);
       s += "," + (it == cells.end() ? std::string() : Cell(it->second));
     }

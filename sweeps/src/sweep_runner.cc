@@ -270,6 +270,8 @@ Json RunOne(const SweepSpec& sweep, std::size_t id, const RunOneOptions& options
   record["max_error_after"] = max_after;
   record["simulated"] = sim.time();
   record["links"] = links;
+  if (summary.contains("engine_channels"))  // a physics engine's wheel slip, applied forces, ...
+    record["engine_channels"] = Json::parse(summary["engine_channels"].dump());
 
   if (logger) {
     logger->Flush();

@@ -12,9 +12,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -161,6 +163,53 @@ TEST_F(SweepCommand, BadSweepFilesAreOneLineNamingFileLineAndKey) {
   const Result shards = Run({"sweep", testing::WriteSmallSweep(dir_), "--out", (dir_ / "o").string(), "--shards", "2"});
   EXPECT_EQ(shards.exit_code, 1);
   EXPECT_NE(shards.output.find("SLURM_ARRAY_TASK_ID"), std::string::npos) << shards.output;
+}
+
+// On engine: bullet each run's wheel slip and applied disturbance reach
+// results.csv: a force axis on the campaign's base world, 2 s runs.
+TEST_F(SweepCommand, BulletRunsCarrySlipAndDisturbanceIntoResults) {
+  const std::string sweep = (dir_ / "push.yaml").string();
+  testing::WriteText(sweep, "base: " + testing::SourceFile("worlds/bullet/robustness_base.yaml") +
+                                "\nset: {duration: 2}\naxes:\n  - name: push\n"
+                                "    path: robots[name=r2].disturbance\n"
+                                "    values: [{force_y: 0}, {force_y: 3, force_y_amplitude: 0}]\n"
+                                "    labels: ['0', '3']\n");
+  const Result r = Run({"sweep", sweep, "--out", (dir_ / "out").string(), "--jobs", "1", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = Slurp(dir_ / "out" / "results.csv");
+  std::vector<std::string> header, rows[2];
+  std::stringstream lines(csv);
+  std::string line;
+  auto split = [](const std::string& text) {
+    std::vector<std::string> cells;
+    std::stringstream s(text);
+    for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
+    if (!text.empty() && text.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  std::getline(lines, line);
+  header = split(line);
+  for (auto& row : rows) {
+    std::getline(lines, line);
+    row = split(line);
+  }
+  auto cell = [&](int run, const std::string& column) -> std::string {
+    const auto at = std::find(header.begin(), header.end(), column);
+    if (at == header.end()) return "(no column " + column + ")";
+    const auto i = static_cast<std::size_t>(at - header.begin());
+    return i < rows[run].size() ? rows[run][i] : "(short row)";
+  };
+  // Slip of every robot's wheels, in both runs.
+  for (int run : {0, 1}) {
+    EXPECT_GT(std::stod(cell(run, "r2.wheel0.slip_ratio.mean_abs")), 0.0) << csv;
+    EXPECT_GE(std::stod(cell(run, "r3.wheel1.slip_ratio.max_abs")), 0.0) << csv;
+    EXPECT_GE(std::stod(cell(run, "r2.wheel1.lateral_slip.max_abs")), 0.0) << csv;
+  }
+  // The force only where one was applied: 3 N to r2's left.
+  EXPECT_EQ(cell(0, "r2.disturbance.force_y.max_abs"), "") << csv;
+  EXPECT_EQ(cell(1, "r2.disturbance.force_y.max_abs"), "3") << csv;
+  EXPECT_NEAR(std::stod(cell(1, "r2.disturbance.force_y.mean_abs")), 3.0, 0.01) << csv;
+  EXPECT_EQ(cell(1, "r2.disturbance.force_x.max_abs"), "0") << csv;
 }
 
 TEST_F(SweepCommand, KilledSweepResumesWithNoRunLostOrDuplicated) {

@@ -85,5 +85,31 @@ TEST_F(SweepResults, TablesGroupByAxisValueAndByLaw) {
       << csv;
 }
 
+// A physics engine's channels (wheel slip, ...) become two columns each; a
+// run without them (another engine, an older record) leaves them empty.
+TEST_F(SweepResults, EngineChannelsBecomeColumns) {
+  Json meta = {{"name", "t"}, {"runs", 2}, {"points", 2}, {"repetitions", 1}, {"seed", 1}, {"sampling", "grid"},
+               {"base", "/x/b.yaml"}, {"axes", Json::array({{{"name", "mu"}, {"paths", {"a"}}, {"labels", {"1", "0.1"}}}})},
+               {"criteria", {{"after", 0.0}, {"band", Json::object()}, {"max_error", nullptr}, {"min_separation", 0.0}}}};
+  auto run = [](int id, const char* mu) {
+    return Json{{"id", id}, {"point", id}, {"repetition", 0}, {"seed", 7}, {"values", {{"mu", mu}}},
+                {"controllers", "desai/oracle"}, {"pass", true}, {"failure", ""}, {"detail", ""},
+                {"failure_time", nullptr}, {"band_settling_time", 0.0}, {"final_distance_error", 0.0},
+                {"final_bearing_error", 0.0}, {"min_separation", 0.5}, {"max_error_after", Json::object()},
+                {"links", Json::array()}};
+  };
+  Json slipping = run(1, "0.1");
+  slipping["engine_channels"] = {{"r2.wheel0.slip_ratio", {{"mean_abs", 0.25}, {"max_abs", 1.0}}},
+                                 {"r2.wheel0.lateral_slip", {{"mean_abs", 0.001}, {"max_abs", 0.02}}}};
+  const std::string csv = ResultsCsv(meta, {run(0, "1"), slipping});
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_NE(header.find(",r2.wheel0.slip_ratio.mean_abs,r2.wheel0.slip_ratio.max_abs,"
+                        "r2.wheel0.lateral_slip.mean_abs,r2.wheel0.lateral_slip.max_abs,detail"),
+            std::string::npos)
+      << header;
+  EXPECT_NE(csv.find("\n0,0,0,7,1,desai/oracle,true,,,0,0,0,0.5,,,,,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n1,1,0,7,0.1,desai/oracle,true,,,0,0,0,0.5,0.25,1,0.001,0.02,\n"), std::string::npos) << csv;
+}
+
 }  // namespace
 }  // namespace formation

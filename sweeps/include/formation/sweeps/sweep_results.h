@@ -1,7 +1,9 @@
 // A sweep folder's results, always regenerated from its run records:
 //   DIR/results.csv  one row per run (sorted by id): the run's identity and
 //                    axis values, the verdict and the criteria's figures,
-//                    then each link's metrics;
+//                    then each link's metrics, then each engine channel's
+//                    mean and largest |value| (a physics engine's wheel
+//                    slip, applied disturbance);
 //   DIR/summary.md   the pass rate, median settling and final errors per
 //                    value of every axis and per law.
 // Neither holds wall times or paths, so the same runs give the same bytes
