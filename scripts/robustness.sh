@@ -3,7 +3,8 @@
 # Bullet (the sweeps in worlds/sweeps/robustness_bullet/) into
 # out/robustness/<sweep>/, then writes ROBUSTNESS.md and docs/robustness/*.png
 # with render/plots/robustness_report.py. Resumable: run it again after an
-# interruption and each sweep continues from its recorded runs.
+# interruption and each sweep continues from its recorded runs. A sweep whose
+# file has changed refuses its old folder: remove out/robustness/<sweep>/.
 #   scripts/robustness.sh            # FORMATION=path/to/formation to use another build
 #   JOBS=N scripts/robustness.sh     # threads per sweep (default: every core)
 set -euo pipefail
@@ -21,7 +22,7 @@ fi
 jobs=()
 [[ -n "${JOBS:-}" ]] && jobs=(--jobs "$JOBS")
 start=$(date +%s)
-for sweep in friction noise latency dropout payload friction_latency; do
+for sweep in friction noise latency dropout payload disturbance friction_latency; do
   echo "== $sweep" >&2
   "$formation" sweep "worlds/sweeps/robustness_bullet/$sweep.yaml" --out "$out/$sweep" "${jobs[@]}"
 done

@@ -10,10 +10,15 @@ worlds/sweeps/robustness_bullet/ (run by scripts/robustness.sh) and writes:
                                   pass rates behind it, the failures
   IMAGES/curve_<axis>.png         pass rate against the axis, one line per law
   IMAGES/heatmap_<a>_<b>.png      pass rate over the two-axis grid, a panel per law
+  IMAGES/curve_slip.png           pass rate against the followers' measured slip
 A law's envelope on an axis is the harshest value up to which (from the mildest
 value on) every value's pass rate is >= 80 %: "none" if the mildest value already
-fails, "beyond range" if every value passes. Each file is written to NAME.tmp and
-renamed. Exit codes: 0 done, 2 bad input, 3 matplotlib missing.
+fails, "beyond range" if every value passes. Its slip envelope is the largest
+follower slip (below) among all its runs of the campaign that held the formation.
+A run's follower slip is the largest, over the followers' wheels, of the wheel's
+mean |slip ratio| over the run (results.csv's F.wheelK.slip_ratio.mean_abs).
+Each file is written to NAME.tmp and renamed. Exit codes: 0 done, 2 bad input,
+3 matplotlib missing.
 """
 import argparse
 import csv
@@ -39,7 +44,10 @@ CURVES = [
     ("latency", "latency", "sensor latency", "s", "higher"),
     ("dropout", "dropout", "sensor dropout", "probability", "higher"),
     ("payload", "payload", "payload per follower", "kg", "higher"),
+    ("disturbance", "disturbance", "disturbance: a force against each follower's heading", "N", "higher"),
 ]
+# Bins of follower slip (mean |slip ratio|), for the pass rate against slip.
+SLIP_EDGES = [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0]
 HEATMAP = ("friction_latency", "friction", "latency")
 LAWS = ["first_order/published", "first_order/lyapunov", "second_order/published", "second_order/mapped", "desai"]
 # The renderer's palette (render/src/scene.cc).
@@ -79,6 +87,50 @@ def tally(rows, keys):
         else:
             entry[2][row["failure"]] = entry[2].get(row["failure"], 0) + 1
     return out
+
+
+def follower_slip(row, where):
+    """The run's follower slip: the largest mean |slip ratio| over the followers' wheels."""
+    followers = {c.split(".")[0] for c in row if c.endswith(".settling_time") and c.count(".") == 1}
+    values = [row[c] for c in row
+              if c.endswith(".slip_ratio.mean_abs") and c.split(".")[0] in followers and row[c] != ""]
+    if not followers or not values:
+        fail("%s: run %s has no follower slip columns (F.wheelK.slip_ratio.mean_abs): run the sweep again with "
+             "this build (runs recorded before slip reached results.csv lack them)" % (where, row["id"]))
+    return max(float(v) for v in values)
+
+
+def slip_bin(slip):
+    for i in range(len(SLIP_EDGES) - 1):
+        if slip < SLIP_EDGES[i + 1]:
+            return i
+    return len(SLIP_EDGES) - 2
+
+
+def slip_plot(bins, path):
+    """bins: {law: [[passed, total] per bin]}"""
+    fig, ax = plt.subplots(figsize=(9, 4.2))
+    n = len(LAWS)
+    for k, law in enumerate(LAWS):
+        shift = (k - (n - 1) / 2) * 0.06
+        lift = (k - (n - 1) / 2) * 1.2
+        xs = [i + shift for i, (p, t) in enumerate(bins[law]) if t]
+        ys = [100.0 * p / t + lift for p, t in bins[law] if t]
+        ax.plot(xs, ys, STYLES[k], marker=MARKERS[k], color=PALETTE[k], label=law, linewidth=1.6, markersize=6)
+    ax.axhline(100 * THRESHOLD, color="#888888", linewidth=0.8, linestyle="--")
+    ax.set_xticks(range(len(SLIP_EDGES) - 1))
+    ax.set_xticklabels(["%g-%g" % (SLIP_EDGES[i], SLIP_EDGES[i + 1]) for i in range(len(SLIP_EDGES) - 1)],
+                       fontsize=8)
+    ax.set_xlim(-0.4, len(SLIP_EDGES) - 1.6)
+    ax.set_ylim(-6, 106)
+    ax.set_xlabel("follower slip: largest wheel mean |slip ratio| over the run  (more slip to the right)")
+    ax.set_ylabel("pass rate [%]  (lines offset by ~1 for visibility)")
+    ax.text(len(SLIP_EDGES) - 2 + 0.3, 100 * THRESHOLD + 1.5, "80 %", color="#666666", ha="right", fontsize=8)
+    ax.set_title("Holding the formation on Bullet against measured wheel slip (all runs)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.tight_layout()
+    save(fig, path)
 
 
 def envelope(rates):
@@ -173,9 +225,11 @@ def main():
 
     total_runs = 0
     sections, env_rows, criteria, base, reps = [], {law: [] for law in LAWS}, None, None, set()
+    slips = []  # (law, follower slip, passed) of every run
     for sweep_name, axis, what, unit, harsher in CURVES:
         sweep, rows, labels = read_sweep(os.path.join(args.runs, sweep_name))
         total_runs += len(rows)
+        slips += [(row["law"], follower_slip(row, sweep_name), row["pass"] == "true") for row in rows]
         criteria, base = sweep["criteria"], sweep["base"]
         reps.add(sweep["repetitions"])
         values = labels[axis]
@@ -200,6 +254,7 @@ def main():
 
     sweep, rows, labels = read_sweep(os.path.join(args.runs, HEATMAP[0]))
     total_runs += len(rows)
+    slips += [(row["law"], follower_slip(row, HEATMAP[0]), row["pass"] == "true") for row in rows]
     _, a, b = HEATMAP
     table = tally(rows, [a, b, "law"])
     heat_png = os.path.join(args.images, "heatmap_%s_%s.png" % (a, b))
@@ -210,6 +265,26 @@ def main():
         for va in labels[a]:
             heat_lines.append("| %s | " % va + " | ".join(
                 "%.0f" % (100.0 * table[(va, vb, law)][0] / table[(va, vb, law)][1]) for vb in labels[b]) + " |")
+
+    slip_env, slip_bins = {}, {law: [[0, 0] for _ in SLIP_EDGES[1:]] for law in LAWS}
+    for law in LAWS:
+        held = [slip for l, slip, passed in slips if l == law and passed]
+        slip_env[law] = "%.2f" % max(held) if held else "none (never held)"
+    for law, slip, passed in slips:
+        entry = slip_bins[law][slip_bin(slip)]
+        entry[0] += passed
+        entry[1] += 1
+    slip_png = os.path.join(args.images, "curve_slip.png")
+    slip_plot(slip_bins, slip_png)
+    slip_lines = ["| follower slip | " + " | ".join(LAWS) + " |", "|---|" + "---|" * len(LAWS)]
+    for i in range(len(SLIP_EDGES) - 1):
+        if not any(slip_bins[law][i][1] for law in LAWS):
+            continue
+        cells = []
+        for law in LAWS:
+            passed, total = slip_bins[law][i]
+            cells.append("%.0f %% of %d" % (100.0 * passed / total, total) if total else "-")
+        slip_lines.append("| %g to %g | " % (SLIP_EDGES[i], SLIP_EDGES[i + 1]) + " | ".join(cells) + " |")
 
     band = ", ".join("%s %g" % kv for kv in criteria["band"].items())
     out = [
@@ -248,19 +323,28 @@ def main():
         "",
         "## Envelopes",
         "",
-        "| law | " + " | ".join("%s%s" % (c[1], " [%s]" % c[3] if c[3] else "")
-                               for c in CURVES) + " |",
-        "|---|" + "---|" * len(CURVES),
+        "| law | " + " | ".join(["%s%s" % (c[1], " [%s]" % c[3] if c[3] else "") for c in CURVES[:1]] +
+                               ["slip [mean \\|slip ratio\\|]"] +
+                               ["%s%s" % (c[1], " [%s]" % c[3] if c[3] else "") for c in CURVES[1:]]) + " |",
+        "|---|" + "---|" * (len(CURVES) + 1),
     ]
     for law in LAWS:
-        out.append("| %s | " % law + " | ".join(env_rows[law]) + " |")
+        out.append("| %s | " % law + " | ".join(env_rows[law][:1] + [slip_env[law]] + env_rows[law][1:]) + " |")
     out += [
         "",
-        "For friction the envelope is the lowest friction still held (lower is harsher). Low friction",
-        "is how slip enters: the campaign sweeps friction and does not threshold the logged wheel slip",
-        "itself. Noise is the range and bearing sigma (the heading's is twice that). **Disturbance is",
-        "not swept**: the `disturbance` key is not available on the Bullet engine, so payload and",
-        "friction stand in for it here.",
+        "For friction the envelope is the lowest friction still held (lower is harsher). **Slip** is measured,",
+        "not set: a run's *follower slip* is the largest, over the followers' wheels, of the wheel's mean",
+        "absolute slip ratio over the run (slip ratio: (commanded rim speed - ground-truth speed of the",
+        "wheel centre) / the larger of the two; `F.wheelK.slip_ratio.mean_abs` in each sweep's `results.csv`).",
+        "A law's slip envelope is the largest follower slip among *all* its runs of the campaign (every",
+        "sweep below) that held the formation; the pass rate against slip is [below](#pass-rate-against-slip).",
+        "Noise is the range and bearing sigma (the heading's is twice that). **Disturbance** is a constant",
+        "force F against each follower's heading (a headwind) at its base's centre of mass, on friction 1;",
+        "a stopped 1.0 kg burger's wheels slide from about 7 N. Near that traction limit the start decides:",
+        "when a follower's wheels slip as it starts from rest against the force, it falls behind, then",
+        "drives at v_max while the first-order laws' gamma_bar winds up, and may still overshoot after",
+        "15 s. So the pass rate need not fall monotonically with F there; the envelope stops at the first",
+        "value that fails.",
         "",
         "## Heat map: %s x %s" % (a, b),
         "",
@@ -270,6 +354,16 @@ def main():
         "![pass rate over %s and %s](%s)" % (a, b, link(heat_png)),
         "",
     ] + heat_lines + [
+        "",
+        "## Pass rate against slip",
+        "",
+        "Every run of the campaign (%d), binned by its follower slip (above); each cell: the pass rate" % len(slips),
+        "and the number of runs in the bin. Slip comes from every axis: low friction, but also the",
+        "disturbance (the wheel motors give way and the wheels slide), payload and the laws' own commands.",
+        "",
+        "![pass rate against follower slip](%s)" % link(slip_png),
+        "",
+    ] + slip_lines + [
         "",
         "## Pass rates per axis",
         "",

@@ -8,7 +8,7 @@ description: >-
   Sensor dropout x law on Bullet.
 base: ../../bullet/robustness_base.yaml
 seed: 104
-repetitions: 2
+repetitions: 3
 axes:
   - name: dropout
     path: robots[sensor].sensor.dropout

@@ -8,7 +8,7 @@ description: >-
   Ground friction x law: the lowest friction (largest slip) each law holds the formation on.
 base: ../../bullet/robustness_base.yaml
 seed: 101
-repetitions: 2
+repetitions: 3
 axes:
   - name: friction
     path: ground.friction

@@ -8,7 +8,7 @@ description: >-
   Ground friction x sensor latency x law on Bullet (the heat map).
 base: ../../bullet/robustness_base.yaml
 seed: 106
-repetitions: 2
+repetitions: 3
 axes:
   - name: friction
     path: ground.friction

@@ -8,7 +8,7 @@ description: >-
   Sensor latency x law on Bullet.
 base: ../../bullet/robustness_base.yaml
 seed: 103
-repetitions: 2
+repetitions: 3
 axes:
   - name: latency
     path: robots[sensor].sensor.latency

@@ -8,7 +8,7 @@ description: >-
   Sensor noise x law on Bullet.
 base: ../../bullet/robustness_base.yaml
 seed: 102
-repetitions: 2
+repetitions: 3
 axes:
   - name: noise
     path: robots[sensor].sensor.noise

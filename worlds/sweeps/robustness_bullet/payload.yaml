@@ -5,10 +5,10 @@
 # forms (scaled to metres: k 2, lambda_r 0.5, theta_hat0 ~ 1 cm, sigma 0.2).
 #   formation sweep worlds/sweeps/robustness_bullet/payload.yaml --out out/robustness/payload
 description: >-
-  Follower payload x law on Bullet (disturbance is not available on Bullet).
+  Follower payload x law on Bullet.
 base: ../../bullet/robustness_base.yaml
 seed: 105
-repetitions: 2
+repetitions: 3
 axes:
   - name: payload
     path: robots[sensor].payload
