@@ -25,9 +25,8 @@ constexpr double kW = 0.5;        // rad/s
 constexpr double kSpacing = 1.0;  // m between grid cells: robots never meet
 
 // n TurtleBot3 burgers on a square grid, far apart.
-BulletWorldSpec Grid(int n, int iterations = 10, bool split_islands = true) {
-  BulletWorldSpec spec;
-  spec.solver_iterations = iterations;
+BulletWorldSpec Grid(int n, bool split_islands = true) {
+  BulletWorldSpec spec;  // the engine's solver settings
   spec.split_islands = split_islands;
   const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
   for (int i = 0; i < n; ++i) {
@@ -59,6 +58,10 @@ internal::WorldParts StockWorld(const BulletWorldSpec& spec) {
   p.world->getSolverInfo().m_numIterations = spec.solver_iterations;
   p.world->getSolverInfo().m_erp2 = spec.contact_erp;
   p.world->getSolverInfo().m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+  if (spec.warm_start_contacts) {
+    p.world->getSolverInfo().m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
+    p.world->getSolverInfo().m_articulatedWarmstartingFactor = 1.0;
+  }
   p.world->getSimulationIslandManager()->setSplitIslands(true);  // unsplit, it skips every motor
   return p;
 }
@@ -94,6 +97,13 @@ class BareWorld {
   }
   void Step() { parts_.world->stepSimulation(dt_, 0, dt_); }
   double x(int i) const { return robots_[i].mb->getBasePos().x(); }
+  // Contact points in the world's manifolds, per robot.
+  double ContactsPerRobot() const {
+    btDispatcher* d = parts_.world->getDispatcher();
+    int points = 0;
+    for (int i = 0; i < d->getNumManifolds(); ++i) points += d->getManifoldByIndexInternal(i)->getNumContacts();
+    return static_cast<double>(points) / static_cast<double>(robots_.size());
+  }
 
  private:
   internal::WorldParts parts_;
@@ -136,6 +146,7 @@ void BM_BareBulletStep(benchmark::State& state) {
   for (auto _ : state) bare.Step();
   if (!std::isfinite(bare.x(0))) state.SkipWithError("non-finite pose");
   SetRates(state, n, 1e-3);
+  state.counters["contacts_per_robot"] = bare.ContactsPerRobot();
 }
 BENCHMARK(BM_BareBulletStep)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Repetitions(5)->ReportAggregatesOnly(true);
 
@@ -195,13 +206,14 @@ BENCHMARK(BM_EngineOverBare)
 
 // Accuracy against the unicycle model: a burger rolling at (0.2 m/s,
 // 0.5 rad/s) from the start, 10 s; errors of the axle-centre pose from the
-// exact arc. Arg: solver iterations.
+// exact arc. Args: solver iterations, contact warm starting (0 or 1).
 void BM_UnicycleAccuracy(benchmark::State& state) {
   const int iterations = static_cast<int>(state.range(0));
   double pos_err = 0.0, heading_err = 0.0;
   for (auto _ : state) {
     BulletWorldSpec spec;
     spec.solver_iterations = iterations;
+    spec.warm_start_contacts = state.range(1) != 0;
     BulletRobotSpec r = TurtleBot3RobotSpec("r", {});
     r.body.v0 = 0.2;
     r.body.w0 = 0.5;
@@ -222,13 +234,56 @@ void BM_UnicycleAccuracy(benchmark::State& state) {
   state.counters["max_heading_error_mrad"] = heading_err * 1e3;
   state.counters["steps_per_s"] = benchmark::Counter(10000.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_UnicycleAccuracy)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_UnicycleAccuracy)
+    ->ArgsProduct({{1, 2, 3, 4, 5, 7, 10, 20, 50}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+// Accuracy in transients: a burger from rest through steps of the command
+// (drive, turn both ways, turn in place, stop; 10 s), against the same run
+// with 100 iterations (the solver converged). This is the solver's own error
+// where warm starting helps least. Args: solver iterations, warm starting.
+void BM_TransientAccuracy(benchmark::State& state) {
+  auto run = [](int iterations, bool warm) {
+    BulletWorldSpec spec;
+    spec.solver_iterations = iterations;
+    spec.warm_start_contacts = warm;
+    spec.robots.push_back(TurtleBot3RobotSpec("r", {}));
+    BulletEngine e(spec);
+    std::vector<Pose2> path;
+    for (int k = 0; k < 10000; ++k) {
+      const double t = k * 1e-3;
+      const double v = t < 2 ? 0.2 : t < 4 ? 0.2 : t < 6 ? 0.1 : 0.0;
+      const double w = t < 2 ? 0.0 : t < 4 ? 1.0 : t < 6 ? -1.5 : t < 8 ? 2.0 : 0.0;
+      e.ApplyCommand(0, {Command::Mode::kVelocity, v, w});
+      e.Step();
+      path.push_back(e.State(0).pose);
+    }
+    return path;
+  };
+  static const std::vector<Pose2> reference = run(100, true);
+  double pos_err = 0.0, heading_err = 0.0;
+  for (auto _ : state) {
+    const std::vector<Pose2> path = run(static_cast<int>(state.range(0)), state.range(1) != 0);
+    pos_err = heading_err = 0.0;
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      pos_err = std::max(pos_err, std::hypot(path[k].x - reference[k].x, path[k].y - reference[k].y));
+      heading_err = std::max(heading_err, std::abs(WrapAngle(path[k].theta - reference[k].theta)));
+    }
+  }
+  state.counters["max_position_error_mm"] = pos_err * 1e3;
+  state.counters["max_heading_error_mrad"] = heading_err * 1e3;
+}
+BENCHMARK(BM_TransientAccuracy)
+    ->ArgsProduct({{1, 2, 3, 4, 5, 7, 10, 20}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 // Cost per robot with island splitting off: the whole world in one solver
 // batch (BulletWorldSpec::split_islands = false).
 void BM_BulletEngineStepOneBatch(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  auto e = Driving(Grid(n, 10, /*split_islands=*/false));
+  auto e = Driving(Grid(n, /*split_islands=*/false));
   for (int k = 0; k < 200; ++k) e->Step();
   for (auto _ : state) e->Step();
   SetRates(state, n, e->time_step());
@@ -237,5 +292,6 @@ BENCHMARK(BM_BulletEngineStepOneBatch)->Arg(1)->Arg(100)->Arg(1000)->Repetitions
 
 }  // namespace
 }  // namespace formation
+
 
 BENCHMARK_MAIN();

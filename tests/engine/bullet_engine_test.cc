@@ -36,32 +36,66 @@ double Distance(const Pose2& a, const Pose2& b) { return std::hypot(a.x - b.x, a
 
 // ---- the drive against the unicycle model ---------------------------------
 
-// A burger already rolling at (0.2 m/s, 0.5 rad/s), held for 10 s on mu = 1,
-// against the exact unicycle arc from the same pose. Measured (10 solver
-// iterations, 1 kHz): 0.34 mm and 0.9 mrad; bounds: 3 mm and 5 mrad.
-TEST(BulletEngine, FollowsTheUnicycleModelOnHighFriction) {
-  BulletWorldSpec spec = Burgers({{0.5, -0.2, 0.3}});
-  spec.robots[0].body.v0 = 0.2;
-  spec.robots[0].body.w0 = 0.5;
-  BulletEngine e(spec);
+// Largest position and heading errors of a burger already rolling at
+// (0.2 m/s, 0.5 rad/s), held for 10 s on mu = 1, against the exact unicycle
+// arc from the same pose.
+struct ArcError {
+  double position = 0.0, heading = 0.0;
+};
+ArcError HoldTheArc(BulletEngine& e, const Pose2& start) {
   e.ApplyCommand(0, Vel(0.2, 0.5));
-  Pose2 ref = spec.robots[0].body.initial;
-  double pos_err = 0.0, heading_err = 0.0;
+  Pose2 ref = start;
+  ArcError err;
   for (int k = 0; k < 10000; ++k) {
     e.Step();
     ref = IntegrateUnicycle(ref, 0.2, 0.5, kDt);
     const BodyState s = e.State(0);
-    pos_err = std::max(pos_err, Distance(s.pose, ref));
-    heading_err = std::max(heading_err, std::abs(WrapAngle(s.pose.theta - ref.theta)));
+    err.position = std::max(err.position, Distance(s.pose, ref));
+    err.heading = std::max(err.heading, std::abs(WrapAngle(s.pose.theta - ref.theta)));
   }
-  EXPECT_LT(pos_err, 3e-3);
-  EXPECT_LT(heading_err, 5e-3);
+  return err;
+}
+
+BulletWorldSpec RollingBurger() {
+  BulletWorldSpec spec = Burgers({{0.5, -0.2, 0.3}});
+  spec.robots[0].body.v0 = 0.2;
+  spec.robots[0].body.w0 = 0.5;
+  return spec;
+}
+
+// Measured with the default settings (4 iterations, contacts warm-started):
+// 0.19 mm and 0.33 mrad; bounds: 1 mm and 2 mrad.
+TEST(BulletEngine, FollowsTheUnicycleModelOnHighFriction) {
+  const BulletWorldSpec spec = RollingBurger();
+  BulletEngine e(spec);
+  const ArcError err = HoldTheArc(e, spec.robots[0].body.initial);
+  EXPECT_LT(err.position, 1e-3);
+  EXPECT_LT(err.heading, 2e-3);
   const BodyState s = e.State(0);
   EXPECT_NEAR(s.v, 0.2, 2e-3);  // 1 %
   EXPECT_NEAR(s.w, 0.5, 5e-3);
   const Odometry odo = e.ReadOdometry(0);
   EXPECT_NEAR(odo.v, 0.2, 2e-3);
   EXPECT_NEAR(odo.w, 0.5, 5e-3);
+}
+
+// Warm starting the friction is what lets 4 iterations be accurate: each
+// step a turning robot leans on its wheels' friction as much as the last,
+// and from zero 4 iterations do not rebuild it (measured: 0.19 mm and
+// 0.33 mrad warm, 1.37 mm and 2.9 mrad cold, which is Bullet's default).
+TEST(BulletEngine, WarmStartedContactsKeepFewIterationsOnTheArc) {
+  BulletWorldSpec spec = RollingBurger();
+  spec.solver_iterations = 4;
+  spec.warm_start_contacts = true;
+  BulletEngine warm(spec);
+  const ArcError w = HoldTheArc(warm, spec.robots[0].body.initial);
+  spec.warm_start_contacts = false;
+  BulletEngine cold(spec);
+  const ArcError c = HoldTheArc(cold, spec.robots[0].body.initial);
+  EXPECT_LT(w.position, 0.5e-3);
+  EXPECT_LT(w.heading, 1e-3);
+  EXPECT_GT(c.position, 2.0 * w.position);
+  EXPECT_GT(c.heading, 2.0 * w.heading);
 }
 
 // From rest the robot needs a few tens of milliseconds to reach the
@@ -389,10 +423,12 @@ TEST(BulletEngine, StaticFrictionHoldsASmallForceButNotOneAboveMuMG) {
 }
 
 // Along the heading it is the wheels' velocity motors that hold a stopped
-// robot, not friction, and under a steady load they give way slowly: 1 N
-// creeps it forward at about 2.2 mm/s, the wheels rolling (bound 1 cm over
-// 2 s, and rolling, not sliding).
-TEST(BulletEngine, APushAlongTheHeadingIsHeldByTheMotorsWhichGiveWaySlowly) {
+// robot, not friction: 1 N needs 0.017 N m from each, far below their
+// effort limit, so the robot stays put with its wheels still (bounds 0.1 mm
+// over 2 s, 0.1 mm/s at the rims). (Solved from zero each step, Bullet's
+// motors do not converge in few iterations and let it creep: 2.2 mm/s with
+// 10 iterations and no warm start.)
+TEST(BulletEngine, APushAlongTheHeadingIsHeldByTheMotors) {
   Disturbance push;
   push.force_x = 1.0;
   BulletEngine e(Pushed(1.0, push));
@@ -400,10 +436,9 @@ TEST(BulletEngine, APushAlongTheHeadingIsHeldByTheMotorsWhichGiveWaySlowly) {
   RunFor(e, 0.2);
   const Eigen::Vector2d start = Position(e);
   RunFor(e, 2.0);
-  const double moved = (Position(e) - start).x();
-  EXPECT_GT(moved, 0.0);
-  EXPECT_LT(moved, 0.01);
-  EXPECT_NEAR(e.Slip(0, 0).rim_speed, e.Slip(0, 0).longitudinal_speed, 5e-4);
+  EXPECT_LT((Position(e) - start).norm(), 1e-4);
+  EXPECT_LT(std::abs(e.Slip(0, 0).rim_speed), 1e-4);
+  EXPECT_LT(std::abs(e.Slip(0, 1).rim_speed), 1e-4);
 }
 
 // A torque of 0.1 N m about the vertical (friction resists about

@@ -410,7 +410,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
       }
     }
     if (auto p = r.OptionalMap("physics")) {
-      w.solver_iterations = static_cast<int>(p->Unsigned("solver_iterations", 10));
+      w.solver_iterations = static_cast<int>(p->Unsigned("solver_iterations", static_cast<std::uint64_t>(w.solver_iterations)));
       w.contact_erp = p->Number("contact_erp", w.contact_erp);
       p->Finish();
     }

@@ -222,6 +222,73 @@ struct IslandCallback final : public MultiBodyInplaceSolverIslandCallback {
   int typed_cursor_ = 0, mb_cursor_ = 0, last_island_ = -1;
 };
 
+// Bullet 3.24's multibody solver, with articulated warm starting on, starts
+// each step's normal contact impulses and motor impulses from the last
+// step's, but every friction impulse from zero, although it keeps the last
+// step's friction impulses on the contact point. A robot rolling in a turn
+// leans on its wheels' friction steadily (the centripetal force, the
+// casters' drag), so with few iterations that friction never builds up in
+// full: the wheels creep sideways and the robot turns short. This solver
+// also starts the friction rows from the last step's impulses, scaled like
+// the normals and kept inside the friction cone of the normal's warm start.
+// (The directions are the same from step to step: Bullet derives them from
+// the contact normal alone.)
+class FrictionWarmStartSolver final : public btMultiBodyConstraintSolver {
+ protected:
+  btScalar solveGroupCacheFriendlySetup(btCollisionObject** bodies, int num_bodies, btPersistentManifold** manifolds,
+                                        int num_manifolds, btTypedConstraint** constraints, int num_constraints,
+                                        const btContactSolverInfo& info, btIDebugDraw* debug) override {
+    const btScalar r = btMultiBodyConstraintSolver::solveGroupCacheFriendlySetup(
+        bodies, num_bodies, manifolds, num_manifolds, constraints, num_constraints, info, debug);
+    if (info.m_solverMode & SOLVER_USE_ARTICULATED_WARMSTARTING) WarmStartFriction(info);
+    return r;
+  }
+
+ private:
+  void WarmStartFriction(const btContactSolverInfo& info) {
+    const bool two = (info.m_solverMode & SOLVER_USE_2_FRICTION_DIRECTIONS) != 0;
+    for (int i = 0; i < m_multiBodyNormalContactConstraints.size(); ++i) {
+      const btMultiBodySolverConstraint& normal = m_multiBodyNormalContactConstraints[i];
+      if (!(normal.m_appliedImpulse > 0.0)) continue;  // a new or changed contact: no warm start
+      const auto* cp = static_cast<const btManifoldPoint*>(normal.m_originalContactPoint);
+      btMultiBodySolverConstraint& f1 = m_multiBodyFrictionContactConstraints[normal.m_frictionIndex];
+      btScalar l1 = cp->m_appliedImpulseLateral1 * info.m_articulatedWarmstartingFactor;
+      btScalar l2 = two ? cp->m_appliedImpulseLateral2 * info.m_articulatedWarmstartingFactor : 0.0;
+      const btScalar cone = f1.m_friction * normal.m_appliedImpulse;
+      const btScalar size = std::sqrt(l1 * l1 + l2 * l2);
+      if (size > cone) {
+        l1 *= cone / size;
+        l2 *= cone / size;
+      }
+      Apply(f1, l1);
+      if (two) Apply(m_multiBodyFrictionContactConstraints[normal.m_frictionIndex + 1], l2);
+    }
+  }
+
+  // As Bullet warm-starts a normal row: the impulse into the row and into
+  // the solver's velocity changes of both sides.
+  void Apply(btMultiBodySolverConstraint& c, btScalar impulse) {
+    c.m_appliedImpulse = impulse;
+    if (impulse == 0.0) return;
+    if (c.m_multiBodyA) {
+      btScalar* dv = &m_data.m_deltaVelocitiesUnitImpulse[c.m_jacAindex];
+      c.m_multiBodyA->applyDeltaVeeMultiDof2(dv, impulse);
+      applyDeltaVee(dv, impulse, c.m_deltaVelAindex, c.m_multiBodyA->getNumDofs() + 6);
+    } else if (c.m_solverBodyIdA >= 0) {
+      btSolverBody& b = m_tmpSolverBodyPool[c.m_solverBodyIdA];
+      b.internalApplyImpulse(c.m_contactNormal1 * b.internalGetInvMass(), c.m_angularComponentA, impulse);
+    }
+    if (c.m_multiBodyB) {
+      btScalar* dv = &m_data.m_deltaVelocitiesUnitImpulse[c.m_jacBindex];
+      c.m_multiBodyB->applyDeltaVeeMultiDof2(dv, impulse);
+      applyDeltaVee(dv, impulse, c.m_deltaVelBindex, c.m_multiBodyB->getNumDofs() + 6);
+    } else if (c.m_solverBodyIdB >= 0) {
+      btSolverBody& b = m_tmpSolverBodyPool[c.m_solverBodyIdB];
+      b.internalApplyImpulse(c.m_contactNormal2 * b.internalGetInvMass(), c.m_angularComponentB, impulse);
+    }
+  }
+};
+
 class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
  public:
   MultiBodyWorld(btDispatcher* dispatcher, btBroadphaseInterface* broadphase, btMultiBodyConstraintSolver* solver,
@@ -475,7 +542,7 @@ WorldParts MakeWorld(const BulletWorldSpec& spec) {
   p.config = std::make_unique<btDefaultCollisionConfiguration>();
   p.dispatcher = std::make_unique<btCollisionDispatcher>(p.config.get());
   p.broadphase = std::make_unique<btDbvtBroadphase>();
-  p.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  p.solver = std::make_unique<FrictionWarmStartSolver>();
   p.world = std::make_unique<MultiBodyWorld>(p.dispatcher.get(), p.broadphase.get(), p.solver.get(), p.config.get());
   p.world->setGravity(btVector3(0, 0, -spec.gravity));
   btContactSolverInfo& info = p.world->getSolverInfo();
@@ -485,6 +552,16 @@ WorldParts MakeWorld(const BulletWorldSpec& spec) {
   // contact resists sliding along one tangent only.
   info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
   if (spec.randomize_solver_order) info.m_solverMode |= SOLVER_RANDMIZE_ORDER;
+  // Contacts and motors start each step from the last step's impulses, in
+  // full (friction too: FrictionWarmStartSolver): a robot rolling steadily
+  // needs the same impulses step after step, so the iterations only correct
+  // the change. Bullet leaves this off (and at 0.85 when on). With it, 4
+  // iterations are more accurate than 10 without (BENCHMARKS.md, "Solver
+  // settings").
+  if (spec.warm_start_contacts) {
+    info.m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
+    info.m_articulatedWarmstartingFactor = 1.0;
+  }
   p.solver->setRandSeed(static_cast<unsigned long>(spec.seed));
   p.world->getSimulationIslandManager()->setSplitIslands(spec.split_islands);
   return p;

@@ -36,9 +36,12 @@
 //   velocity; ReadOdometry() is what wheel encoders report,
 //   v = r (w_l + w_r) / 2, w = r (w_r - w_l) / track (means over each side).
 //
-// - Settings: 10 solver iterations by default, the knee of the measured
-//   accuracy against the unicycle model (BENCHMARKS.md, "Bullet engine"):
-//   0.34 mm and 0.9 mrad over 10 s for a TurtleBot3 at 0.2 m/s, 0.5 rad/s.
+// - Settings: contact impulses, friction included, start from the last
+//   step's (warm_start_contacts), and 4 solver iterations by default: over
+//   10 s a TurtleBot3 at 0.2 m/s, 0.5 rad/s stays within 0.19 mm and
+//   0.33 mrad of the unicycle arc, and through steps of the command within
+//   0.45 mm and 1.2 mrad of the converged solver (BENCHMARKS.md, "Bullet
+//   engine", "Solver settings").
 //
 // Use (e.g. a world's robots on Bullet, in the world's order):
 //   BulletWorldSpec spec;
@@ -144,8 +147,12 @@ struct BulletWorldSpec {
   double time_step = 1e-3;  // s, > 0 (1 kHz)
   std::uint64_t seed = 1;   // seeds the solver's order randomisation (only used with randomize_solver_order)
   double gravity = 9.81;    // m/s^2, > 0, along -z
-  int solver_iterations = 10;           // > 0
+  int solver_iterations = 4;            // > 0 (BENCHMARKS.md, "Solver settings")
   double contact_erp = 0.2;             // (0, 1]: fraction of a penetration corrected per step
+  // Start each step's contact impulses from the last step's (Bullet's
+  // articulated warm starting, factor 1): fewer iterations for the same
+  // accuracy. Off: Bullet's default, every step from zero.
+  bool warm_start_contacts = true;
   // Solve islands (groups of touching bodies) in batches of about 128
   // constraint rows instead of the whole world at once: the same dynamics,
   // better cache use with many robots. (The engine replaces Bullet 3.24's

@@ -115,7 +115,7 @@ struct WorldSpec {
   // engine: bullet only.
   GroundSpec ground;
   std::vector<BumpSpec> bumps;
-  int solver_iterations = 10;
+  int solver_iterations = 4;  // the Bullet engine's default (BulletWorldSpec)
   double contact_erp = 0.2;
   std::vector<std::string> package_path;  // roots or NAME=DIR, searched for package:// URIs
   double time_step = 1e-3;    // s
