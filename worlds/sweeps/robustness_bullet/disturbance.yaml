@@ -3,12 +3,13 @@
 # (three burgers, two l-psi followers, a 30 Hz sensor). One axis: a constant
 # force against each follower's heading (a headwind), at its base's centre
 # of mass, force_x = -F (N), on 1.0 kg burgers on friction 1. The wheel
-# motors must hold it: a stopped burger creeps at about 2 mm/s per N (the
-# velocity motors give way a little) and slides from about 7 N (measured).
-# Sideways, static friction alone holds a burger up to about mu m g = 9.8 N
-# whatever the law does; from behind, 1.3 N already tips a burger forward
-# onto its chassis (its centre of mass is 4 mm behind the axle). The steps
-# near 5 N find where each law stops holding the formation.
+# motors hold it: a burger drives straight at 0.2 m/s against up to 5.5 N and
+# standing slides from about 6 N (measured); a follower that must turn hard
+# against it stalls sooner, one wheel spinning. Sideways, static friction
+# alone holds a burger up to about mu m g = 9.8 N whatever the law does; from
+# behind, 1.3 N already tips a burger forward onto its chassis (its centre of
+# mass is 4 mm behind the axle). The steps near 4 N find where each law
+# stops holding the formation.
 # Every law runs with the same second-order gains in its published and mapped
 # forms (scaled to metres: k 2, lambda_r 0.5, theta_hat0 ~ 1 cm, sigma 0.2).
 #   formation sweep worlds/sweeps/robustness_bullet/disturbance.yaml --out out/robustness/disturbance
