@@ -16,3 +16,20 @@ target_link_libraries(bench_bullet PRIVATE formation::engine_bullet formation::b
 add_executable(bench_sweep sweep_bench.cc)
 target_link_libraries(bench_sweep PRIVATE formation::sweeps benchmark::benchmark)
 target_compile_definitions(bench_sweep PRIVATE FORMATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# MuJoCo on the Bullet engine's scene, for comparison: built when MuJoCo
+# (Debian's libmujoco-dev) is installed. Its exported target names an include
+# folder Debian does not ship (libqhull_r); only the folders that exist are kept.
+find_package(mujoco CONFIG QUIET)
+if(TARGET mujoco::mujoco)
+  get_target_property(_mujoco_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+  set(_mujoco_existing "")
+  foreach(_dir IN LISTS _mujoco_includes)
+    if(EXISTS "${_dir}")
+      list(APPEND _mujoco_existing "${_dir}")
+    endif()
+  endforeach()
+  set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mujoco_existing}")
+  add_executable(bench_mujoco mujoco_bench.cc)
+  target_link_libraries(bench_mujoco PRIVATE formation::engine_bullet mujoco::mujoco benchmark::benchmark)
+endif()

@@ -11,6 +11,8 @@ PACKAGES=(
   # render/: OSMesa (loaded at run time), GL headers, PNG, text, mesh simplification, video, plots
   libosmesa6-dev libgl-dev libpng-dev libfreetype-dev fonts-dejavu-core libmeshoptimizer-dev
   ffmpeg python3 python3-matplotlib
+  # MuJoCo, for the comparison benchmark (bench/mujoco_bench.cc)
+  libmujoco-dev
 )
 
 missing=()
