@@ -189,11 +189,11 @@ void ValidateBulletWorld(const BulletWorldSpec& s) {
     limit("limits.a_max", r.body.limits.a_max);
     limit("limits.alpha_max", r.body.limits.alpha_max);
     const Disturbance& d = r.body.disturbance;
-    if (d.has_speed_terms())
+    if (d.has_speed_terms() || d.has_acceleration_terms())
       throw std::invalid_argument("bullet world: " + w +
-                                  ": body.disturbance: speed terms (v, w, v_amplitude, w_amplitude) are not supported "
-                                  "by the Bullet engine (a speed offset has no force equivalent on velocity-servoed "
-                                  "wheels); push the robot with force_x, force_y, torque and their amplitudes");
+                                  ": body.disturbance: speed and acceleration terms (v, w, a, alpha and their "
+                                  "amplitudes) are not supported by the Bullet engine (it has masses: push the robot "
+                                  "with force_x, force_y, torque and their amplitudes)");
     Finite(w, "body.disturbance.force_x", d.force_x);
     Finite(w, "body.disturbance.force_y", d.force_y);
     Finite(w, "body.disturbance.torque", d.torque);

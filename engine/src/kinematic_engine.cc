@@ -56,7 +56,8 @@ KinematicEngine::KinematicEngine(double time_step, const std::vector<BodySpec>& 
     if (b.disturbance.has_forces())
       throw std::invalid_argument("body '" + b.name +
                                   "': disturbance: forces and torques need a physics engine (engine: bullet); "
-                                  "the kinematic engine takes speed terms (v, w, v_amplitude, w_amplitude)");
+                                  "the kinematic engine takes speed terms (v, w, v_amplitude, w_amplitude) and acceleration terms (a, alpha, "
+                                  "a_amplitude, alpha_amplitude)");
     BodyState s;
     s.pose = b.initial;
     s.pose.theta = WrapAngle(b.initial.theta);
@@ -110,11 +111,22 @@ void KinematicEngine::Step() {
       w_step = 0.5 * (s.w + w_next);
     }
     const Disturbance& dist = disturbance_[i];
-    if (dist.has_speed_terms()) {
-      const double phase = std::sin(2.0 * std::numbers::pi * dist.frequency * (static_cast<double>(steps_) + 0.5) * dt);
-      disturbed_[i] = {dist.v + dist.v_amplitude * phase, dist.w + dist.w_amplitude * phase};
-      v_step += disturbed_[i].v;
-      w_step += disturbed_[i].w;
+    if (dist.active()) {
+      const double phase =
+          std::sin(2.0 * std::numbers::pi * dist.frequency * (static_cast<double>(steps_) + 0.5) * dt);
+      if (dist.has_acceleration_terms()) {  // on the body's speeds, after the command and its limits
+        const double dv = (dist.a + dist.a_amplitude * phase) * dt;
+        const double dw = (dist.alpha + dist.alpha_amplitude * phase) * dt;
+        v_next += dv;
+        w_next += dw;
+        v_step += 0.5 * dv;
+        w_step += 0.5 * dw;
+      }
+      if (dist.has_speed_terms()) {
+        disturbed_[i] = {dist.v + dist.v_amplitude * phase, dist.w + dist.w_amplitude * phase};
+        v_step += disturbed_[i].v;
+        w_step += disturbed_[i].w;
+      }
     }
     s.pose = IntegrateUnicycle(s.pose, v_step, w_step, dt);
     s.v = v_next;

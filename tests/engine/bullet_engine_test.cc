@@ -625,11 +625,14 @@ TEST(BulletEngine, BadSpecsNameTheFieldAndTheValue) {
   EXPECT_NE(InvalidArgument(s).find("model: missing"), std::string::npos);
   s = Burgers({{0, 0, 0}});
   s.robots[0].body.disturbance.v = 0.1;
-  EXPECT_NE(InvalidArgument(s).find("robots[0] 'r0': body.disturbance: speed terms (v, w, v_amplitude, w_amplitude) "
-                                    "are not supported by the Bullet engine"),
+  EXPECT_NE(InvalidArgument(s).find("robots[0] 'r0': body.disturbance: speed and acceleration terms (v, w, a, alpha "
+                                    "and their amplitudes) are not supported by the Bullet engine"),
             std::string::npos)
       << InvalidArgument(s);
   EXPECT_NE(InvalidArgument(s).find("push the robot with force_x, force_y, torque"), std::string::npos);
+  s = Burgers({{0, 0, 0}});
+  s.robots[0].body.disturbance.a = 0.1;
+  EXPECT_NE(InvalidArgument(s).find("speed and acceleration terms"), std::string::npos) << InvalidArgument(s);
   s = Burgers({{0, 0, 0}});
   s.robots[0].body.disturbance.force_y = std::nan("");
   EXPECT_EQ(InvalidArgument(s), "bullet world: robots[0] 'r0': body.disturbance.force_y = nan: expected a finite value");

@@ -396,6 +396,30 @@ TEST(KinematicEngineTest, DisturbanceMovesTheBodyButNotItsOdometry) {
   EXPECT_NEAR(waving.State(0).pose.x, 0.0, 1e-9);
 }
 
+// An acceleration disturbance adds to an acceleration command (a body told
+// to hold its speed speeds up at a: v = a t, x = a t^2 / 2), and a speed
+// command's servo takes it out again: the body holds the commanded speed
+// and lags by only a dt t / 2.
+TEST(KinematicEngineTest, AccelerationDisturbanceAddsToAccelerationAndIsServoedOutOfSpeed) {
+  BodySpec spec = Body("a");
+  spec.disturbance.a = 0.2;       // m/s^2
+  spec.disturbance.alpha = -0.5;  // rad/s^2
+  KinematicEngine pushed(0.001, {spec});
+  pushed.ApplyCommand(0, {Command::Mode::kAcceleration, 0.0, 0.0});
+  for (int k = 0; k < 1000; ++k) pushed.Step();
+  EXPECT_NEAR(pushed.State(0).v, 0.2, 1e-9);
+  EXPECT_NEAR(pushed.State(0).w, -0.5, 1e-9);
+  EXPECT_NEAR(pushed.State(0).pose.theta, -0.25, 1e-9);  // alpha t^2 / 2
+
+  BodySpec servoed = Body("b");
+  servoed.disturbance.a = 0.2;
+  KinematicEngine held(0.001, {servoed});
+  held.ApplyCommand(0, {Command::Mode::kVelocity, 0.1, 0.0});
+  for (int k = 0; k < 1000; ++k) held.Step();
+  EXPECT_NEAR(held.State(0).v, 0.1 + 0.2 * 0.001, 1e-12);          // one step's worth, no more
+  EXPECT_NEAR(held.State(0).pose.x, 0.1 + 0.5 * 0.2 * 0.001, 1e-9);  // 0.1 m plus a dt t / 2
+}
+
 TEST(KinematicEngineTest, ADisturbanceForceIsRejectedNamingTheAlternative) {
   BodySpec spec = Body("a");
   spec.disturbance.force_y = 1.0;

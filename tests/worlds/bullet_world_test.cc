@@ -137,6 +137,11 @@ robots:
             std::string::npos)
       << ErrorOf(speed_push);
   EXPECT_NE(ErrorOf(speed_push).find("push the robot with force_x, force_y, torque"), std::string::npos);
+  const std::string accel_push = base + "    urdf: turtlebot3_burger\n    disturbance: {alpha: 0.5}\n";
+  EXPECT_NE(ErrorOf(accel_push).find("bad.yaml:7: robots[0].disturbance.alpha: an acceleration term is not available "
+                                     "on engine: bullet"),
+            std::string::npos)
+      << ErrorOf(accel_push);
   const std::string nan_push = base + "    urdf: turtlebot3_burger\n    disturbance: {torque: .nan}\n";
   EXPECT_NE(ErrorOf(nan_push).find("torque"), std::string::npos) << ErrorOf(nan_push);
   const std::string kinematic_ground = "duration: 1\nground: {friction: 0.5}\nrobots: [{name: a, pose: [0, 0, 0]}]\n";

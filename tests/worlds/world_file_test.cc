@@ -123,7 +123,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"ForceOnTheKinematicEngine",
                 Mutated("    d: 0.05\n", "    d: 0.05\n    disturbance: {v: 0.01, force_y: 2}\n"),
                 {"bad.yaml:12:", "robots[1].disturbance.force_y", "only available with engine: bullet",
-                 "v, w, v_amplitude, w_amplitude"}},
+                 "v, w, v_amplitude, w_amplitude", "a, alpha"}},
         BadCase{"NotYaml", "robots: [", {"bad.yaml:", "not valid YAML"}},
         BadCase{"Empty", "", {"bad.yaml", "empty"}}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });

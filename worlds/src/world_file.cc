@@ -191,7 +191,7 @@ RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier, bool p
     robot.body.initial = ReadPlacement(r, earlier, robot.d);
   }
   if (auto dist = r.OptionalMap("disturbance")) {
-    // Speed terms on the kinematic engine, forces on a physics engine.
+    // Speed and acceleration terms on the kinematic engine, forces on a physics engine.
     Disturbance& d = robot.body.disturbance;
     if (physics) {
       for (const char* key : {"v", "w", "v_amplitude", "w_amplitude"})
@@ -199,6 +199,10 @@ RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier, bool p
           dist->Fail(key, "a speed term is not available on engine: bullet (velocity-servoed wheels have no force "
                           "equivalent of it); push the robot with force_x, force_y, torque (N, N m) and their "
                           "_amplitude instead");
+      for (const char* key : {"a", "alpha", "a_amplitude", "alpha_amplitude"})
+        if (dist->Has(key))
+          dist->Fail(key, "an acceleration term is not available on engine: bullet (its robots have masses); push "
+                          "the robot with force_x, force_y, torque (N, N m) and their _amplitude instead");
       d.force_x = dist->Number("force_x", 0.0);
       d.force_y = dist->Number("force_y", 0.0);
       d.torque = dist->Number("torque", 0.0);
@@ -210,11 +214,16 @@ RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier, bool p
                               "torque_amplitude"})
         if (dist->Has(key))
           dist->Fail(key, "a force is only available with engine: bullet (the kinematic engine has no masses); "
-                          "on the kinematic engine use v, w, v_amplitude, w_amplitude (m/s, rad/s)");
+                          "on the kinematic engine use v, w, v_amplitude, w_amplitude (m/s, rad/s) or a, alpha, "
+                          "a_amplitude, alpha_amplitude (m/s^2, rad/s^2)");
       d.v = dist->Number("v", 0.0);
       d.w = dist->Number("w", 0.0);
       d.v_amplitude = dist->Number("v_amplitude", 0.0);
       d.w_amplitude = dist->Number("w_amplitude", 0.0);
+      d.a = dist->Number("a", 0.0);
+      d.alpha = dist->Number("alpha", 0.0);
+      d.a_amplitude = dist->Number("a_amplitude", 0.0);
+      d.alpha_amplitude = dist->Number("alpha_amplitude", 0.0);
     }
     d.frequency = dist->Number("frequency", 0.0);
     if (d.frequency < 0.0) dist->Fail("frequency", "expected a value >= 0");

@@ -27,7 +27,11 @@ struct DriveLimits {
 
 // An external disturbance acting on a body, a constant part plus a
 // sinusoidal part, c + amplitude sin(2 pi frequency t). The kinematic engine
-// takes speed terms: (v, w) += ..., on the speeds the body moves with. A
+// takes speed terms, (v, w) += ..., on the speeds the body moves with, and
+// acceleration terms, (v', w') += ..., added to the body's accelerations
+// after the command and its limits: under an acceleration command they add
+// to it; under a speed command the servo takes the drift out again at the
+// next step (as far as a_max and alpha_max let it). A
 // physics engine (Bullet) takes forces: a horizontal force in the body frame
 // (x forward, y to the left) at the base's centre of mass and a torque about
 // the vertical. Each engine rejects the other's terms.
@@ -36,6 +40,10 @@ struct Disturbance {
   double w = 0.0;            // rad/s, constant part on w
   double v_amplitude = 0.0;  // m/s
   double w_amplitude = 0.0;  // rad/s
+  double a = 0.0;                // m/s^2, constant part on v'
+  double alpha = 0.0;            // rad/s^2, constant part on w'
+  double a_amplitude = 0.0;      // m/s^2
+  double alpha_amplitude = 0.0;  // rad/s^2
   double force_x = 0.0;      // N, constant part along the body's heading
   double force_y = 0.0;      // N, constant part across it (to the left)
   double torque = 0.0;       // N m, constant part about the vertical (counter-clockwise)
@@ -44,11 +52,14 @@ struct Disturbance {
   double torque_amplitude = 0.0;   // N m
   double frequency = 0.0;    // Hz of every sinusoidal part
   bool has_speed_terms() const { return v != 0.0 || w != 0.0 || v_amplitude != 0.0 || w_amplitude != 0.0; }
+  bool has_acceleration_terms() const {
+    return a != 0.0 || alpha != 0.0 || a_amplitude != 0.0 || alpha_amplitude != 0.0;
+  }
   bool has_forces() const {
     return force_x != 0.0 || force_y != 0.0 || torque != 0.0 || force_x_amplitude != 0.0 ||
            force_y_amplitude != 0.0 || torque_amplitude != 0.0;
   }
-  bool active() const { return has_speed_terms() || has_forces(); }
+  bool active() const { return has_speed_terms() || has_acceleration_terms() || has_forces(); }
 };
 
 // What an engine needs to create one body.
