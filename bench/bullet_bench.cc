@@ -7,7 +7,6 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -15,34 +14,16 @@
 
 #include "formation/engine/bullet_engine.h"
 #include "formation/engine/kinematic_engine.h"
+#include "grid_scene.h"
 #include "internal/bullet_robot.h"
 
 namespace formation {
 namespace {
 
-constexpr double kV = 0.1;        // m/s: every robot drives a circle of radius kV / kW
-constexpr double kW = 0.5;        // rad/s
-constexpr double kSpacing = 1.0;  // m between grid cells: robots never meet
-
-// n TurtleBot3 burgers on a square grid, far apart.
-BulletWorldSpec Grid(int n, bool split_islands = true) {
-  BulletWorldSpec spec;  // the engine's solver settings
-  spec.split_islands = split_islands;
-  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
-  for (int i = 0; i < n; ++i) {
-    const Pose2 pose{kSpacing * (i % side), kSpacing * (i / side), 0.0};
-    std::string name = "r";
-    name += std::to_string(i);
-    spec.robots.push_back(TurtleBot3RobotSpec(name, pose));
-  }
-  return spec;
-}
-
-std::unique_ptr<BulletEngine> Driving(const BulletWorldSpec& spec) {
-  auto e = std::make_unique<BulletEngine>(spec);
-  for (int i = 0; i < e->num_bodies(); ++i) e->ApplyCommand(i, {Command::Mode::kVelocity, kV, kW});
-  return e;
-}
+using bench::Driving;
+using bench::Grid;
+using bench::Interleave;
+using bench::SetRates;
 
 // Bullet's own btMultiBodyDynamicsWorld, as shipped (its island callback
 // scans all constraints per island), with the engine's solver settings.
@@ -85,8 +66,8 @@ class BareWorld {
       const DriveModel& d = tmpl_->drive;
       for (std::size_t k = 0; k < d.wheels.size(); ++k) {
         const double side = d.wheels[k].side == WheelSide::kLeft ? -1.0 : 1.0;
-        robots_.back().wheel_motors[k]->setVelocityTarget(d.wheels[k].forward_sign * (kV + side * kW * d.track / 2) /
-                                                          d.wheels[k].radius);
+        robots_.back().wheel_motors[k]->setVelocityTarget(
+            d.wheels[k].forward_sign * (bench::kV + side * bench::kW * d.track / 2) / d.wheels[k].radius);
       }
     }
     dt_ = spec.time_step;
@@ -113,15 +94,6 @@ class BareWorld {
   std::vector<internal::RobotInstance> robots_;
   double dt_ = 1e-3;
 };
-
-void SetRates(benchmark::State& state, int n, double dt) {
-  state.SetItemsProcessed(state.iterations() * n);  // robot steps
-  state.counters["robot_steps_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
-  state.counters["real_time_factor"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * dt, benchmark::Counter::kIsRate);
-  state.counters["robots"] = n;
-}
 
 // One iteration: BulletEngine::Step() for n robots (limits, motor targets,
 // kinematic obstacles, one Bullet step with the testbed's contact callback
@@ -177,27 +149,12 @@ void BM_EngineOverBare(benchmark::State& state) {
     e->Step();
     bare.Step();
   }
-  using Clock = std::chrono::steady_clock;
-  double engine_s = 0.0, bare_s = 0.0;
-  std::vector<double> ratios;
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    for (int k = 0; k < block; ++k) e->Step();
-    const auto t1 = Clock::now();
-    for (int k = 0; k < block; ++k) bare.Step();
-    const auto t2 = Clock::now();
-    const double de = std::chrono::duration<double>(t1 - t0).count();
-    const double db = std::chrono::duration<double>(t2 - t1).count();
-    engine_s += de;
-    bare_s += db;
-    ratios.push_back(de / db);
-    state.SetIterationTime(de);
-  }
-  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
-  state.counters["overhead_ratio"] = ratios[ratios.size() / 2];
-  state.counters["overhead_ratio_total"] = engine_s / bare_s;
-  state.counters["engine_robot_steps_per_s"] = static_cast<double>(state.iterations()) * block * n / engine_s;
-  state.counters["bare_robot_steps_per_s"] = static_cast<double>(state.iterations()) * block * n / bare_s;
+  const bench::Interleaved t = Interleave(state, block, [&] { e->Step(); }, [&] { bare.Step(); });
+  const double steps = static_cast<double>(state.iterations()) * block * n;
+  state.counters["overhead_ratio"] = t.median_ratio;
+  state.counters["overhead_ratio_total"] = t.total_ratio;
+  state.counters["engine_robot_steps_per_s"] = steps / t.a_seconds;
+  state.counters["bare_robot_steps_per_s"] = steps / t.b_seconds;
   state.counters["robots"] = n;
 }
 BENCHMARK(BM_EngineOverBare)
@@ -209,7 +166,7 @@ BENCHMARK(BM_EngineOverBare)
 // exact arc. Args: solver iterations, contact warm starting (0 or 1).
 void BM_UnicycleAccuracy(benchmark::State& state) {
   const int iterations = static_cast<int>(state.range(0));
-  double pos_err = 0.0, heading_err = 0.0;
+  bench::ArcError err;
   for (auto _ : state) {
     BulletWorldSpec spec;
     spec.solver_iterations = iterations;
@@ -220,18 +177,10 @@ void BM_UnicycleAccuracy(benchmark::State& state) {
     spec.robots.push_back(r);
     BulletEngine e(spec);
     e.ApplyCommand(0, {Command::Mode::kVelocity, 0.2, 0.5});
-    Pose2 ref;
-    pos_err = heading_err = 0.0;
-    for (int k = 0; k < 10000; ++k) {
-      e.Step();
-      ref = IntegrateUnicycle(ref, 0.2, 0.5, 1e-3);
-      const Pose2 p = e.State(0).pose;
-      pos_err = std::max(pos_err, std::hypot(p.x - ref.x, p.y - ref.y));
-      heading_err = std::max(heading_err, std::abs(WrapAngle(p.theta - ref.theta)));
-    }
+    err = bench::ArcErrors([&] { e.Step(); }, [&] { return e.State(0).pose; }, 0.2, 0.5, e.time_step(), 10000);
   }
-  state.counters["max_position_error_mm"] = pos_err * 1e3;
-  state.counters["max_heading_error_mrad"] = heading_err * 1e3;
+  state.counters["max_position_error_mm"] = err.position * 1e3;
+  state.counters["max_heading_error_mrad"] = err.heading * 1e3;
   state.counters["steps_per_s"] = benchmark::Counter(10000.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_UnicycleAccuracy)

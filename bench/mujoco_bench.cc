@@ -35,33 +35,21 @@
 #include "formation/controllers/geometry.h"
 #include "formation/engine/bullet_engine.h"
 #include "formation/engine/kinematic_engine.h"
+#include "grid_scene.h"
 
 namespace formation {
 namespace {
 
-constexpr double kV = 0.1;        // m/s: every robot drives a circle of radius kV / kW
-constexpr double kW = 0.5;        // rad/s
-constexpr double kSpacing = 1.0;  // m between grid cells: robots never meet
-constexpr double kDt = 1e-3;      // s
+using bench::GridPoses;
+using bench::Interleave;
+using bench::kV;
+using bench::kW;
+using bench::SetRates;
 
-// ---------------------------------------------------------------- the testbed's engine
+constexpr double kDt = 1e-3;  // s
 
-// bullet_bench.cc's scene: n burgers on a square grid, far apart.
-std::vector<Pose2> GridPoses(int n) {
-  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
-  std::vector<Pose2> poses;
-  for (int i = 0; i < n; ++i) poses.push_back({kSpacing * (i % side), kSpacing * (i / side), 0.0});
-  return poses;
-}
-
-std::unique_ptr<BulletEngine> Driving(int n) {
-  BulletWorldSpec spec;
-  const std::vector<Pose2> poses = GridPoses(n);
-  for (int i = 0; i < n; ++i) spec.robots.push_back(TurtleBot3RobotSpec("r" + std::to_string(i), poses[i]));
-  auto e = std::make_unique<BulletEngine>(spec);
-  for (int i = 0; i < n; ++i) e->ApplyCommand(i, {Command::Mode::kVelocity, kV, kW});
-  return e;
-}
+// The testbed's engine on bullet_bench.cc's scene.
+std::unique_ptr<BulletEngine> Driving(int n) { return bench::Driving(bench::Grid(n)); }
 
 // ---------------------------------------------------------------- MuJoCo settings
 
@@ -466,15 +454,6 @@ std::string CheckDrivesCircle(int n, const MuJoCoSettings& s) {
 
 // ---------------------------------------------------------------- benchmarks
 
-void SetRates(benchmark::State& state, int n, double dt) {
-  state.SetItemsProcessed(state.iterations() * n);  // robot steps
-  state.counters["robot_steps_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
-  state.counters["real_time_factor"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * dt, benchmark::Counter::kIsRate);
-  state.counters["robots"] = n;
-}
-
 // One iteration: mj_step of every model of the n-robot scene (one model up
 // to 100 robots). Args: n, wheel shape (0 cylinder, 1 sphere).
 void BM_MuJoCoStep(benchmark::State& state) {
@@ -554,30 +533,14 @@ void BM_EngineOverMuJoCo(benchmark::State& state) {
     e->Step();
     mj->Step();
   }
-  using Clock = std::chrono::steady_clock;
-  double engine_s = 0.0, mujoco_s = 0.0;
-  std::vector<double> ratios;
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    for (int k = 0; k < block; ++k) e->Step();
-    const auto t1 = Clock::now();
-    for (int k = 0; k < block; ++k) mj->Step();
-    const auto t2 = Clock::now();
-    const double de = std::chrono::duration<double>(t1 - t0).count();
-    const double dm = std::chrono::duration<double>(t2 - t1).count();
-    engine_s += de;
-    mujoco_s += dm;
-    ratios.push_back(de / dm);
-    state.SetIterationTime(de);
-  }
+  const bench::Interleaved t = Interleave(state, block, [&] { e->Step(); }, [&] { mj->Step(); });
   if (const std::string w = mj->Warnings(); !w.empty()) state.SkipWithError(w.c_str());
   if (!std::isfinite(e->State(0).pose.x)) state.SkipWithError("engine: non-finite pose");
-  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
   const double steps = static_cast<double>(state.iterations()) * block * n;
-  state.counters["engine_over_mujoco"] = ratios[ratios.size() / 2];
-  state.counters["engine_over_mujoco_total"] = engine_s / mujoco_s;
-  state.counters["engine_robot_steps_per_s"] = steps / engine_s;
-  state.counters["mujoco_robot_steps_per_s"] = steps / mujoco_s;
+  state.counters["engine_over_mujoco"] = t.median_ratio;
+  state.counters["engine_over_mujoco_total"] = t.total_ratio;
+  state.counters["engine_robot_steps_per_s"] = steps / t.a_seconds;
+  state.counters["mujoco_robot_steps_per_s"] = steps / t.b_seconds;
   state.counters["robots"] = n;
 }
 BENCHMARK(BM_EngineOverMuJoCo)
@@ -625,24 +588,16 @@ void BM_MuJoCoAccuracy(benchmark::State& state) {
   const int variant = static_cast<int>(state.range(0));
   const MuJoCoSettings s = VariantSettings(variant);
   state.SetLabel(AccuracyVariants()[variant].label);
-  double pos_err = 0.0, heading_err = 0.0;
+  bench::ArcError err;
   std::string warnings;
   for (auto _ : state) {
     MuJoCoScene scene({Pose2{}}, s, 0.2, 0.5);
-    Pose2 ref;
-    pos_err = heading_err = 0.0;
-    for (int k = 0; k < 10000; ++k) {
-      scene.Step();
-      ref = IntegrateUnicycle(ref, 0.2, 0.5, kDt);
-      const Pose2 p = scene.AxlePose(0);
-      pos_err = std::max(pos_err, std::hypot(p.x - ref.x, p.y - ref.y));
-      heading_err = std::max(heading_err, std::abs(WrapAngle(p.theta - ref.theta)));
-    }
+    err = bench::ArcErrors([&] { scene.Step(); }, [&] { return scene.AxlePose(0); }, 0.2, 0.5, kDt, 10000);
     warnings = scene.Warnings();
   }
   if (!warnings.empty()) state.SkipWithError(warnings.c_str());
-  state.counters["max_position_error_mm"] = pos_err * 1e3;
-  state.counters["max_heading_error_mrad"] = heading_err * 1e3;
+  state.counters["max_position_error_mm"] = err.position * 1e3;
+  state.counters["max_heading_error_mrad"] = err.heading * 1e3;
   state.counters["steps_per_s"] = benchmark::Counter(10000.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_MuJoCoAccuracy)
@@ -651,7 +606,7 @@ BENCHMARK(BM_MuJoCoAccuracy)
 
 // The testbed's engine on the same test, at its default settings.
 void BM_EngineAccuracy(benchmark::State& state) {
-  double pos_err = 0.0, heading_err = 0.0;
+  bench::ArcError err;
   BulletWorldSpec spec;
   for (auto _ : state) {
     BulletRobotSpec r = TurtleBot3RobotSpec("r", {});
@@ -660,18 +615,10 @@ void BM_EngineAccuracy(benchmark::State& state) {
     spec.robots = {r};
     BulletEngine e(spec);
     e.ApplyCommand(0, {Command::Mode::kVelocity, 0.2, 0.5});
-    Pose2 ref;
-    pos_err = heading_err = 0.0;
-    for (int k = 0; k < 10000; ++k) {
-      e.Step();
-      ref = IntegrateUnicycle(ref, 0.2, 0.5, kDt);
-      const Pose2 p = e.State(0).pose;
-      pos_err = std::max(pos_err, std::hypot(p.x - ref.x, p.y - ref.y));
-      heading_err = std::max(heading_err, std::abs(WrapAngle(p.theta - ref.theta)));
-    }
+    err = bench::ArcErrors([&] { e.Step(); }, [&] { return e.State(0).pose; }, 0.2, 0.5, kDt, 10000);
   }
-  state.counters["max_position_error_mm"] = pos_err * 1e3;
-  state.counters["max_heading_error_mrad"] = heading_err * 1e3;
+  state.counters["max_position_error_mm"] = err.position * 1e3;
+  state.counters["max_heading_error_mrad"] = err.heading * 1e3;
   state.counters["solver_iterations"] = spec.solver_iterations;
   state.counters["steps_per_s"] = benchmark::Counter(10000.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
@@ -698,31 +645,21 @@ void BM_MuJoCoVariant(benchmark::State& state) {
     other->Step();
   }
   const int block = std::max(2, 2000 / n);
-  using Clock = std::chrono::steady_clock;
-  double base_s = 0.0, other_s = 0.0, iterations = 0.0;
-  std::vector<double> ratios;
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    for (int k = 0; k < block; ++k) base->Step();
-    const auto t1 = Clock::now();
-    for (int k = 0; k < block; ++k) other->Step();
-    const auto t2 = Clock::now();
-    iterations += other->SolverIterations();
-    const double db = std::chrono::duration<double>(t1 - t0).count();
-    const double dv = std::chrono::duration<double>(t2 - t1).count();
-    base_s += db;
-    other_s += dv;
-    ratios.push_back(dv / db);
-    state.SetIterationTime(dv);
-  }
+  double iterations = 0.0;
+  const bench::Interleaved t = Interleave(
+      state, block,
+      [&] {
+        other->Step();
+        iterations += other->SolverIterations();
+      },
+      [&] { base->Step(); });
   for (const MuJoCoScene* sc : {base.get(), other.get()})
     if (const std::string e = sc->Warnings(); !e.empty()) state.SkipWithError(e.c_str());
-  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
   const double steps = static_cast<double>(state.iterations()) * block * n;
-  state.counters["variant_over_default"] = ratios[ratios.size() / 2];
-  state.counters["variant_robot_steps_per_s"] = steps / other_s;
-  state.counters["default_robot_steps_per_s"] = steps / base_s;
-  state.counters["solver_iterations"] = iterations / static_cast<double>(state.iterations()) / other->num_models();
+  state.counters["variant_over_default"] = t.median_ratio;
+  state.counters["variant_robot_steps_per_s"] = steps / t.a_seconds;
+  state.counters["default_robot_steps_per_s"] = steps / t.b_seconds;
+  state.counters["solver_iterations"] = iterations / (static_cast<double>(state.iterations()) * block) / other->num_models();
   state.counters["robots"] = n;
 }
 BENCHMARK(BM_MuJoCoVariant)
