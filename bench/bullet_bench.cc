@@ -161,6 +161,41 @@ BENCHMARK(BM_EngineOverBare)
     ->Arg(1)->Arg(10)->Arg(100)->Arg(1000)
     ->UseManualTime()->MinTime(2.0)->Repetitions(5)->ReportAggregatesOnly(true);
 
+// The engine's row setup (one inverse mass matrix per robot and step,
+// internal/contact_solver.cc) against Bullet's (an articulated-body pass per
+// row), interleaved as above: speedup is the median over blocks of Bullet's
+// time / the shared inverse's, and max_pose_difference_m the largest
+// distance between the two runs' robots at the end (the same rows to
+// rounding, so nearly the same motion).
+void BM_SharedInverseMass(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int block = std::max(10, 2000 / n);
+  BulletWorldSpec per_row_spec = Grid(n);
+  per_row_spec.shared_inverse_mass = false;
+  auto shared = Driving(Grid(n));
+  auto per_row = Driving(per_row_spec);
+  for (int k = 0; k < 200; ++k) {
+    shared->Step();
+    per_row->Step();
+  }
+  const bench::Interleaved t = Interleave(state, block, [&] { per_row->Step(); }, [&] { shared->Step(); });
+  double diff = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Pose2 a = shared->State(i).pose, b = per_row->State(i).pose;
+    diff = std::max(diff, std::hypot(a.x - b.x, a.y - b.y));
+  }
+  const double steps = static_cast<double>(state.iterations()) * block * n;
+  state.counters["speedup"] = t.median_ratio;
+  state.counters["speedup_total"] = t.total_ratio;
+  state.counters["shared_robot_steps_per_s"] = steps / t.b_seconds;
+  state.counters["per_row_robot_steps_per_s"] = steps / t.a_seconds;
+  state.counters["max_pose_difference_m"] = diff;
+  state.counters["robots"] = n;
+}
+BENCHMARK(BM_SharedInverseMass)
+    ->Arg(1)->Arg(10)->Arg(100)->Arg(1000)
+    ->UseManualTime()->MinTime(2.0)->Repetitions(3)->ReportAggregatesOnly(true);
+
 // Accuracy against the unicycle model: a burger rolling at (0.2 m/s,
 // 0.5 rad/s) from the start, 10 s; errors of the axle-centre pose from the
 // exact arc. Args: solver iterations, contact warm starting (0 or 1).

@@ -24,7 +24,9 @@ target_link_libraries(formation_bullet_sdk INTERFACE
 
 add_library(formation_engine_bullet
   src/bullet_engine.cc
-  src/internal/bullet_robot.cc)
+  src/internal/bullet_robot.cc
+  src/internal/contact_solver.cc
+  src/internal/mass_matrix.cc)
 add_library(formation::engine_bullet ALIAS formation_engine_bullet)
 target_include_directories(formation_engine_bullet
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

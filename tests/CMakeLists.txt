@@ -42,8 +42,9 @@ formation_test(robots_test
   LIBS formation::robots)
 
 formation_test(bullet_test
-  SOURCES engine/bullet_engine_test.cc engine/bullet_formation_test.cc
-  LIBS formation::engine_bullet formation::worlds)
+  SOURCES engine/bullet_engine_test.cc engine/bullet_formation_test.cc engine/mass_matrix_test.cc
+  LIBS formation::engine_bullet formation::worlds formation::bullet_sdk)
+target_include_directories(bullet_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)  # internal/ (mass_matrix_test)
 
 formation_test(sweeps_test
   SOURCES sweeps/world_document_test.cc sweeps/criteria_test.cc sweeps/sweep_file_test.cc

@@ -592,6 +592,64 @@ TEST(BulletEngine, DrivesAWheelWithANegativeAxis) {
   EXPECT_NEAR(e.ReadOdometry(0).w, 0.5, 0.02);
 }
 
+// ---- the solver's row setup --------------------------------------------------
+
+// Rows from one inverse mass matrix per robot (the default) against
+// Bullet's articulated-body pass per row, in a world with every kind of
+// contact: robots on the ground, into each other, into a static wall and
+// pushed by a moving box (that contact is Bullet's in both runs), one on a
+// patch with rolling friction (Bullet's too), a skid steer with four
+// wheels. The rows agree to rounding: by 2 s the runs differ by 2e-11 m at
+// most (measured); then the robot sliding along the wall starts to slip,
+// which amplifies that to 3e-7 m by 3 s, still far below any physical
+// scale. Bounds: 1e-8 m and 10 um.
+TEST(BulletEngine, SharedInverseMassBuildsBulletsRowsToRounding) {
+  BulletWorldSpec spec = Burgers({{-0.3, 0, 0}, {0.3, 0, std::numbers::pi}, {0, 0.6, 0}, {0, -0.6, 0}, {1, 1, 0}});
+  ObstacleSpec wall;
+  wall.name = "wall";
+  wall.size = {0.1, 1.0, 0.3};
+  wall.pose = {0.4, 0.6, 0.0};
+  spec.obstacles.push_back(wall);
+  ObstacleSpec box;
+  box.name = "box";
+  box.size = {0.2, 0.4, 0.2};
+  box.pose = {-0.4, -0.6, 0.0};
+  box.velocity = {0.2, 0.0};
+  spec.obstacles.push_back(box);
+  FrictionPatch patch;
+  patch.x_min = 0.8, patch.x_max = 1.5, patch.y_min = 0.8, patch.y_max = 1.2;
+  patch.surface.rolling_friction = 0.002;
+  spec.ground.patches.push_back(patch);
+  BulletRobotSpec skid;
+  skid.body.name = "skid";
+  skid.body.initial = {-1, 1, 0};
+  skid.model = ParseRobotModel(testing::SkidSteerUrdf(), "/tmp");
+  spec.robots.push_back(skid);
+
+  BulletWorldSpec per_row = spec;
+  per_row.shared_inverse_mass = false;
+  BulletEngine shared_engine(spec), per_row_engine(per_row);
+  for (BulletEngine* e : {&shared_engine, &per_row_engine}) {
+    e->ApplyCommand(0, Vel(0.2, 0.0));  // into each other
+    e->ApplyCommand(1, Vel(0.2, 0.0));
+    e->ApplyCommand(2, Vel(0.2, 0.5));  // into the wall
+    e->ApplyCommand(3, Vel(0.0, 0.0));  // pushed by the box
+    e->ApplyCommand(4, Vel(0.2, 0.0));  // over the patch
+    e->ApplyCommand(5, Vel(0.2, 1.0));  // skid steer, turning
+  }
+  double largest = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    shared_engine.Step();
+    per_row_engine.Step();
+    for (int i = 0; i < shared_engine.num_bodies(); ++i)
+      largest = std::max(largest, Distance(shared_engine.State(i).pose, per_row_engine.State(i).pose));
+    if (k == 2000) EXPECT_LT(largest, 1e-8) << "by 2 s";
+  }
+  EXPECT_LT(largest, 1e-5);
+  EXPECT_GT(shared_engine.State(3).pose.x, -0.55);  // the scene did what it says: the box reached robot 3
+  EXPECT_GT(std::abs(shared_engine.State(5).pose.theta), 0.5);
+}
+
 // ---- bad input ------------------------------------------------------------------
 
 std::string InvalidArgument(const BulletWorldSpec& spec) {

@@ -1,5 +1,7 @@
 #include "internal/bullet_robot.h"
 
+#include "internal/contact_solver.h"
+
 #include <BulletCollision/CollisionDispatch/btCollisionObjectWrapper.h>
 #include <BulletCollision/CollisionDispatch/btManifoldResult.h>
 #include <BulletCollision/CollisionShapes/btShapeHull.h>
@@ -222,73 +224,6 @@ struct IslandCallback final : public MultiBodyInplaceSolverIslandCallback {
   int typed_cursor_ = 0, mb_cursor_ = 0, last_island_ = -1;
 };
 
-// Bullet 3.24's multibody solver, with articulated warm starting on, starts
-// each step's normal contact impulses and motor impulses from the last
-// step's, but every friction impulse from zero, although it keeps the last
-// step's friction impulses on the contact point. A robot rolling in a turn
-// leans on its wheels' friction steadily (the centripetal force, the
-// casters' drag), so with few iterations that friction never builds up in
-// full: the wheels creep sideways and the robot turns short. This solver
-// also starts the friction rows from the last step's impulses, scaled like
-// the normals and kept inside the friction cone of the normal's warm start.
-// (The directions are the same from step to step: Bullet derives them from
-// the contact normal alone.)
-class FrictionWarmStartSolver final : public btMultiBodyConstraintSolver {
- protected:
-  btScalar solveGroupCacheFriendlySetup(btCollisionObject** bodies, int num_bodies, btPersistentManifold** manifolds,
-                                        int num_manifolds, btTypedConstraint** constraints, int num_constraints,
-                                        const btContactSolverInfo& info, btIDebugDraw* debug) override {
-    const btScalar r = btMultiBodyConstraintSolver::solveGroupCacheFriendlySetup(
-        bodies, num_bodies, manifolds, num_manifolds, constraints, num_constraints, info, debug);
-    if (info.m_solverMode & SOLVER_USE_ARTICULATED_WARMSTARTING) WarmStartFriction(info);
-    return r;
-  }
-
- private:
-  void WarmStartFriction(const btContactSolverInfo& info) {
-    const bool two = (info.m_solverMode & SOLVER_USE_2_FRICTION_DIRECTIONS) != 0;
-    for (int i = 0; i < m_multiBodyNormalContactConstraints.size(); ++i) {
-      const btMultiBodySolverConstraint& normal = m_multiBodyNormalContactConstraints[i];
-      if (!(normal.m_appliedImpulse > 0.0)) continue;  // a new or changed contact: no warm start
-      const auto* cp = static_cast<const btManifoldPoint*>(normal.m_originalContactPoint);
-      btMultiBodySolverConstraint& f1 = m_multiBodyFrictionContactConstraints[normal.m_frictionIndex];
-      btScalar l1 = cp->m_appliedImpulseLateral1 * info.m_articulatedWarmstartingFactor;
-      btScalar l2 = two ? cp->m_appliedImpulseLateral2 * info.m_articulatedWarmstartingFactor : 0.0;
-      const btScalar cone = f1.m_friction * normal.m_appliedImpulse;
-      const btScalar size = std::sqrt(l1 * l1 + l2 * l2);
-      if (size > cone) {
-        l1 *= cone / size;
-        l2 *= cone / size;
-      }
-      Apply(f1, l1);
-      if (two) Apply(m_multiBodyFrictionContactConstraints[normal.m_frictionIndex + 1], l2);
-    }
-  }
-
-  // As Bullet warm-starts a normal row: the impulse into the row and into
-  // the solver's velocity changes of both sides.
-  void Apply(btMultiBodySolverConstraint& c, btScalar impulse) {
-    c.m_appliedImpulse = impulse;
-    if (impulse == 0.0) return;
-    if (c.m_multiBodyA) {
-      btScalar* dv = &m_data.m_deltaVelocitiesUnitImpulse[c.m_jacAindex];
-      c.m_multiBodyA->applyDeltaVeeMultiDof2(dv, impulse);
-      applyDeltaVee(dv, impulse, c.m_deltaVelAindex, c.m_multiBodyA->getNumDofs() + 6);
-    } else if (c.m_solverBodyIdA >= 0) {
-      btSolverBody& b = m_tmpSolverBodyPool[c.m_solverBodyIdA];
-      b.internalApplyImpulse(c.m_contactNormal1 * b.internalGetInvMass(), c.m_angularComponentA, impulse);
-    }
-    if (c.m_multiBodyB) {
-      btScalar* dv = &m_data.m_deltaVelocitiesUnitImpulse[c.m_jacBindex];
-      c.m_multiBodyB->applyDeltaVeeMultiDof2(dv, impulse);
-      applyDeltaVee(dv, impulse, c.m_deltaVelBindex, c.m_multiBodyB->getNumDofs() + 6);
-    } else if (c.m_solverBodyIdB >= 0) {
-      btSolverBody& b = m_tmpSolverBodyPool[c.m_solverBodyIdB];
-      b.internalApplyImpulse(c.m_contactNormal2 * b.internalGetInvMass(), c.m_angularComponentB, impulse);
-    }
-  }
-};
-
 class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
  public:
   MultiBodyWorld(btDispatcher* dispatcher, btBroadphaseInterface* broadphase, btMultiBodyConstraintSolver* solver,
@@ -492,7 +427,7 @@ RobotInstance AddRobot(btMultiBodyDynamicsWorld& world, const RobotTemplate& t, 
 
   for (std::size_t k = 0; k < t.drive.wheels.size(); ++k) {
     const int link = t.wheel_link[k];
-    auto* motor = new btMultiBodyJointMotor(mb, link, mb->getJointVel(link), t.drive.wheels[k].effort * time_step);
+    auto* motor = new JointMotor(mb, link, mb->getJointVel(link), t.drive.wheels[k].effort * time_step);
     world.addMultiBodyConstraint(motor);
     r.wheel_motors.push_back(motor);
     r.constraints.push_back(motor);
@@ -506,7 +441,7 @@ RobotInstance AddRobot(btMultiBodyDynamicsWorld& world, const RobotTemplate& t, 
     }
     const bool wheel = std::find(t.wheel_link.begin(), t.wheel_link.end(), g - 1) != t.wheel_link.end();
     if (!wheel && j.friction > 0.0) {  // Coulomb joint friction: a zero-speed motor with that torque
-      auto* friction = new btMultiBodyJointMotor(mb, g - 1, 0.0, j.friction * time_step);
+      auto* friction = new JointMotor(mb, g - 1, 0.0, j.friction * time_step);
       world.addMultiBodyConstraint(friction);
       r.constraints.push_back(friction);
     }
@@ -542,7 +477,7 @@ WorldParts MakeWorld(const BulletWorldSpec& spec) {
   p.config = std::make_unique<btDefaultCollisionConfiguration>();
   p.dispatcher = std::make_unique<btCollisionDispatcher>(p.config.get());
   p.broadphase = std::make_unique<btDbvtBroadphase>();
-  p.solver = std::make_unique<FrictionWarmStartSolver>();
+  p.solver = MakeContactSolver(spec.shared_inverse_mass);
   p.world = std::make_unique<MultiBodyWorld>(p.dispatcher.get(), p.broadphase.get(), p.solver.get(), p.config.get());
   p.world->setGravity(btVector3(0, 0, -spec.gravity));
   btContactSolverInfo& info = p.world->getSolverInfo();
@@ -553,7 +488,7 @@ WorldParts MakeWorld(const BulletWorldSpec& spec) {
   info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
   if (spec.randomize_solver_order) info.m_solverMode |= SOLVER_RANDMIZE_ORDER;
   // Contacts and motors start each step from the last step's impulses, in
-  // full (friction too: FrictionWarmStartSolver): a robot rolling steadily
+  // full (friction too: internal/contact_solver.cc): a robot rolling steadily
   // needs the same impulses step after step, so the iterations only correct
   // the change. Bullet leaves this off (and at 0.85 when on). With it, 4
   // iterations are more accurate than 10 without (BENCHMARKS.md, "Solver

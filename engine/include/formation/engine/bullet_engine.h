@@ -159,6 +159,10 @@ struct BulletWorldSpec {
   // island callback, which skipped every motor unsplit and scanned all
   // constraints per island split; see internal/bullet_robot.cc.)
   bool split_islands = true;
+  // Build each step's contact and motor rows from one inverse mass matrix
+  // per robot instead of Bullet's articulated-body pass per row: the same
+  // rows to rounding, in about half the time (internal/contact_solver.cc).
+  bool shared_inverse_mass = true;
   bool randomize_solver_order = false;  // Bullet's SOLVER_RANDMIZE_ORDER
   GroundSpec ground;
   std::vector<ObstacleSpec> obstacles;
