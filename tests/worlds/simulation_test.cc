@@ -121,7 +121,10 @@ TEST(Simulation, LatencyDelaysTheFirstCommand) {
   WorldSpec w = DefaultWorld();
   w.duration = 0.2;
   for (RobotSpec& r : w.robots)
-    if (r.sensor) *r.sensor = SensorConfig{.latency = 0.05};
+    if (r.sensor) {
+      *r.sensor = SensorConfig{};
+      r.sensor->latency = 0.05;
+    }
   Simulation sim(w);
   HoldChecker checker;
   sim.Run({&checker});
