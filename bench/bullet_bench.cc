@@ -6,6 +6,8 @@
 // unicycle model that picked the solver settings. Results: BENCHMARKS.md.
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -16,6 +18,7 @@
 #include "formation/engine/kinematic_engine.h"
 #include "grid_scene.h"
 #include "internal/bullet_robot.h"
+#include "internal/mass_matrix.h"
 
 namespace formation {
 namespace {
@@ -274,8 +277,53 @@ void BM_BulletEngineStepOneBatch(benchmark::State& state) {
 }
 BENCHMARK(BM_BulletEngineStepOneBatch)->Arg(1)->Arg(100)->Arg(1000)->Repetitions(3)->ReportAggregatesOnly(true);
 
+// What one robot's rows need per step, M^-1 of a burger (n = 8), formed
+// and inverted with InvertSpd (arg 0, the engine's) or Eigen's LLT (arg 1,
+// its object reused), against what a row costs with Bullet's solver: one
+// articulated-body solve (arg 2), 11 rows a burger.
+void BM_MassInverse(benchmark::State& state) {
+  const int method = static_cast<int>(state.range(0));
+  internal::WorldParts world = internal::MakeWorld(BulletWorldSpec{});
+  btStaticPlaneShape plane(btVector3(0, 0, 1), 0);
+  auto ground = internal::MakeGround(&plane);
+  world.world->addCollisionObject(ground.get(), internal::kTerrainGroup, internal::kTerrainMask);
+  const BulletRobotSpec r = TurtleBot3RobotSpec("r", {});
+  auto tmpl = internal::BuildRobotTemplate(r.model, FindDrive(*r.model, r.drive), 0.0, Eigen::Vector3d::Zero(), "r");
+  internal::RobotInstance robot = internal::AddRobot(*world.world, *tmpl, {}, 0.1, 0.3, 1e-3, internal::ColliderTag{});
+  for (int k = 0; k < 100; ++k) world.world->stepSimulation(1e-3, 0, 1e-3);
+  const btMultiBody& mb = *robot.mb;
+  const int n = 6 + mb.getNumDofs();
+  internal::MassScratch scratch;
+  Eigen::MatrixXd mass(n, n), inverse(n, n);
+  Eigen::LLT<Eigen::MatrixXd> llt(n);
+  btAlignedObjectArray<btScalar> sr;
+  btAlignedObjectArray<btVector3> sv;
+  const Eigen::VectorXd unit = Eigen::VectorXd::Unit(n, 6);
+  Eigen::VectorXd delta(n);
+  for (auto _ : state) {
+    if (method == 2) {
+      mb.calcAccelerationDeltasMultiDof(unit.data(), delta.data(), sr, sv);
+    } else {
+      internal::MassMatrix(mb, scratch, mass.data());
+      if (method == 0) {
+        internal::InvertSpd(mass.data(), n, inverse.data());
+      } else {
+        llt.compute(mass);
+        inverse.setIdentity();
+        llt.solveInPlace(inverse);
+      }
+    }
+    benchmark::DoNotOptimize(inverse.data());
+    benchmark::DoNotOptimize(delta.data());
+  }
+  static const char* const kLabels[] = {"M^-1 by InvertSpd", "M^-1 by Eigen's LLT", "Bullet, one row"};
+  state.SetLabel(kLabels[method]);
+  internal::RemoveRobot(*world.world, robot);
+  world.world->removeCollisionObject(ground.get());
+}
+BENCHMARK(BM_MassInverse)->DenseRange(0, 2)->Repetitions(5)->ReportAggregatesOnly(true);
+
 }  // namespace
 }  // namespace formation
-
 
 BENCHMARK_MAIN();

@@ -209,7 +209,7 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
   };
 
   // `mb`'s, formed at its first row this setup.
-  const Inverse& InverseOf(btMultiBody& mb) {
+  Inverse InverseOf(btMultiBody& mb) {
     const int index = DeltaVelocityIndex(mb);
     if (index >= static_cast<int>(slot_.size())) slot_.resize(index + 1, kNone);
     if (slot_[index] == kNone) {
@@ -235,7 +235,7 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
   void AddSide(btMultiBody& mb, int& jac_index, int& delta_vel_index, Fill fill) {
     const int n = 6 + mb.getNumDofs();
     delta_vel_index = DeltaVelocityIndex(mb);
-    const Inverse& inv = InverseOf(mb);
+    const Inverse inv = InverseOf(mb);
     jac_index = m_data.m_jacobians.size();
     m_data.m_jacobians.resize(jac_index + n);
     m_data.m_deltaVelocitiesUnitImpulse.resize(jac_index + n);

@@ -57,9 +57,9 @@ void PointJacobian(const double* jacobians, const double* to_body, int n, int bo
 // L, a = L L^T, and inverse = L^-T L^-1). False if `a` is not positive
 // definite. With M, column k of M^-1 is the velocity change of a unit
 // impulse along coordinate k: what btMultiBody::calcAccelerationDeltasMultiDof
-// computes by an articulated-body pass. (Written out: at a robot's sizes,
-// n = 8 to 12, Eigen's general LLT and triangular kernels cost several
-// times this; BENCHMARKS.md, "Row setup".)
+// computes by an articulated-body pass. (Written out rather than Eigen's
+// LLT: at a robot's sizes this is 20 % faster alone and makes the whole
+// step 6 % faster; BENCHMARKS.md, "Row setup".)
 bool InvertSpd(double* a, int n, double* inverse);
 
 }  // namespace formation::internal
