@@ -153,12 +153,7 @@ void BM_EngineOverBare(benchmark::State& state) {
     bare.Step();
   }
   const bench::Interleaved t = Interleave(state, block, [&] { e->Step(); }, [&] { bare.Step(); });
-  const double steps = static_cast<double>(state.iterations()) * block * n;
-  state.counters["overhead_ratio"] = t.median_ratio;
-  state.counters["overhead_ratio_total"] = t.total_ratio;
-  state.counters["engine_robot_steps_per_s"] = steps / t.a_seconds;
-  state.counters["bare_robot_steps_per_s"] = steps / t.b_seconds;
-  state.counters["robots"] = n;
+  bench::SetInterleaved(state, t, block, n, "overhead_ratio", "engine", "bare");
 }
 BENCHMARK(BM_EngineOverBare)
     ->Arg(1)->Arg(10)->Arg(100)->Arg(1000)
@@ -187,13 +182,8 @@ void BM_SharedInverseMass(benchmark::State& state) {
     const Pose2 a = shared->State(i).pose, b = per_row->State(i).pose;
     diff = std::max(diff, std::hypot(a.x - b.x, a.y - b.y));
   }
-  const double steps = static_cast<double>(state.iterations()) * block * n;
-  state.counters["speedup"] = t.median_ratio;
-  state.counters["speedup_total"] = t.total_ratio;
-  state.counters["shared_robot_steps_per_s"] = steps / t.b_seconds;
-  state.counters["per_row_robot_steps_per_s"] = steps / t.a_seconds;
+  bench::SetInterleaved(state, t, block, n, "speedup", "per_row", "shared");
   state.counters["max_pose_difference_m"] = diff;
-  state.counters["robots"] = n;
 }
 BENCHMARK(BM_SharedInverseMass)
     ->Arg(1)->Arg(10)->Arg(100)->Arg(1000)

@@ -111,4 +111,17 @@ Interleaved Interleave(benchmark::State& state, int block, A&& step_a, B&& step_
   return r;
 }
 
+// The counters of an interleaved run of n robots in blocks of `block`
+// steps: `ratio` (median block, and _total), each side's robot steps per
+// second (a_robot_steps_per_s, b_...) and the robots.
+inline void SetInterleaved(benchmark::State& state, const Interleaved& t, int block, int n, const std::string& ratio,
+                           const std::string& a, const std::string& b) {
+  const double steps = static_cast<double>(state.iterations()) * block * n;
+  state.counters[ratio] = t.median_ratio;
+  state.counters[ratio + "_total"] = t.total_ratio;
+  state.counters[a + "_robot_steps_per_s"] = steps / t.a_seconds;
+  state.counters[b + "_robot_steps_per_s"] = steps / t.b_seconds;
+  state.counters["robots"] = n;
+}
+
 }  // namespace formation::bench

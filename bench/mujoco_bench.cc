@@ -536,12 +536,7 @@ void BM_EngineOverMuJoCo(benchmark::State& state) {
   const bench::Interleaved t = Interleave(state, block, [&] { e->Step(); }, [&] { mj->Step(); });
   if (const std::string w = mj->Warnings(); !w.empty()) state.SkipWithError(w.c_str());
   if (!std::isfinite(e->State(0).pose.x)) state.SkipWithError("engine: non-finite pose");
-  const double steps = static_cast<double>(state.iterations()) * block * n;
-  state.counters["engine_over_mujoco"] = t.median_ratio;
-  state.counters["engine_over_mujoco_total"] = t.total_ratio;
-  state.counters["engine_robot_steps_per_s"] = steps / t.a_seconds;
-  state.counters["mujoco_robot_steps_per_s"] = steps / t.b_seconds;
-  state.counters["robots"] = n;
+  bench::SetInterleaved(state, t, block, n, "engine_over_mujoco", "engine", "mujoco");
 }
 BENCHMARK(BM_EngineOverMuJoCo)
     ->ArgsProduct({{1, 10, 100, 1000}, {0, 1}})

@@ -643,7 +643,9 @@ TEST(BulletEngine, SharedInverseMassBuildsBulletsRowsToRounding) {
     per_row_engine.Step();
     for (int i = 0; i < shared_engine.num_bodies(); ++i)
       largest = std::max(largest, Distance(shared_engine.State(i).pose, per_row_engine.State(i).pose));
-    if (k == 2000) EXPECT_LT(largest, 1e-8) << "by 2 s";
+    if (k == 2000) {
+      EXPECT_LT(largest, 1e-8) << "by 2 s";
+    }
   }
   EXPECT_LT(largest, 1e-5);
   EXPECT_GT(shared_engine.State(3).pose.x, -0.55);  // the scene did what it says: the box reached robot 3

@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 #include <vector>
 
 #include "internal/mass_matrix.h"
@@ -131,39 +130,36 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
   // (and, for a multibody, its velocities), as Bullet warm-starts a row.
   void Apply(const btMultiBodySolverConstraint& c, btScalar impulse) {
     if (impulse == 0.0) return;
-    if (c.m_multiBodyA) {
-      btScalar* dv = &m_data.m_deltaVelocitiesUnitImpulse[c.m_jacAindex];
-      c.m_multiBodyA->applyDeltaVeeMultiDof2(dv, impulse);
-      applyDeltaVee(dv, impulse, c.m_deltaVelAindex, c.m_multiBodyA->getNumDofs() + 6);
-    } else if (c.m_solverBodyIdA >= 0) {
-      btSolverBody& b = m_tmpSolverBodyPool[c.m_solverBodyIdA];
-      b.internalApplyImpulse(c.m_contactNormal1 * b.internalGetInvMass(), c.m_angularComponentA, impulse);
-    }
-    if (c.m_multiBodyB) {
-      btScalar* dv = &m_data.m_deltaVelocitiesUnitImpulse[c.m_jacBindex];
-      c.m_multiBodyB->applyDeltaVeeMultiDof2(dv, impulse);
-      applyDeltaVee(dv, impulse, c.m_deltaVelBindex, c.m_multiBodyB->getNumDofs() + 6);
-    } else if (c.m_solverBodyIdB >= 0) {
-      btSolverBody& b = m_tmpSolverBodyPool[c.m_solverBodyIdB];
-      b.internalApplyImpulse(c.m_contactNormal2 * b.internalGetInvMass(), c.m_angularComponentB, impulse);
+    ApplySide(c.m_multiBodyA, c.m_jacAindex, c.m_deltaVelAindex, c.m_solverBodyIdA, c.m_contactNormal1,
+              c.m_angularComponentA, impulse);
+    ApplySide(c.m_multiBodyB, c.m_jacBindex, c.m_deltaVelBindex, c.m_solverBodyIdB, c.m_contactNormal2,
+              c.m_angularComponentB, impulse);
+  }
+  // One side: a multibody, else a solver body (solver_body >= 0), else none.
+  void ApplySide(btMultiBody* mb, int jac_index, int delta_vel_index, int solver_body, const btVector3& normal,
+                 const btVector3& angular, btScalar impulse) {
+    if (mb) {
+      btScalar* dv = &m_data.m_deltaVelocitiesUnitImpulse[jac_index];
+      mb->applyDeltaVeeMultiDof2(dv, impulse);
+      applyDeltaVee(dv, impulse, delta_vel_index, mb->getNumDofs() + 6);
+    } else if (solver_body >= 0) {
+      btSolverBody& b = m_tmpSolverBodyPool[solver_body];
+      b.internalApplyImpulse(normal * b.internalGetInvMass(), angular, impulse);
     }
   }
 
-  // Motors and other non-contact rows start from their last impulses.
+  // Motors and other non-contact rows start from their last impulses (on
+  // their multibody sides, as Bullet does).
   void WarmStartNonContact(const btContactSolverInfo& info) {
     const bool warm = (info.m_solverMode & SOLVER_USE_ARTICULATED_WARMSTARTING) != 0;
+    const btVector3 none(0, 0, 0);
     for (int i = 0; i < m_multiBodyNonContactConstraints.size(); ++i) {
       btMultiBodySolverConstraint& c = m_multiBodyNonContactConstraints[i];
       c.m_appliedImpulse =
           warm ? c.m_orgConstraint->getAppliedImpulse(c.m_orgDofIndex) * info.m_articulatedWarmstartingFactor : 0.0;
-      if (!warm || c.m_appliedImpulse == 0.0) continue;
-      for (const auto& [mb, jac, dv] : {std::tuple{c.m_multiBodyA, c.m_jacAindex, c.m_deltaVelAindex},
-                                        std::tuple{c.m_multiBodyB, c.m_jacBindex, c.m_deltaVelBindex}}) {
-        if (!mb) continue;
-        btScalar* delta = &m_data.m_deltaVelocitiesUnitImpulse[jac];
-        mb->applyDeltaVeeMultiDof2(delta, c.m_appliedImpulse);
-        applyDeltaVee(delta, c.m_appliedImpulse, dv, mb->getNumDofs() + 6);
-      }
+      if (c.m_appliedImpulse == 0.0) continue;
+      ApplySide(c.m_multiBodyA, c.m_jacAindex, c.m_deltaVelAindex, -1, none, none, c.m_appliedImpulse);
+      ApplySide(c.m_multiBodyB, c.m_jacBindex, c.m_deltaVelBindex, -1, none, none, c.m_appliedImpulse);
     }
   }
 
