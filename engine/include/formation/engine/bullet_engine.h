@@ -41,7 +41,9 @@
 //   10 s a TurtleBot3 at 0.2 m/s, 0.5 rad/s stays within 0.19 mm and
 //   0.33 mrad of the unicycle arc, and through steps of the command within
 //   0.45 mm and 1.2 mrad of the converged solver (BENCHMARKS.md, "Bullet
-//   engine", "Solver settings").
+//   engine", "Solver settings"). The rows of contacts and wheel motors are
+//   built from one inverse mass matrix per robot and step
+//   (shared_inverse_mass; BENCHMARKS.md, "Row setup").
 //
 // Use (e.g. a world's robots on Bullet, in the world's order):
 //   BulletWorldSpec spec;
@@ -161,7 +163,7 @@ struct BulletWorldSpec {
   bool split_islands = true;
   // Build each step's contact and motor rows from one inverse mass matrix
   // per robot instead of Bullet's articulated-body pass per row: the same
-  // rows to rounding, in about half the time (internal/contact_solver.cc).
+  // rows to rounding, steps about 1.3x as fast (internal/contact_solver.cc).
   bool shared_inverse_mass = true;
   bool randomize_solver_order = false;  // Bullet's SOLVER_RANDMIZE_ORDER
   GroundSpec ground;
