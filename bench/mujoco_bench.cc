@@ -26,6 +26,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -454,16 +455,26 @@ std::string CheckDrivesCircle(int n, const MuJoCoSettings& s) {
 
 // ---------------------------------------------------------------- benchmarks
 
+// The settings of a benchmark with args (n, wheel shape: 0 cylinder, 1
+// sphere), its label set; nullopt (the benchmark skipped with the reason)
+// if MuJoCo's burger does not drive its circle with them.
+std::optional<MuJoCoSettings> CheckedSettings(benchmark::State& state) {
+  const MuJoCoSettings s = Settings(static_cast<WheelShape>(state.range(1)));
+  state.SetLabel(WheelLabel(s.wheels));
+  if (const std::string e = CheckDrivesCircle(static_cast<int>(state.range(0)), s); !e.empty()) {
+    state.SkipWithError(e.c_str());
+    return std::nullopt;
+  }
+  return s;
+}
+
 // One iteration: mj_step of every model of the n-robot scene (one model up
 // to 100 robots). Args: n, wheel shape (0 cylinder, 1 sphere).
 void BM_MuJoCoStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const MuJoCoSettings s = Settings(static_cast<WheelShape>(state.range(1)));
-  state.SetLabel(WheelLabel(s.wheels));
-  if (const std::string e = CheckDrivesCircle(n, s); !e.empty()) {
-    state.SkipWithError(e.c_str());
-    return;
-  }
+  const std::optional<MuJoCoSettings> checked = CheckedSettings(state);
+  if (!checked) return;
+  const MuJoCoSettings& s = *checked;
   const std::unique_ptr<MuJoCoScene> scene = DrivingScene(n, s);
   for (int k = 0; k < 200; ++k) scene->Step();  // settle, reach speed
   double iterations = 0.0, contacts = 0.0;
@@ -520,12 +531,9 @@ BENCHMARK(BM_MuJoCoOneModel)->Arg(1000)->Iterations(1)->Unit(benchmark::kMillise
 // totals. Args: n, MuJoCo's wheel shape (0 cylinder, 1 sphere).
 void BM_EngineOverMuJoCo(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const MuJoCoSettings s = Settings(static_cast<WheelShape>(state.range(1)));
-  state.SetLabel(WheelLabel(s.wheels));
-  if (const std::string e = CheckDrivesCircle(n, s); !e.empty()) {
-    state.SkipWithError(e.c_str());
-    return;
-  }
+  const std::optional<MuJoCoSettings> checked = CheckedSettings(state);
+  if (!checked) return;
+  const MuJoCoSettings& s = *checked;
   const int block = std::max(2, 2000 / n);
   auto e = Driving(n);
   const std::unique_ptr<MuJoCoScene> mj = DrivingScene(n, s);
