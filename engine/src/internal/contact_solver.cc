@@ -6,7 +6,6 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -47,7 +46,7 @@ namespace {
 // contacts of three rows, two wheel motors). With shared_inverse_mass the
 // solver forms and inverts each robot's mass matrix once per step instead
 // (MassMatrix, InvertSpd) and builds contact and JointMotor rows from M^-1,
-// a few of its columns per row: every other field of a row is
+// one product with it per side of a row. Every other field of a row is
 // computed as Bullet's setupMultiBodyContactConstraint and
 // btMultiBodyJointMotor::createConstraintRows compute it. Manifolds and
 // constraints it does not cover go to Bullet's own code, in the same order.
