@@ -88,7 +88,7 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
       btMultiBodyConstraint* c = m_tmpMultiBodyConstraints[i];
       auto* motor = c->getConstraintType() == MULTIBODY_CONSTRAINT_1DOF_JOINT_MOTOR ? dynamic_cast<JointMotor*>(c)
                                                                                    : nullptr;
-      if (motor && HasInverse(*motor->getMultiBodyA())) {
+      if (motor && InverseOf(*motor->getMultiBodyA()).ok) {
         AddMotorRow(*motor, info);
       } else {
         c->createConstraintRows(m_multiBodyNonContactConstraints, m_data, info);
@@ -173,7 +173,7 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
                                     btCollisionObject::CF_ANISOTROPIC_ROLLING_FRICTION))
         return false;
       const btMultiBodyLinkCollider* link = btMultiBodyLinkCollider::upcast(o);
-      if (link ? !HasInverse(*link->m_multiBody) : btRigidBody::upcast(o) != nullptr) return false;
+      if (link ? !InverseOf(*link->m_multiBody).ok : btRigidBody::upcast(o) != nullptr) return false;
     }
     for (int j = 0; j < m.getNumContacts(); ++j) {
       const btManifoldPoint& cp = m.getContactPoint(j);
@@ -199,7 +199,7 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
   // What a multibody's rows are built from this setup: offsets in storage_
   // of its M^-1 (n x n), its bodies' Jacobians and rotations (MassMatrix).
   struct Inverse {
-    bool ok = false;  // false: M not positive definite (Bullet builds its rows)
+    bool ok = false;  // false: not HasInverseMass, or M not positive definite (Bullet builds its rows)
     std::size_t minv = 0, jacobians = 0, to_body = 0;
   };
 
@@ -208,21 +208,22 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
     const int index = DeltaVelocityIndex(mb);
     if (index >= static_cast<int>(slot_.size())) slot_.resize(index + 1, kNone);
     if (slot_[index] == kNone) {
-      const std::size_t n = 6 + mb.getNumDofs(), bodies = 1 + mb.getNumLinks();
       Inverse inv;
-      inv.minv = storage_.size();
-      inv.jacobians = inv.minv + n * n;
-      inv.to_body = inv.jacobians + 6 * n * bodies;
-      storage_.resize(inv.to_body + 9 * bodies);
-      mass_.resize(n * n);
-      MassMatrix(mb, scratch_, mass_.data(), storage_.data() + inv.jacobians, storage_.data() + inv.to_body);
-      inv.ok = InvertSpd(mass_.data(), static_cast<int>(n), storage_.data() + inv.minv);
+      if (HasInverseMass(mb)) {
+        const std::size_t n = 6 + mb.getNumDofs(), bodies = 1 + mb.getNumLinks();
+        inv.minv = storage_.size();
+        inv.jacobians = inv.minv + n * n;
+        inv.to_body = inv.jacobians + 6 * n * bodies;
+        storage_.resize(inv.to_body + 9 * bodies);
+        mass_.resize(n * n);
+        MassMatrix(mb, scratch_, mass_.data(), storage_.data() + inv.jacobians, storage_.data() + inv.to_body);
+        inv.ok = InvertSpd(mass_.data(), static_cast<int>(n), storage_.data() + inv.minv);
+      }
       slot_[index] = inverses_.size();
       inverses_.push_back(inv);
     }
     return inverses_[slot_[index]];
   }
-  bool HasInverse(btMultiBody& mb) { return HasInverseMass(mb) && InverseOf(mb).ok; }
 
   // Appends one side of a row on `mb`: its Jacobian J (written by `fill`)
   // and the velocity change of a unit impulse along it, M^-1 J^T.
@@ -239,15 +240,6 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
     btScalar* delta = &m_data.m_deltaVelocitiesUnitImpulse[jac_index];
     const double* minv = storage_.data() + inv.minv;
     for (int i = 0; i < n; ++i) delta[i] = Dot(minv + static_cast<std::size_t>(i) * n, jac, n);  // M^-1 symmetric
-  }
-
-  // A contact row's Jacobian on `link` of `mb` (-1: the base) at world
-  // point `at` along world direction `dir`.
-  void ContactJacobian(const btMultiBody& mb, const Inverse& inv, int link, const btVector3& at,
-                       const btVector3& dir, btScalar* jac) const {
-    const btVector3& com = link < 0 ? mb.getBasePos() : mb.getLink(link).m_cachedWorldTransform.getOrigin();
-    PointJacobian(storage_.data() + inv.jacobians, storage_.data() + inv.to_body, 6 + mb.getNumDofs(), link + 1, com,
-                  at, dir, jac);
   }
 
   static double Dot(const btScalar* a, const btScalar* b, int n) {
@@ -273,6 +265,36 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
     row.m_originalContactPoint = &cp;
   }
 
+  // One side of a contact row, at world point `at` of a multibody's `link`
+  // or of a static solver body, along `dir` (the row's normal on side A,
+  // its negative on side B): the row's fields of that side, and its share
+  // of the row's effective inverse mass J M^-1 J^T and of the relative
+  // velocity.
+  struct Side {
+    btScalar denom = 0.0, rel_vel = 0.0;
+  };
+  Side SetupSide(btMultiBody* mb, int link, int solver_body, const btVector3& at, const btVector3& dir, int& jac_index,
+                 int& delta_vel_index, btVector3& relpos_cross_normal, btVector3& contact_normal,
+                 btVector3& angular_component) {
+    Side side;
+    contact_normal = dir;
+    if (!mb) {
+      relpos_cross_normal = (at - m_tmpSolverBodyPool[solver_body].getWorldTransform().getOrigin()).cross(dir);
+      angular_component.setZero();
+      return side;
+    }
+    const int n = 6 + mb->getNumDofs();
+    const btVector3& com = link < 0 ? mb->getBasePos() : mb->getLink(link).m_cachedWorldTransform.getOrigin();
+    relpos_cross_normal = (at - com).cross(dir);
+    AddSide(*mb, jac_index, delta_vel_index, [&](btScalar* jac, const Inverse& inv) {
+      PointJacobian(storage_.data() + inv.jacobians, storage_.data() + inv.to_body, n, link + 1, com, at, dir, jac);
+    });
+    const btScalar* jac = &m_data.m_jacobians[jac_index];
+    side.denom = Dot(jac, &m_data.m_deltaVelocitiesUnitImpulse[jac_index], n);
+    side.rel_vel = Dot(mb->getVelocityVector(), jac, n);
+    return side;
+  }
+
   // A normal or friction row along `normal` (Bullet's
   // setupMultiBodyContactConstraint, for multibody and static sides).
   void SetupContactRow(btMultiBodySolverConstraint& row, const btVector3& normal, btManifoldPoint& cp,
@@ -293,45 +315,14 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
     }
     cfm *= btScalar(1) / dt;
 
-    btScalar denom = 0.0, rel_vel = 0.0;
-    const btVector3& pos_a = cp.getPositionWorldOnA();
-    const btVector3& pos_b = cp.getPositionWorldOnB();
-    if (btMultiBody* mb = row.m_multiBodyA) {
-      const int n = 6 + mb->getNumDofs();
-      const btVector3 rel =
-          pos_a - (row.m_linkA < 0 ? mb->getBasePos() : mb->getLink(row.m_linkA).m_cachedWorldTransform.getOrigin());
-      AddSide(*mb, row.m_jacAindex, row.m_deltaVelAindex,
-              [&](btScalar* jac, const Inverse& inv) { ContactJacobian(*mb, inv, row.m_linkA, pos_a, normal, jac); });
-      row.m_relpos1CrossNormal = rel.cross(normal);
-      row.m_contactNormal1 = normal;
-      const btScalar* jac = &m_data.m_jacobians[row.m_jacAindex];
-      denom += Dot(jac, &m_data.m_deltaVelocitiesUnitImpulse[row.m_jacAindex], n);
-      rel_vel += Dot(mb->getVelocityVector(), jac, n);
-    } else {
-      const btVector3 rel = pos_a - m_tmpSolverBodyPool[row.m_solverBodyIdA].getWorldTransform().getOrigin();
-      row.m_relpos1CrossNormal = rel.cross(normal);
-      row.m_contactNormal1 = normal;
-      row.m_angularComponentA.setZero();
-    }
-    btScalar denom_b = 0.0;
-    if (btMultiBody* mb = row.m_multiBodyB) {
-      const int n = 6 + mb->getNumDofs();
-      const btVector3 rel =
-          pos_b - (row.m_linkB < 0 ? mb->getBasePos() : mb->getLink(row.m_linkB).m_cachedWorldTransform.getOrigin());
-      AddSide(*mb, row.m_jacBindex, row.m_deltaVelBindex,
-              [&](btScalar* jac, const Inverse& inv) { ContactJacobian(*mb, inv, row.m_linkB, pos_b, -normal, jac); });
-      row.m_relpos2CrossNormal = -rel.cross(normal);
-      row.m_contactNormal2 = -normal;
-      const btScalar* jac = &m_data.m_jacobians[row.m_jacBindex];
-      denom_b = Dot(jac, &m_data.m_deltaVelocitiesUnitImpulse[row.m_jacBindex], n);
-      rel_vel += Dot(mb->getVelocityVector(), jac, n);
-    } else {
-      const btVector3 rel = pos_b - m_tmpSolverBodyPool[row.m_solverBodyIdB].getWorldTransform().getOrigin();
-      row.m_relpos2CrossNormal = -rel.cross(normal);
-      row.m_contactNormal2 = -normal;
-      row.m_angularComponentB.setZero();
-    }
-    const btScalar d = denom + denom_b + cfm;
+    const Side a = SetupSide(row.m_multiBodyA, row.m_linkA, row.m_solverBodyIdA, cp.getPositionWorldOnA(), normal,
+                             row.m_jacAindex, row.m_deltaVelAindex, row.m_relpos1CrossNormal, row.m_contactNormal1,
+                             row.m_angularComponentA);
+    const Side b = SetupSide(row.m_multiBodyB, row.m_linkB, row.m_solverBodyIdB, cp.getPositionWorldOnB(), -normal,
+                             row.m_jacBindex, row.m_deltaVelBindex, row.m_relpos2CrossNormal, row.m_contactNormal2,
+                             row.m_angularComponentB);
+    const btScalar rel_vel = a.rel_vel + b.rel_vel;
+    const btScalar d = a.denom + b.denom + cfm;
     row.m_jacDiagABInv = d > SIMD_EPSILON ? info.m_sor / d : 0.0;  // 0: a singular (redundant) row, disabled
     row.m_friction = cp.m_combinedFriction;
 

@@ -118,7 +118,6 @@ void MassMatrix(const btMultiBody& mb, MassScratch& s, double* out, double* jaco
     }
     if (to_body) Eigen::Map<Eigen::Matrix3d>(to_body + 9 * b) = s.to_body[b];
   }
-
 }
 
 void PointJacobian(const double* jacobians, const double* to_body, int n, int body, const btVector3& com,
