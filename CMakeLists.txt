@@ -24,9 +24,11 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 
-# Layering: controllers see Eigen and their own I/O types only; the engine sees
-# the controller I/O types (what a sensor produces, what a command is) but no
-# control law; worlds assemble both; the CLI is the only place everything meets.
+# Layering: core holds the vocabulary types and depends on nothing; controllers
+# see Eigen and core only; the engine sees core (what a sensor produces, what a
+# command is) but no control law; worlds assemble both; the CLI is the only
+# place everything meets.
+add_subdirectory(core)
 add_subdirectory(controllers)
 add_subdirectory(engine)
 add_subdirectory(robots)

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 #include "formation/engine/bullet_engine.h"
 #include "formation/engine/kinematic_engine.h"
 

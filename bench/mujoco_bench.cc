@@ -33,7 +33,7 @@
 #include <utility>
 #include <vector>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 #include "formation/engine/bullet_engine.h"
 #include "formation/engine/kinematic_engine.h"
 #include "grid_scene.h"

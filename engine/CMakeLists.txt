@@ -4,7 +4,7 @@ add_library(formation_engine
   src/trajectory.cc)
 add_library(formation::engine ALIAS formation_engine)
 target_include_directories(formation_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(formation_engine PUBLIC formation::controller_io)
+target_link_libraries(formation_engine PUBLIC formation::core)
 
 # formation_engine_bullet: the Bullet backend (btMultiBody robots from URDF).
 # Debian ships Bullet twice; this uses the double-precision build (the

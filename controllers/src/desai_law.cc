@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 #include "formation/controllers/internal/law_support.h"
 
 namespace formation {

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 #include "formation/controllers/internal/law_support.h"
 
 namespace formation {

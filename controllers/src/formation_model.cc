@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 
 namespace formation {
 

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "formation/controllers/format.h"
+#include "formation/core/format.h"
 
 namespace formation {
 namespace {

@@ -8,8 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "formation/controllers/format.h"
-#include "formation/controllers/geometry.h"
+#include "formation/core/format.h"
+#include "formation/core/geometry.h"
 #include "formation/robots/presets.h"
 #include "formation/robots/urdf.h"
 #include "internal/bullet_robot.h"

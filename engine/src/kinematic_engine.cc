@@ -1,4 +1,4 @@
-#include "formation/controllers/format.h"
+#include "formation/core/format.h"
 #include "formation/engine/kinematic_engine.h"
 
 #include <algorithm>

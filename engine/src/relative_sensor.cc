@@ -1,11 +1,11 @@
-#include "formation/controllers/format.h"
+#include "formation/core/format.h"
 #include "formation/engine/relative_sensor.h"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 
 namespace formation {
 namespace {

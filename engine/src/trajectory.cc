@@ -4,7 +4,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 
 namespace formation {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 
 namespace formation {
 namespace {

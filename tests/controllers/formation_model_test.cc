@@ -8,7 +8,7 @@
 #include <cmath>
 #include <random>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 
 namespace formation {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 #include "formation/engine/kinematic_engine.h"
 #include "formation/robots/urdf.h"
 #include "../robots/test_urdfs.h"

@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "formation/controllers/formation_model.h"
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 #include "formation/engine/bullet_engine.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/simulation.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 
 namespace formation {
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 #include "formation/engine/kinematic_engine.h"
 
 namespace formation {

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <vector>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/simulation.h"

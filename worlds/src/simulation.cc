@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 #include "formation/engine/kinematic_engine.h"
 #include "formation/worlds/engines.h"
 #include "formation/worlds/world_file.h"

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "formation/controllers/formation_model.h"
-#include "formation/controllers/io.h"
+#include "formation/core/types.h"
 
 namespace formation {
 

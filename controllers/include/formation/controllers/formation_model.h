@@ -6,7 +6,7 @@
 
 #include <Eigen/Dense>
 
-#include "formation/controllers/io.h"
+#include "formation/core/types.h"
 
 namespace formation {
 

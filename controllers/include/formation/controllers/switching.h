@@ -11,7 +11,7 @@
 #include <span>
 #include <string>
 
-#include "formation/controllers/io.h"
+#include "formation/core/types.h"
 
 namespace formation {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "formation/controllers/io.h"
+#include "formation/core/types.h"
 
 namespace formation {
 

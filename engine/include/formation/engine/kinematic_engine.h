@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "formation/controllers/geometry.h"
+#include "formation/core/geometry.h"
 #include "formation/engine/engine.h"
 
 namespace formation {

@@ -11,7 +11,7 @@
 #include <random>
 #include <span>
 
-#include "formation/controllers/io.h"
+#include "formation/core/types.h"
 #include "formation/engine/engine.h"
 
 namespace formation {

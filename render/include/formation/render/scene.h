@@ -13,7 +13,7 @@
 #include <variant>
 #include <vector>
 
-#include "formation/controllers/io.h"  // Pose2
+#include "formation/core/types.h"  // Pose2
 
 namespace formation::render {
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "formation/controllers/controller.h"
-#include "formation/controllers/format.h"
+#include "formation/core/format.h"
 #include "formation/controllers/formation_model.h"
 
 namespace formation::internal {

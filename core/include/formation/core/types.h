@@ -1,6 +1,8 @@
-// What crosses the boundary between a follower's on-board sensing and its
-// formation controller. Plain data, no dependencies: the engine produces it,
-// the controllers consume it, and neither sees the other's internals.
+// The vocabulary every module passes around: poses, commands, odometry, and
+// what crosses the boundary between a follower's on-board sensing and its
+// formation controller. Plain data, no dependencies: the engine produces the
+// measurements, the controllers consume them, and neither sees the other's
+// internals.
 #pragma once
 
 #include <cstdint>

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "formation/controllers/io.h"
+#include "formation/core/types.h"
 
 namespace formation {
 
