@@ -13,6 +13,7 @@
 #include "formation/worlds/bullet_world.h"
 #include "formation/worlds/reproduction.h"
 #include "formation/worlds/run.h"
+#include "formation/worlds/simulation.h"
 #include "formation/worlds/world_file.h"
 #include "render_command.h"
 #include "sweep_command.h"
@@ -80,7 +81,8 @@ int main(int argc, char** argv) {
   formation::AddRenderOptions(*render, render_options);
 
   std::string check_path;
-  CLI::App* check = app.add_subcommand("check", "Validate a world file and exit");
+  CLI::App* check = app.add_subcommand(
+      "check", "Validate a world file, loading every robot, mesh and controller as run does, and exit");
   check->add_option("world", check_path, "World file (YAML)")->required();
 
   formation::ReproductionOptions repro;
@@ -107,6 +109,9 @@ int main(int argc, char** argv) {
     }
     if (*check) {
       const formation::WorldSpec world = formation::LoadWorldFile(check_path);
+      // Everything `run` builds before its first step: robots from their
+      // URDFs and meshes, drives, the engine, the controllers.
+      const formation::Simulation sim(world);
       std::printf("%s: ok (%zu robots, %zu formation links)\n", check_path.c_str(), world.robots.size(),
                   world.links.size());
       return 0;

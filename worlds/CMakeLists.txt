@@ -1,5 +1,6 @@
 add_library(formation_worlds
   src/reproduction.cc
+  src/robot_files.cc
   src/run.cc
   src/run_outputs.cc
   src/scenes.cc

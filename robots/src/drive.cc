@@ -1,5 +1,6 @@
 #include "formation/robots/drive.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -100,9 +101,30 @@ Candidate MakeCandidate(const RobotModel& model, int joint) {
   return c;
 }
 
-void CheckPositive(const std::optional<double>& v, const char* field, const std::string& source) {
-  if (v && !(std::isfinite(*v) && *v > 0.0))
-    throw RobotError(source + ": DriveOverrides::" + field + " = " + Num(*v) + ": expected a finite value > 0");
+// An override's bad value: blamed on where it is set (a world file's key),
+// else on the model's file.
+[[noreturn]] void OverrideError(const DriveOverrides& o, const RobotModel& model, const std::string& field,
+                                const std::string& what) {
+  if (o.key_location.empty()) throw RobotError(model.source() + ": " + o.key_prefix + field + ": " + what);
+  throw RobotError(o.key_location + ": " + o.key_prefix + field + ": " + what + " (in " + model.source() + ")");
+}
+
+// "set robots[1].drive.wheel_effort in world.yaml:12"
+std::string SetHint(const DriveOverrides& o, const std::string& field) {
+  return "set " + o.key_prefix + field + (o.key_location.empty() ? "" : " in " + o.key_location);
+}
+
+void CheckPositive(const std::optional<double>& v, const char* field, const DriveOverrides& o,
+                   const RobotModel& model) {
+  if (v && !(std::isfinite(*v) && *v > 0.0)) OverrideError(o, model, field, Num(*v) + ": expected a finite value > 0");
+}
+
+// Names of the model's joints that could be wheels, for messages.
+std::string RotatingJoints(const RobotModel& model) {
+  std::string out;
+  for (const Joint& j : model.joints())
+    if (j.type == JointType::kContinuous || j.type == JointType::kRevolute) out += (out.empty() ? "" : ", ") + j.name;
+  return out.empty() ? "none" : out;
 }
 
 }  // namespace
@@ -113,12 +135,13 @@ int DriveModel::num_wheels(WheelSide side) const {
 
 DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
   const std::string& src = model.source();
-  CheckPositive(o.wheel_radius, "wheel_radius", src);
-  CheckPositive(o.track, "track", src);
-  CheckPositive(o.wheel_effort, "wheel_effort", src);
-  CheckPositive(o.wheel_speed_limit, "wheel_speed_limit", src);
+  CheckPositive(o.wheel_radius, "wheel_radius", o, model);
+  CheckPositive(o.track, "track", o, model);
+  CheckPositive(o.wheel_effort, "wheel_effort", o, model);
+  CheckPositive(o.wheel_speed_limit, "wheel_speed_limit", o, model);
   if (o.left_wheels.empty() != o.right_wheels.empty())
-    throw RobotError(src + ": DriveOverrides: name both left_wheels and right_wheels, or neither");
+    OverrideError(o, model, o.left_wheels.empty() ? "left_wheels" : "right_wheels",
+                  "missing: name both left_wheels and right_wheels, or neither");
 
   std::vector<Candidate> left, right;
   std::string considered;  // for the "no drivable wheels" message
@@ -130,11 +153,15 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
     auto take = [&](const std::vector<std::string>& names, const char* field, std::vector<Candidate>& out) {
       for (const std::string& name : names) {
         const int j = model.FindJoint(name);
-        if (j < 0) throw RobotError(src + ": DriveOverrides::" + field + ": no joint named '" + name + "'");
+        if (j < 0)
+          OverrideError(o, model, field, "no joint named '" + name + "' (continuous and revolute joints: " +
+                                             RotatingJoints(model) + ")");
         const JointType t = model.joint(j).type;
         if (t != JointType::kContinuous && t != JointType::kRevolute)
-          throw RobotError(model.WhereJoint(j) + ": DriveOverrides::" + field + ": a wheel joint must be continuous or revolute, not " +
-                           std::string(ToString(t)));
+          OverrideError(o, model, field, "joint '" + name + "' (line " + std::to_string(model.joint(j).line) +
+                                             ") is " + std::string(ToString(t)) +
+                                             "; a wheel joint is continuous or revolute (these: " +
+                                             RotatingJoints(model) + ")");
         out.push_back(MakeCandidate(model, j));
       }
     };
@@ -181,7 +208,7 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
       throw RobotError(src + ": robot '" + model.name() + "': no drivable wheels " +
                        (left.empty() && right.empty() ? "" : left.empty() ? "on the left " : "on the right ") +
                        "(need continuous or revolute joints with a horizontal, lateral axis on each side): " +
-                       considered);
+                       considered + "; name them with " + SetHint(o, "left_wheels") + " and right_wheels");
     }
   }
 
@@ -196,7 +223,7 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
       w.radius = o.wheel_radius ? *o.wheel_radius : c.radius;
       if (!(w.radius > 0.0))
         throw RobotError(model.WhereJoint(c.joint) + ": no wheel radius (no coaxial collision cylinder, sphere or mesh on link '" +
-                         model.link(w.link).name + "'): set DriveOverrides::wheel_radius");
+                         model.link(w.link).name + "'): " + SetHint(o, "wheel_radius"));
       w.centre = c.centre;
       w.axis = c.axis;
       // A positive spin about `axis` rolls the wheel along axis x z.
@@ -235,7 +262,8 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
   d.track = o.track ? *o.track : mean_left.y() - mean_right.y();
   if (!(d.track > 0.0))
     throw RobotError(src + ": robot '" + model.name() + "': the left wheels are not to the left (+y) of the right wheels (track " +
-                     Num(d.track) + " m): check DriveOverrides::left_wheels/right_wheels or set track");
+                     Num(d.track) + " m): swap " + o.key_prefix + "left_wheels and right_wheels, or " +
+                     SetHint(o, "track"));
 
   // Passive joints, and the casters: named links, and every link beyond a passive joint.
   std::vector<char> is_wheel_joint(model.joints().size(), 0), is_wheel_link(model.links().size(), 0);
@@ -248,7 +276,12 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
   if (o.casters) {
     for (const std::string& name : *o.casters) {
       const int l = model.FindLink(name);
-      if (l < 0) throw RobotError(src + ": DriveOverrides::casters: no link named '" + name + "'");
+      if (l < 0) {
+        std::string links;
+        for (const Link& link : model.links()) links += (links.empty() ? "" : ", ") + link.name;
+        OverrideError(o, model, "casters", "no link named '" + name + "' (links: " + links + ")");
+      }
+      if (is_wheel_link[l]) OverrideError(o, model, "casters", "link '" + name + "' is a wheel, not a caster");
       d.casters.push_back(l);
     }
   } else {
@@ -264,6 +297,42 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
     }
   }
   return d;
+}
+
+void CheckPhysicalDrive(const RobotModel& model, const DriveModel& drive, const DriveOverrides& o) {
+  for (const WheelInfo& w : drive.wheels) {
+    if (!(w.effort > 0.0))
+      throw RobotError(model.WhereJoint(w.joint) + ": wheel joint has no effort limit (<limit effort=...>): " +
+                       SetHint(o, "wheel_effort") + " (N m per wheel)");
+    if (model.link(w.link).collisions.empty())
+      throw RobotError(model.WhereLink(w.link) +
+                       ": wheel link has no <collision> geometry, it cannot touch the ground: give it a <collision>");
+  }
+  const std::vector<RigidGroup> groups = GroupRigidLinks(model);
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const RigidGroup& group = groups[g];
+    const Eigen::Vector3d eig = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(group.inertia).eigenvalues();
+    const std::string moments = Num(eig(0)) + ", " + Num(eig(1)) + ", " + Num(eig(2)) + " kg m^2";
+    if (g == 0) {
+      if (!(group.mass > 0.0))
+        throw RobotError(model.WhereLink(group.root_link) +
+                         ": the base (this root link and the links fixed to it) has no mass: give one of them an "
+                         "<inertial> with a mass > 0");
+      if (!(eig(0) > 1e-12 * eig(2)))
+        throw RobotError(model.WhereLink(group.root_link) + ": the base's principal moments are " + moments +
+                         ": a free body needs three positive moments: check the <inertia> of its links");
+      continue;
+    }
+    const Joint& joint = model.joint(group.joint);
+    const std::string where = model.WhereLink(group.root_link) + ": moves on joint '" + joint.name + "' (line " +
+                              std::to_string(joint.line) + ")";
+    if (!(group.mass > 0.0))
+      throw RobotError(where + " but has no mass: give it (or a link fixed to it) an <inertial> with a mass > 0");
+    const double about_axis = joint.axis.dot(group.inertia * joint.axis);
+    if (joint.type != JointType::kPrismatic && !(about_axis > 1e-12 * std::max(eig(2), 1e-300)))
+      throw RobotError(where + " but has no moment of inertia about its axis (principal moments " + moments +
+                       "): check the <inertia>");
+  }
 }
 
 }  // namespace formation

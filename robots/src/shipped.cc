@@ -13,6 +13,14 @@ std::string TurtleBot3UrdfPath(TurtleBot3Model model) {
   return ShippedRobotsDir() + "/turtlebot3/urdf/" + file;
 }
 
+std::optional<TurtleBot3Model> FindShippedRobot(std::string_view name) {
+  if (name == "turtlebot3_burger") return TurtleBot3Model::kBurger;
+  if (name == "turtlebot3_waffle_pi") return TurtleBot3Model::kWafflePi;
+  return std::nullopt;
+}
+
+std::string ShippedRobotNames() { return "turtlebot3_burger, turtlebot3_waffle_pi"; }
+
 DriveOverrides TurtleBot3DriveOverrides() {
   DriveOverrides o;
   o.wheel_effort = 1.4;  // N m, Dynamixel XL430-W250-T stall torque at 11.1 V

@@ -147,10 +147,11 @@ TEST(FindDrive, BadOverridesNameTheField) {
   o.right_wheels = {"nope"};
   EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*m, o); }), "right_wheels: no joint named 'nope'"));
   o.right_wheels = {"caster_joint"};
-  EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*m, o); }), "must be continuous or revolute, not fixed"));
+  EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*m, o); }), "right_wheels: joint 'caster_joint' (line 6) is fixed; a wheel joint is continuous or revolute"))
+      << ErrorOf([&] { FindDrive(*m, o); });
   DriveOverrides r;
   r.wheel_radius = -1.0;
-  EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*m, r); }), "DriveOverrides::wheel_radius = -1"));
+  EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*m, r); }), "<string>: DriveOverrides::wheel_radius: -1: expected a finite value > 0"));
   DriveOverrides swapped;
   swapped.left_wheels = {"right_joint"};
   swapped.right_wheels = {"left_joint"};

@@ -3,9 +3,14 @@
 
 #include <stdlib.h>  // mkdtemp
 
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <string>
+#include <vector>
 
 namespace formation::testing {
 
@@ -129,6 +134,119 @@ inline std::string TriangleDae() {
   <scene><instance_visual_scene url="#scene"/></scene>
 </COLLADA>
 )";
+}
+
+// A closed cylinder of `segments` sides about the y axis (a wheel in its
+// link frame), centred on the origin, as ASCII STL.
+inline std::string CylinderStl(double radius, double length, int segments = 24) {
+  std::string out = "solid cyl\n";
+  auto v = [](double x, double y, double z) {
+    return "vertex " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
+  };
+  auto facet = [&](const std::string& a, const std::string& b, const std::string& c) {
+    out += "facet normal 0 0 0\nouter loop\n" + a + b + c + "endloop\nendfacet\n";
+  };
+  const double h = length / 2;
+  for (int k = 0; k < segments; ++k) {
+    const double a0 = 2 * std::numbers::pi * k / segments, a1 = 2 * std::numbers::pi * (k + 1) / segments;
+    const double x0 = radius * std::cos(a0), z0 = radius * std::sin(a0);
+    const double x1 = radius * std::cos(a1), z1 = radius * std::sin(a1);
+    facet(v(x0, -h, z0), v(x1, -h, z1), v(x1, h, z1));
+    facet(v(x0, -h, z0), v(x1, h, z1), v(x0, h, z0));
+    facet(v(0, h, 0), v(x0, h, z0), v(x1, h, z1));
+    facet(v(0, -h, 0), v(x1, -h, z1), v(x0, -h, z0));
+  }
+  return out + "endsolid cyl\n";
+}
+
+// A box of full extents (x, y, z) centred on the origin, as ASCII STL.
+inline std::string BoxStl(double x, double y, double z) {
+  const double c[8][3] = {{-x / 2, -y / 2, -z / 2}, {x / 2, -y / 2, -z / 2}, {x / 2, y / 2, -z / 2},
+                          {-x / 2, y / 2, -z / 2},  {-x / 2, -y / 2, z / 2}, {x / 2, -y / 2, z / 2},
+                          {x / 2, y / 2, z / 2},    {-x / 2, y / 2, z / 2}};
+  const int f[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                        {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  std::string out = "solid box\n";
+  for (const auto& t : f) {
+    out += "facet normal 0 0 0\nouter loop\n";
+    for (int k : t)
+      out += "vertex " + std::to_string(c[k][0]) + " " + std::to_string(c[k][1]) + " " + std::to_string(c[k][2]) + "\n";
+    out += "endloop\nendfacet\n";
+  }
+  return out + "endsolid box\n";
+}
+
+// The same box in Collada, in metres.
+inline std::string BoxDae(double x, double y, double z) {
+  std::string pos;
+  for (int k = 0; k < 8; ++k)
+    pos += std::to_string((k & 1) ? x / 2 : -x / 2) + " " + std::to_string((k & 2) ? y / 2 : -y / 2) + " " +
+           std::to_string((k & 4) ? z / 2 : -z / 2) + " ";
+  const std::string faces = "0 2 1 1 2 3 4 5 6 5 7 6 0 1 4 1 5 4 2 6 3 3 6 7 0 4 2 2 4 6 1 3 5 3 7 5";
+  return R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="box" name="box">
+      <mesh>
+        <source id="box-pos">
+          <float_array id="box-pos-array" count="24">)" + pos + R"(</float_array>
+          <technique_common>
+            <accessor source="#box-pos-array" count="8" stride="3">
+              <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+            </accessor>
+          </technique_common>
+        </source>
+        <vertices id="box-vtx"><input semantic="POSITION" source="#box-pos"/></vertices>
+        <triangles count="12"><input semantic="VERTEX" source="#box-vtx" offset="0"/><p>)" + faces + R"(</p></triangles>
+      </mesh>
+    </geometry>
+  </library_geometries>
+  <library_visual_scenes>
+    <visual_scene id="scene" name="scene">
+      <node id="n" name="n"><instance_geometry url="#box"/></node>
+    </visual_scene>
+  </library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+)";
+}
+
+// A sphere of 2 n^2 triangles (n latitude by n longitude bands), binary
+// STL, written to `path`: a large mesh without storing it as text.
+inline void WriteSphereStl(const std::string& path, int n, double radius) {
+  std::ofstream out(path, std::ios::binary);
+  const std::string header(80, '\0');
+  out.write(header.data(), 80);
+  const std::uint32_t count = 2u * static_cast<std::uint32_t>(n) * static_cast<std::uint32_t>(n);
+  out.write(reinterpret_cast<const char*>(&count), 4);
+  auto point = [&](int i, int j, float* p) {
+    const double th = std::numbers::pi * i / n, ph = 2 * std::numbers::pi * j / n;
+    p[0] = static_cast<float>(radius * std::sin(th) * std::cos(ph));
+    p[1] = static_cast<float>(radius * std::sin(th) * std::sin(ph));
+    p[2] = static_cast<float>(radius * std::cos(th));
+  };
+  std::vector<char> row;
+  for (int i = 0; i < n; ++i) {
+    row.clear();
+    for (int j = 0; j < n; ++j) {
+      float c[4][3];
+      point(i, j, c[0]);
+      point(i + 1, j, c[1]);
+      point(i + 1, j + 1, c[2]);
+      point(i, j + 1, c[3]);
+      const int tris[2][3] = {{0, 1, 2}, {0, 2, 3}};
+      for (const auto& t : tris) {
+        float facet[12] = {0, 0, 0};
+        for (int k = 0; k < 3; ++k) std::memcpy(facet + 3 + 3 * k, c[t[k]], sizeof(float) * 3);
+        const char* bytes = reinterpret_cast<const char*>(facet);
+        row.insert(row.end(), bytes, bytes + sizeof facet);
+        row.push_back(0);
+        row.push_back(0);
+      }
+    }
+    out.write(row.data(), static_cast<std::streamsize>(row.size()));
+  }
 }
 
 }  // namespace formation::testing

@@ -8,6 +8,7 @@
 #include "formation/robots/shipped.h"
 #include "formation/robots/urdf.h"
 #include "formation/worlds/engines.h"
+#include "formation/worlds/robot_files.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
@@ -74,12 +75,6 @@ class BulletWorldEngine final : public Engine {
   std::vector<int> pushed_;  // robots with a disturbance force, logged after the slip channels
 };
 
-std::string Resolve(const WorldSpec& world, const std::string& path) {
-  const fs::path p(path);
-  if (p.is_absolute()) return path;
-  const fs::path base = fs::path(world.source).parent_path();
-  return (base / p).lexically_normal().string();
-}
 
 }  // namespace
 
@@ -95,13 +90,7 @@ std::unique_ptr<Engine> MakeBulletWorldEngine(const WorldSpec& world) {
   spec.ground = world.ground;
   spec.bumps = world.bumps;
 
-  UrdfOptions urdf;
-  urdf.load_visual_meshes = false;  // physics needs collision geometry only
-  for (const std::string& entry : world.package_path) {
-    const auto eq = entry.find('=');
-    if (eq == std::string::npos) urdf.package_path.roots.push_back(Resolve(world, entry));
-    else urdf.package_path.packages.emplace_back(entry.substr(0, eq), Resolve(world, entry.substr(eq + 1)));
-  }
+  const UrdfOptions urdf = WorldUrdfOptions(world);
   std::map<std::string, std::shared_ptr<const RobotModel>> models;  // one load per URDF
 
   std::vector<std::string> names;
@@ -132,20 +121,21 @@ std::unique_ptr<Engine> MakeBulletWorldEngine(const WorldSpec& world) {
     if (!r.physical || r.physical->urdf.empty())
       fail(r.line, "robot '" + r.body.name + "': engine: bullet needs a 'urdf' (e.g. turtlebot3_burger)");
     const PhysicalRobotSpec& p = *r.physical;
+    const std::size_t index = names.size();  // robots come first: the index in world.robots
     BulletRobotSpec robot;
-    if (p.urdf == "turtlebot3_burger" || p.urdf == "turtlebot3_waffle_pi") {
-      const TurtleBot3Model which = p.urdf == "turtlebot3_burger" ? TurtleBot3Model::kBurger : TurtleBot3Model::kWafflePi;
-      robot = TurtleBot3RobotSpec(r.body.name, r.body.initial, which);
+    if (const auto shipped = FindShippedRobot(p.urdf)) {
+      robot = TurtleBot3RobotSpec(r.body.name, r.body.initial, *shipped);
     } else {
-      const std::string path = Resolve(world, p.urdf);
+      const std::string path = WorldUrdfPath(world, index);
       auto& model = models[path];
       if (!model) model = LoadRobotModel(path, urdf);
       robot.model = model;
     }
+    ReportRobotWarnings(*robot.model);
     robot.body = r.body;  // name, pose, speeds, limits and disturbance as the world says
-    if (p.wheel_radius) robot.drive.wheel_radius = p.wheel_radius;
-    if (p.track) robot.drive.track = p.track;
-    if (p.wheel_effort) robot.drive.wheel_effort = p.wheel_effort;
+    robot.drive = WorldDriveOverrides(world, index, robot.drive);
+    // What the engine will need, checked here so that messages name the world's keys.
+    CheckPhysicalDrive(*robot.model, FindDrive(*robot.model, robot.drive), robot.drive);
     robot.payload_mass = p.payload_mass;
     robot.payload_offset = p.payload_offset;
     robot.caster_friction = p.caster_friction;

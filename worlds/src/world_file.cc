@@ -62,10 +62,29 @@ PhysicalRobotSpec ReadPhysical(YamlReader& r) {
     }
     payload->Finish();
   }
+  DriveOverrides& d = p.drive;
+  d.key_prefix = r.path() + ".drive.";
+  d.key_location = r.file() + ":" + std::to_string(r.line());
   if (auto drive = r.OptionalMap("drive")) {
-    if (drive->Has("wheel_radius")) p.wheel_radius = drive->Number("wheel_radius");
-    if (drive->Has("track")) p.track = drive->Number("track");
-    if (drive->Has("wheel_effort")) p.wheel_effort = drive->Number("wheel_effort");
+    d.key_location = r.file() + ":" + std::to_string(drive->line());
+    auto positive = [&](const char* key, std::optional<double>& out) {
+      if (!drive->Has(key)) return;
+      out = drive->Number(key);
+      if (!(std::isfinite(*out) && *out > 0.0)) drive->Fail(key, "expected a finite value > 0, got " + FormatNumber(*out));
+    };
+    positive("wheel_radius", d.wheel_radius);
+    positive("track", d.track);
+    positive("wheel_effort", d.wheel_effort);
+    positive("wheel_speed_limit", d.wheel_speed_limit);
+    for (auto [key, out] : {std::pair{"left_wheels", &d.left_wheels}, std::pair{"right_wheels", &d.right_wheels}}) {
+      if (!drive->Has(key)) continue;
+      *out = drive->StringList(key);
+      if (out->empty()) drive->Fail(key, "expected at least one joint name");
+    }
+    if (d.left_wheels.empty() != d.right_wheels.empty())
+      drive->Fail(d.left_wheels.empty() ? "right_wheels" : "left_wheels",
+                  "name the wheel joints of both sides (left_wheels and right_wheels), or neither");
+    if (drive->Has("casters")) d.casters = drive->StringList("casters");
     drive->Finish();
   }
   p.caster_friction = r.Number("caster_friction", p.caster_friction);
@@ -384,7 +403,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   if (w.engine != "kinematic" && w.engine != "bullet")
     r.Fail("engine", "unknown engine '" + w.engine + "' (known: kinematic, bullet)");
   const bool physics = w.engine == "bullet";
-  RequirePhysicsEngine(r, physics, {"ground", "bumps", "physics", "package_path"});
+  RequirePhysicsEngine(r, physics, {"ground", "bumps", "physics", "package_path", "allowed_folders"});
   if (physics) {
     if (auto ground = r.OptionalMap("ground")) {
       w.ground.surface = ReadSurface(*ground);
@@ -424,6 +443,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
       p->Finish();
     }
     if (r.Has("package_path")) w.package_path = r.StringList("package_path");
+    if (r.Has("allowed_folders")) w.allowed_folders = r.StringList("allowed_folders");
   }
   w.time_step = r.Number("time_step", w.time_step);
   if (!(w.time_step > 0.0)) r.Fail("time_step", "expected a value > 0");

@@ -37,6 +37,12 @@ struct DriveOverrides {
   std::optional<double> track;              // m, > 0
   std::optional<double> wheel_effort;       // N m, > 0, per wheel; replaces the URDF's <limit effort>
   std::optional<double> wheel_speed_limit;  // rad/s, > 0; replaces the URDF's <limit velocity>
+
+  // How messages name these fields: key_prefix + field, e.g.
+  // "DriveOverrides::wheel_effort", or "robots[1].drive.wheel_effort" with
+  // key_location "world.yaml:12" (where a user sets them) for a world file.
+  std::string key_prefix = "DriveOverrides::";
+  std::string key_location;
 };
 
 enum class WheelSide { kLeft, kRight };
@@ -72,6 +78,16 @@ struct DriveModel {
 // Throws RobotError naming the model's file: no drivable wheel on a side (the
 // message lists each joint considered and why it was rejected), an override
 // naming an unknown or non-rotating joint or link, a non-positive override.
+// Messages about an override name it as `overrides` says (key_prefix,
+// key_location); a missing figure says which override to set.
 DriveModel FindDrive(const RobotModel& model, const DriveOverrides& overrides = {});
+
+// What a physics engine needs beyond FindDrive, each failure a RobotError
+// naming the link or joint (and the override to set, as FindDrive does):
+// every wheel has an effort limit (URDF <limit effort> or wheel_effort) and
+// collision geometry; the base (the links fixed to the root) has a mass > 0
+// and three positive principal moments; every other body a movable joint
+// moves has a mass > 0 and a moment > 0 about that joint's axis.
+void CheckPhysicalDrive(const RobotModel& model, const DriveModel& drive, const DriveOverrides& overrides = {});
 
 }  // namespace formation

@@ -66,6 +66,7 @@ struct Geometry {
 
 struct Visual {
   std::string name;
+  int line = 0;  // line of <visual> in the file (0 if unknown)
   Pose3 origin;  // in the link frame
   Geometry geometry;
   std::string material;  // the URDF material name ("" if none)
@@ -76,6 +77,7 @@ struct Visual {
 
 struct Collision {
   std::string name;
+  int line = 0;  // line of <collision> in the file (0 if unknown)
   Pose3 origin;  // in the link frame
   Geometry geometry;
 };
@@ -116,12 +118,25 @@ struct Joint {
   bool movable() const { return type != JointType::kFixed; }
 };
 
+// Bounds on the numbers of a robot description: beyond them a value is an
+// error (a typo or an attack), not a robot.
+inline constexpr double kMaxLinkMass = 1e5;      // kg
+inline constexpr double kMaxLength = 1e3;        // m: any origin's offset, any size
+inline constexpr double kMaxInertia = kMaxLinkMass * kMaxLength * kMaxLength;  // kg m^2, any entry
+inline constexpr double kMinMeshScale = 1e-9;    // |scale| per axis, and at most kMaxLength
+
 class RobotModel {
  public:
-  // Checks the tree (one root, every link reachable, indices in range) and
-  // every inertial (finite, mass > 0, inertia symmetric positive
-  // semi-definite). Throws RobotError naming source:line and the link.
-  RobotModel(std::string name, std::string source, std::vector<Link> links, std::vector<Joint> joints);
+  // Checks the tree (one root, every link reachable, indices in range),
+  // every pose, size and axis (finite, within kMaxLength), and every
+  // inertial: mass finite in (0, kMaxLinkMass], inertia finite, symmetric
+  // positive semi-definite, its principal moments obeying the triangle
+  // inequality (I1 + I2 >= I3; more than 5 % short is an error, less a
+  // warning). Throws RobotError naming source:line and the link or joint.
+  // Adds to `warnings` an inertia implausible for its body's mass and size
+  // (MassPropertyWarnings).
+  RobotModel(std::string name, std::string source, std::vector<Link> links, std::vector<Joint> joints,
+             std::vector<std::string> warnings = {});
 
   const std::string& name() const { return name_; }
   const std::string& source() const { return source_; }  // the URDF file (or "<string>")
@@ -138,6 +153,10 @@ class RobotModel {
   // The parent link of `link` (-1 for the root).
   int parent_link(int link) const;
   double total_mass() const;
+  // What loaded but looks wrong, one line each ("source:line: link 'x': ..."):
+  // a visual mesh not found, a simplified collision mesh, marginal or
+  // implausible mass properties.
+  const std::vector<std::string>& warnings() const { return warnings_; }
   // "source:line: link 'name'" for messages.
   std::string WhereLink(int link) const;
   std::string WhereJoint(int joint) const;
@@ -149,6 +168,7 @@ class RobotModel {
   std::vector<Joint> joints_;
   int root_ = -1;
   std::vector<Pose3> rest_poses_;
+  std::vector<std::string> warnings_;
 };
 
 // Links welded together by fixed joints, treated as one rigid body: what a
@@ -167,5 +187,12 @@ struct RigidGroup {
 // The rigid groups of the model: the first is the root's group (the base);
 // a group always comes after its parent group.
 std::vector<RigidGroup> GroupRigidLinks(const RobotModel& model);
+
+// Bodies whose inertia is far from what their mass and size allow: for each
+// rigid group with a mass and geometry (collision, else visual), its largest
+// principal moment against m r^2, r the farthest point of the geometry from
+// the centre of mass (no body of mass m inside that radius exceeds m r^2):
+// above 2 m r^2, or below m r^2 / 1000, is a warning with the numbers.
+std::vector<std::string> MassPropertyWarnings(const RobotModel& model);
 
 }  // namespace formation

@@ -3,7 +3,9 @@
 // provenance in robots/turtlebot3/SOURCE.txt).
 #pragma once
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -22,6 +24,12 @@ enum class TurtleBot3Model { kBurger, kWafflePi };
 
 // robots/turtlebot3/urdf/turtlebot3_burger.urdf or ..._waffle_pi.urdf.
 std::string TurtleBot3UrdfPath(TurtleBot3Model model);
+
+// The shipped robots by the name world files use ("turtlebot3_burger",
+// "turtlebot3_waffle_pi"); nullopt for any other name.
+std::optional<TurtleBot3Model> FindShippedRobot(std::string_view name);
+// Their names, comma-separated, for messages.
+std::string ShippedRobotNames();
 
 // What the TurtleBot3 URDFs leave out: their wheel joints carry no <limit>.
 // wheel_effort = 1.4 N m, the stall torque of the Dynamixel XL430-W250-T at

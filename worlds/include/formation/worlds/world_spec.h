@@ -33,7 +33,9 @@ struct PhysicalRobotSpec {
   std::string urdf;  // a shipped robot's name (turtlebot3_burger, turtlebot3_waffle_pi) or a URDF path
   double payload_mass = 0.0;  // kg
   std::array<double, 3> payload_offset = {0.0, 0.0, 0.05};  // m, in the root link frame
-  std::optional<double> wheel_radius, track, wheel_effort;  // override what the URDF gives
+  // `drive:`, overriding what the URDF gives; its key_prefix and
+  // key_location name the world's keys ("robots[1].drive.", "world.yaml:12").
+  DriveOverrides drive;
   double caster_friction = 0.01;
   double chassis_friction = 0.5;
 };
@@ -118,6 +120,7 @@ struct WorldSpec {
   int solver_iterations = 4;  // the Bullet engine's default (BulletWorldSpec)
   double contact_erp = 0.2;
   std::vector<std::string> package_path;  // roots or NAME=DIR, searched for package:// URIs
+  std::vector<std::string> allowed_folders;  // further folders URDF resources may be read from
   double time_step = 1e-3;    // s
   double duration = 10.0;     // s
   double control_rate = 0.0;  // Hz; 0: control at every engine step
