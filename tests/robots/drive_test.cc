@@ -158,5 +158,114 @@ TEST(FindDrive, BadOverridesNameTheField) {
   EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*m, swapped); }), "not to the left"));
 }
 
+// Overrides as a world file sets them: messages name its keys and line.
+DriveOverrides FromWorld() {
+  DriveOverrides o;
+  o.key_prefix = "robots[1].drive.";
+  o.key_location = "w.yaml:7";
+  return o;
+}
+
+TEST(FindDrive, OverrideMessagesNameTheKeysWhereTheyAreSet) {
+  auto m = ParseRobotModel(testing::DiffDriveUrdf(), "/tmp", {}, "diff.urdf");
+  DriveOverrides o = FromWorld();
+  o.left_wheels = {"left_joint"};
+  o.right_wheels = {"nope"};
+  std::string msg = ErrorOf([&] { FindDrive(*m, o); });
+  EXPECT_TRUE(Contains(msg, "w.yaml:7: robots[1].drive.right_wheels: no joint named 'nope' (continuous and revolute "
+                            "joints: left_joint, right_joint) (in diff.urdf)"))
+      << msg;
+  DriveOverrides c = FromWorld();
+  c.casters = std::vector<std::string>{"castor_link"};
+  msg = ErrorOf([&] { FindDrive(*m, c); });
+  EXPECT_TRUE(Contains(msg, "w.yaml:7: robots[1].drive.casters: no link named 'castor_link' (links: base, left_link"))
+      << msg;
+  c.casters = std::vector<std::string>{"left_link"};
+  EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*m, c); }), "link 'left_link' is a wheel, not a caster"));
+  // A figure the URDF does not give: which key to set, and where.
+  const std::string no_radius = testing::Robot(
+      "nr", "<link name=\"l\">" + testing::Inertial(0.05) + "<collision><geometry><box size=\"0.05 0.02 0.05\"/>"
+            "</geometry></collision></link><joint name=\"lj\" type=\"continuous\"><parent link=\"base\"/>"
+            "<child link=\"l\"/><origin xyz=\"0 0.1 0.04\"/><axis xyz=\"0 1 0\"/></joint>" +
+            testing::Wheel("right", 0, -0.1, 0.04));
+  auto nr = ParseRobotModel(no_radius, "/tmp", {}, "nr.urdf");
+  DriveOverrides named = FromWorld();
+  named.left_wheels = {"lj"};
+  named.right_wheels = {"right_joint"};
+  msg = ErrorOf([&] { FindDrive(*nr, named); });
+  EXPECT_TRUE(Contains(msg, "nr.urdf:4: joint 'lj': no wheel radius")) << msg;
+  EXPECT_TRUE(Contains(msg, "set robots[1].drive.wheel_radius in w.yaml:7")) << msg;
+  // No wheels found: how to name them.
+  auto none = ParseRobotModel(testing::Robot("none", ""), "/tmp", {}, "none.urdf");
+  EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*none, FromWorld()); }),
+                       "name them with set robots[1].drive.left_wheels in w.yaml:7 and right_wheels"));
+}
+
+TEST(CheckPhysicalDrive, AWheelWithoutAnEffortLimitNamesTheKeyToSet) {
+  auto m = ParseRobotModel(testing::Robot("e", testing::Wheel("left", 0, 0.1, 0.04, 1, "") +
+                                                   testing::Wheel("right", 0, -0.1, 0.04, -1, "") +
+                                                   testing::BallCaster(-0.08)),
+                           "/tmp", {}, "e.urdf");
+  const DriveOverrides o = FromWorld();
+  const std::string msg = ErrorOf([&] { CheckPhysicalDrive(*m, FindDrive(*m, o), o); });
+  EXPECT_EQ(msg, "e.urdf:4: joint 'left_joint': wheel joint has no effort limit (<limit effort=...>): set "
+                 "robots[1].drive.wheel_effort in w.yaml:7 (N m per wheel)");
+  DriveOverrides with = FromWorld();
+  with.wheel_effort = 1.0;
+  EXPECT_NO_THROW(CheckPhysicalDrive(*m, FindDrive(*m, with), with));
+  // Without a world file, the C++ field.
+  EXPECT_TRUE(Contains(ErrorOf([&] { CheckPhysicalDrive(*m, FindDrive(*m)); }), "set DriveOverrides::wheel_effort"));
+}
+
+TEST(CheckPhysicalDrive, EveryMovingBodyNeedsAMassAndAMomentAboutItsAxis) {
+  const std::string wheels = testing::Wheel("left", 0, 0.1, 0.04) + testing::Wheel("right", 0, -0.1, 0.04);
+  // A swivel link without an <inertial>.
+  auto massless = ParseRobotModel(
+      testing::Robot("m", wheels + "\n<link name=\"fork\"/><joint name=\"swivel\" type=\"continuous\"><parent "
+                                   "link=\"base\"/><child link=\"fork\"/><origin xyz=\"-0.08 0 0.03\"/><axis "
+                                   "xyz=\"0 0 1\"/></joint>"),
+      "/tmp", {}, "m.urdf");
+  std::string msg = ErrorOf([&] { CheckPhysicalDrive(*massless, FindDrive(*massless)); });
+  EXPECT_TRUE(Contains(msg, "m.urdf:5: link 'fork': moves on joint 'swivel' (line 5) but has no mass")) << msg;
+  // A wheel with all-zero inertia (made NaN of the simulation).
+  auto zero = ParseRobotModel(
+      testing::Robot("z", "<link name=\"left_link\"><inertial><mass value=\"0.05\"/><inertia ixx=\"0\" iyy=\"0\" "
+                          "izz=\"0\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial><collision><origin "
+                          "rpy=\"1.5707963267948966 0 0\"/><geometry><cylinder radius=\"0.04\" length=\"0.02\"/>"
+                          "</geometry></collision></link><joint name=\"left_joint\" type=\"continuous\"><parent "
+                          "link=\"base\"/><child link=\"left_link\"/><origin xyz=\"0 0.1 0.04\"/><axis xyz=\"0 1 "
+                          "0\"/><limit effort=\"2\" velocity=\"20\"/></joint>" +
+                          testing::Wheel("right", 0, -0.1, 0.04)),
+      "/tmp", {}, "z.urdf");
+  msg = ErrorOf([&] { CheckPhysicalDrive(*zero, FindDrive(*zero)); });
+  EXPECT_TRUE(Contains(msg, "z.urdf:4: link 'left_link': moves on joint 'left_joint' (line 4) but has no moment of "
+                            "inertia about its axis"))
+      << msg;
+  // A base of zero inertia (one link, all zero).
+  auto flat = ParseRobotModel("<robot name=\"f\"><link name=\"base\"><inertial><mass value=\"1\"/><inertia "
+                              "ixx=\"0\" iyy=\"0\" izz=\"0\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>" +
+                                  wheels + "</robot>",
+                              "/tmp", {}, "f.urdf");
+  msg = ErrorOf([&] { CheckPhysicalDrive(*flat, FindDrive(*flat)); });
+  EXPECT_TRUE(Contains(msg, "link 'base': the base's principal moments are 0,")) << msg;
+  // A wheel without collision geometry.
+  auto bare = ParseRobotModel(
+      testing::Robot("b", "<link name=\"left_link\">" + testing::Inertial(0.05, 2e-5) +
+                              "</link><joint name=\"left_joint\" type=\"continuous\"><parent link=\"base\"/><child "
+                              "link=\"left_link\"/><origin xyz=\"0 0.1 0.04\"/><axis xyz=\"0 1 0\"/><limit "
+                              "effort=\"2\" velocity=\"20\"/></joint>" +
+                              testing::Wheel("right", 0, -0.1, 0.04)),
+      "/tmp", {}, "b.urdf");
+  DriveOverrides radius;
+  radius.wheel_radius = 0.04;
+  msg = ErrorOf([&] { CheckPhysicalDrive(*bare, FindDrive(*bare, radius), radius); });
+  EXPECT_TRUE(Contains(msg, "b.urdf:4: link 'left_link': wheel link has no <collision> geometry")) << msg;
+  // The shipped robots pass.
+  for (TurtleBot3Model which : {TurtleBot3Model::kBurger, TurtleBot3Model::kWafflePi}) {
+    auto tb3 = LoadRobotModel(TurtleBot3UrdfPath(which));
+    EXPECT_NO_THROW(CheckPhysicalDrive(*tb3, FindDrive(*tb3, TurtleBot3DriveOverrides()), TurtleBot3DriveOverrides()));
+  }
+}
+
 }  // namespace
 }  // namespace formation

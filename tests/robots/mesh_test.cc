@@ -1,6 +1,9 @@
 #include "formation/robots/mesh.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>  // mkfifo
+
+#include <filesystem>
 
 #include "formation/robots/robot_model.h"
 #include "test_urdfs.h"
@@ -71,6 +74,72 @@ TEST(LoadMesh, MissingOrUnreadableFilesAreRobotErrorsNamingThem) {
     EXPECT_NE(std::string(e.what()).find("junk.stl"), std::string::npos) << e.what();
   }
   EXPECT_THROW(LoadMesh(dir.Write("sq.stl", testing::SquareStl()), Eigen::Vector3d(1, 0, 1)), RobotError);
+}
+
+std::string MeshError(const std::string& path, const MeshLoadOptions& o = {}) {
+  try {
+    LoadMesh(path, o);
+  } catch (const RobotError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool Contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+TEST(LoadMesh, OnlyRegularFilesOfBoundedSizeAreRead) {
+  TempDir dir;
+  const std::string fifo = (dir.path() / "pipe.stl").string();
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_TRUE(Contains(MeshError(fifo), fifo + ": is a FIFO, not a mesh file")) << MeshError(fifo);
+  std::filesystem::create_directory(dir.path() / "folder.stl");
+  EXPECT_TRUE(Contains(MeshError((dir.path() / "folder.stl").string()), "is a folder, not a mesh file"));
+  const std::string sq = dir.Write("sq.stl", testing::SquareStl());
+  MeshLoadOptions small;
+  small.max_bytes = 100;
+  EXPECT_TRUE(Contains(MeshError(sq, small), "is larger than the limit of 100 bytes")) << MeshError(sq, small);
+  EXPECT_TRUE(Contains(MeshError(dir.Write("x.blend", "BLENDER")), "not a mesh format this loader reads (.stl, .dae"));
+}
+
+TEST(LoadMesh, CompanionFilesAreHeldToTheSameRules) {
+  // An OBJ naming a material library that is a FIFO, then one outside the
+  // allowed folders: neither is opened (a FIFO would block the loader); the
+  // geometry still loads.
+  TempDir dir;
+  ASSERT_EQ(mkfifo((dir.path() / "pipe.mtl").c_str(), 0600), 0);
+  const std::string obj = dir.Write("m/cube.obj", "mtllib ../pipe.mtl\n" + testing::CubeObj());
+  auto mesh = LoadMesh(obj);
+  EXPECT_EQ(mesh->num_triangles(), 12u);
+  const std::string secret = dir.Write("secret/x.mtl", "newmtl a\nKd 1 0 0\n");
+  const std::string obj2 = dir.Write("m/cube2.obj", "mtllib " + secret + "\n" + testing::CubeObj());
+  MeshLoadOptions confined;
+  confined.allowed_folders = {(dir.path() / "m").string()};
+  EXPECT_EQ(LoadMesh(obj2, confined)->num_triangles(), 12u);
+  EXPECT_TRUE(Contains(MeshError(obj2, MeshLoadOptions{.allowed_folders = {(dir.path() / "secret").string()}}),
+                       "mesh outside the allowed folders"));
+}
+
+TEST(LoadMesh, AMeshAboveTheTriangleBudgetIsSimplifiedToIt) {
+  TempDir dir;
+  const std::string path = (dir.path() / "sphere.stl").string();
+  testing::WriteSphereStl(path, 300, 0.1);  // 180,000 triangles
+  MeshLoadOptions o;
+  o.max_triangles = 5000;
+  auto mesh = LoadMesh(path, o);
+  EXPECT_EQ(mesh->source_triangles, 180000u);
+  EXPECT_LE(mesh->num_triangles(), 5000u);
+  EXPECT_GT(mesh->num_triangles(), 2500u);
+  // The simplified sphere keeps its size: every vertex is one of the original (on the sphere).
+  for (std::size_t v = 0; v < mesh->num_vertices(); ++v) EXPECT_NEAR(mesh->vertex(v).norm(), 0.1, 1e-6);
+  EXPECT_NEAR(mesh->max_corner().x(), 0.1, 0.01);
+  EXPECT_NEAR(mesh->min_corner().z(), -0.1, 0.01);
+  ASSERT_EQ(mesh->normals.size(), mesh->positions.size());
+  // Outward normals after simplification.
+  EXPECT_GT(mesh->vertex(0).dot(Eigen::Vector3d(mesh->normals[0], mesh->normals[1], mesh->normals[2])), 0.0);
+  // Without a budget, every triangle (and the shared vertices of a closed sphere).
+  auto full = LoadMesh(path);
+  EXPECT_EQ(full->num_triangles(), 180000u);
+  EXPECT_EQ(full->source_triangles, 180000u);
 }
 
 }  // namespace

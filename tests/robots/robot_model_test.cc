@@ -12,6 +12,8 @@
 namespace formation {
 namespace {
 
+bool Contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
 TEST(Pose3, ComposesAndInverts) {
   Pose3 a{{1, 2, 3}, Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()))};
   Pose3 b{{1, 0, 0}, Eigen::Quaterniond::Identity()};
@@ -65,6 +67,39 @@ TEST(RobotModel, RejectsTreesThatAreNotTrees) {
   EXPECT_THROW(RobotModel("c", "x.urdf", {a, b}, {j1, j2}), RobotError);
   EXPECT_THROW(RobotModel("two", "x.urdf", {a, b}, {}), RobotError);  // two roots
   EXPECT_NO_THROW(RobotModel("ok", "x.urdf", {a, b}, {j1}));
+}
+
+TEST(MassPropertyWarnings, AnInertiaTooLargeForTheBodysSizeIsAWarningWithTheNumbers) {
+  // A Pioneer-class base: 3.5 kg in a 0.35 x 0.25 x 0.14 m box, given 1 kg m^2.
+  const std::string urdf =
+      "<robot name=\"p\">\n<link name=\"base_link\"><inertial><origin xyz=\"-0.05 0 0.15\"/><mass value=\"3.5\"/>"
+      "<inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial><collision><origin "
+      "xyz=\"-0.045 0 0.148\"/><geometry><box size=\"0.35 0.25 0.14\"/></geometry></collision></link>\n</robot>";
+  auto m = ParseRobotModel(urdf, "/tmp", {}, "p.urdf");
+  ASSERT_EQ(m->warnings().size(), 1u);
+  const std::string& w = m->warnings()[0];
+  // The farthest corner from the centre of mass: (0.18, 0.125, 0.072) m -> r = 0.230671 m, m r^2 = 0.186231.
+  EXPECT_TRUE(Contains(w, "p.urdf:2: link 'base_link': implausible inertia: largest principal moment 1 kg m^2 for 3.5 "
+                          "kg within 0.230671 m of the centre of mass (m r^2 = 0.186231 kg m^2)"))
+      << w;
+  // The same base with a box's own inertia (m (b^2 + c^2) / 12, ...): no warning.
+  auto plausible = ParseRobotModel(testing::Robot("b", "", 3.5), "/tmp");
+  EXPECT_TRUE(plausible->warnings().empty()) << plausible->warnings()[0];
+  // Far too small: 1e-7 kg m^2 for 3.5 kg spread over the box.
+  std::string tiny = urdf;
+  for (const char* axis : {"ixx", "iyy", "izz"}) tiny.replace(tiny.find(std::string(axis) + "=\"1\""), 7, std::string(axis) + "=\"1e-7\"");
+  auto small = ParseRobotModel(tiny, "/tmp", {}, "p.urdf");
+  ASSERT_EQ(small->warnings().size(), 1u);
+  EXPECT_TRUE(Contains(small->warnings()[0], "largest principal moment 1e-07 kg m^2 for 3.5 kg")) << small->warnings()[0];
+}
+
+TEST(MassPropertyWarnings, TheShippedRobotsAndTheTestRobotsHaveNone) {
+  for (TurtleBot3Model which : {TurtleBot3Model::kBurger, TurtleBot3Model::kWafflePi}) {
+    auto m = LoadRobotModel(TurtleBot3UrdfPath(which));
+    EXPECT_TRUE(m->warnings().empty()) << m->warnings()[0];
+  }
+  EXPECT_TRUE(ParseRobotModel(testing::DiffDriveUrdf(), "/tmp")->warnings().empty());
+  EXPECT_TRUE(ParseRobotModel(testing::SkidSteerUrdf(), "/tmp")->warnings().empty());
 }
 
 }  // namespace
