@@ -7,6 +7,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "../robots/descriptions.h"
+
 #include "formation/worlds/engines.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/simulation.h"
@@ -148,6 +150,158 @@ robots:
   const std::string message = ErrorOf(kinematic_ground);
   EXPECT_NE(message.find("bad.yaml:2:"), std::string::npos) << message;
   EXPECT_NE(message.find("only with engine: bullet"), std::string::npos) << message;
+}
+
+// One robot from `d` on Bullet, driven at (v, w) for `duration` s: its
+// final state. The world file sits in `dir`; `extra` replaces the
+// description's own robot keys when given.
+struct Drive {
+  BodyState end;
+  std::string warnings;  // what the run printed on stderr
+};
+
+Drive DriveRobot(const testing::TempDir& dir, const testing::Description& d, double v, double w,
+                 double duration = 3.0, const std::string* extra = nullptr) {
+  const std::string world = dir.Write("world.yaml", "engine: bullet\nduration: " + std::to_string(duration) +
+                                                        "\ncontrol_rate: 100\n" + d.world_top +
+                                                        "robots:\n  - name: r\n    urdf: " + d.urdf +
+                                                        "\n    pose: [0, 0, 0]\n" + (extra ? *extra : d.world_robot) +
+                                                        "    trajectory: {type: constant, v: " + std::to_string(v) +
+                                                        ", w: " + std::to_string(w) + "}\n");
+  ::testing::internal::CaptureStderr();
+  Drive out;
+  try {
+    WorldSpec spec = LoadWorldFile(world);
+    Simulation sim(spec);
+    sim.Run({});
+    out.end = sim.engine().State(0);
+  } catch (...) {
+    out.warnings = ::testing::internal::GetCapturedStderr();
+    throw;
+  }
+  out.warnings = ::testing::internal::GetCapturedStderr();
+  return out;
+}
+
+// The kinds of public descriptions users bring (tests/robots/descriptions.h)
+// load from their world keys and drive as commanded: 0.2 m/s straight for
+// 3 s ends 0.6 m ahead (within 5 cm, the spin-up included) on its line.
+TEST_F(BulletWorld, PublicStyleDescriptionsLoadAndDriveStraight) {
+  using Make = testing::Description (*)(const testing::TempDir&);
+  for (const auto& [name, make] : {std::pair<const char*, Make>{"skid steer, DAE, inertial link", testing::SkidSteerDae},
+                                   {"skid steer, STL collision meshes", testing::SkidSteerStl},
+                                   {"two wheels, casters, relative DAE", testing::TwoWheelDae},
+                                   {"pioneer-like swivel caster", testing::PioneerLike},
+                                   {"primitives only", testing::PrimitiveOnly}}) {
+    SCOPED_TRACE(name);
+    testing::TempDir dir;
+    const testing::Description d = make(dir);
+    Drive run;
+    ASSERT_NO_THROW(run = DriveRobot(dir, d, 0.2, 0.0)) << name;
+    EXPECT_NEAR(run.end.pose.x, 0.6, 0.05);
+    EXPECT_NEAR(run.end.pose.y, 0.0, 0.02);
+    EXPECT_NEAR(run.end.pose.theta, 0.0, 0.03);
+    EXPECT_NEAR(run.end.v, 0.2, 0.01);
+  }
+}
+
+// The differential drives turn as commanded too: 0.5 rad/s for 3 s.
+TEST_F(BulletWorld, PublicStyleDifferentialDrivesTurn) {
+  using Make = testing::Description (*)(const testing::TempDir&);
+  for (const auto& [name, make] : {std::pair<const char*, Make>{"two wheels", testing::TwoWheelDae},
+                                   {"pioneer-like", testing::PioneerLike},
+                                   {"primitives only", testing::PrimitiveOnly}}) {
+    SCOPED_TRACE(name);
+    testing::TempDir dir;
+    const Drive run = DriveRobot(dir, make(dir), 0.1, 0.5);
+    EXPECT_NEAR(run.end.pose.theta, 1.5, 0.08);
+    EXPECT_NEAR(run.end.w, 0.5, 0.05);
+  }
+}
+
+TEST_F(BulletWorld, APioneerLikeDescriptionWarnsOfItsInertiaAndMissingVisualsAndStillRuns) {
+  testing::TempDir dir;
+  const testing::Description d = testing::PioneerLike(dir);
+  const Drive run = DriveRobot(dir, d, 0.2, 0.0, 0.5);
+  EXPECT_NE(run.warnings.find("formation: warning: " + d.urdf + ":3: link 'base_link': implausible inertia: largest "
+                              "principal moment 1 kg m^2 for 3.5 kg"),
+            std::string::npos)
+      << run.warnings;
+  EXPECT_NE(run.warnings.find("link 'base_link': visual: mesh 'package://pioneer_like_description/meshes/chassis.stl' "
+                              "not found"),
+            std::string::npos)
+      << run.warnings;
+  // Without the world's wheel_effort its wheels have no torque limit: the world key to set.
+  const std::string none;
+  try {
+    DriveRobot(dir, d, 0.2, 0.0, 0.5, &none);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_EQ(std::string(e.what()), d.urdf + ":9: joint 'base_left_hub_joint': wheel joint has no effort limit "
+                                              "(<limit effort=...>): set robots[0].drive.wheel_effort in " +
+                                              (dir.path() / "world.yaml").string() + ":5 (N m per wheel)");
+  }
+}
+
+TEST_F(BulletWorld, CastersNamedInTheWorldRollInsteadOfDragging) {
+  // The primitive robot's ball is named neither caster nor wheel: as chassis
+  // (friction 0.5) it holds the weak motors back; named a caster it rolls.
+  testing::TempDir dir;
+  const testing::Description d = testing::PrimitiveOnly(dir);
+  const Drive rolling = DriveRobot(dir, d, 0.2, 0.0, 2.0);
+  const std::string unnamed;
+  const Drive dragging = DriveRobot(dir, d, 0.2, 0.0, 2.0, &unnamed);
+  EXPECT_NEAR(rolling.end.pose.x, 0.4, 0.05);
+  EXPECT_LT(dragging.end.pose.x, 0.5 * rolling.end.pose.x);
+  // Named wheels and casters that are not in the URDF: the world key, and what there is.
+  const std::string typo = "    drive: {casters: [bal]}\n";
+  try {
+    DriveRobot(dir, d, 0.2, 0.0, 0.1, &typo);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("world.yaml:8: robots[0].drive.casters: no link named 'bal' (links: chassis, "
+                                         "drive_l, drive_r, ball) (in " + d.urdf + ")"),
+              std::string::npos)
+        << e.what();
+  }
+  const std::string wheels = "    drive: {left_wheels: [drive_l_joint], right_wheels: [drive_r]}\n";
+  try {
+    DriveRobot(dir, d, 0.2, 0.0, 0.1, &wheels);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("robots[0].drive.right_wheels: no joint named 'drive_r' (continuous and "
+                                         "revolute joints: drive_l_joint, drive_r_joint)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(BulletWorld, AllowedFoldersLetAUrdfReadMeshesFromAnotherFolder) {
+  testing::TempDir dir;
+  dir.Write("shared/meshes/wheel.stl", testing::CylinderStl(0.04, 0.02));
+  testing::Description d;
+  d.urdf = dir.Write("robot/r.urdf",
+                     testing::Robot("r", "<link name=\"left_link\">" + testing::Inertial(0.05, 2e-5) +
+                                             "<collision><geometry><mesh filename=\"../shared/meshes/wheel.stl\"/>"
+                                             "</geometry></collision></link><joint name=\"left_joint\" "
+                                             "type=\"continuous\"><parent link=\"base\"/><child link=\"left_link\"/>"
+                                             "<origin xyz=\"0 0.1 0.04\"/><axis xyz=\"0 1 0\"/><limit effort=\"2\" "
+                                             "velocity=\"20\"/></joint>" +
+                                             testing::Wheel("right", 0, -0.1, 0.04, -1) + testing::BallCaster(-0.08)));
+  try {
+    DriveRobot(dir, d, 0.2, 0.0, 0.1);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(d.urdf + ":4: link 'left_link': collision: mesh '../shared/meshes/wheel.stl' "
+                                         "is " + (dir.path() / "shared/meshes/wheel.stl").string() +
+                                         ", outside the folders a URDF may read from (" +
+                                         (dir.path() / "robot").string()),
+              std::string::npos)
+        << e.what();
+  }
+  d.world_top = "allowed_folders: [shared]\n";
+  const Drive run = DriveRobot(dir, d, 0.2, 0.0, 1.0);
+  EXPECT_GT(run.end.pose.x, 0.15);
 }
 
 }  // namespace

@@ -82,7 +82,7 @@ PhysicalRobotSpec ReadPhysical(YamlReader& r) {
       if (out->empty()) drive->Fail(key, "expected at least one joint name");
     }
     if (d.left_wheels.empty() != d.right_wheels.empty())
-      drive->Fail(d.left_wheels.empty() ? "right_wheels" : "left_wheels",
+      drive->Fail(d.left_wheels.empty() ? "left_wheels" : "right_wheels",
                   "name the wheel joints of both sides (left_wheels and right_wheels), or neither");
     if (drive->Has("casters")) d.casters = drive->StringList("casters");
     drive->Finish();
