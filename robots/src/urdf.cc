@@ -465,8 +465,12 @@ EnvEntries Environment(const UrdfOptions& options) {
   return env;
 }
 
+// Packages found below roots, by (root, name): one URDF's meshes name the
+// same few packages many times.
+using PackageCache = std::map<std::pair<std::string, std::string>, std::vector<std::string>>;
+
 PackageSearch SearchPackage(const std::string& name, const std::string& rel, const std::string& urdf_dir,
-                            const UrdfOptions& options) {
+                            const UrdfOptions& options, PackageCache* cache = nullptr) {
   PackageSearch s;
   auto package = [&](const fs::path& dir) {
     const std::string d = dir.lexically_normal().string();
@@ -480,8 +484,15 @@ PackageSearch SearchPackage(const std::string& name, const std::string& rel, con
   };
   auto root = [&](const fs::path& r) {
     package(r / name);
-    if (IsFolder(r))
-      for (const std::string& p : FindPackagesBelow(r, name)) package(p);
+    if (IsFolder(r / name) || !IsFolder(r)) return;  // ROOT/NAME is the package
+    const std::pair<std::string, std::string> key{r.string(), name};
+    if (cache && cache->count(key)) {
+      for (const std::string& p : cache->at(key)) package(p);
+      return;
+    }
+    const std::vector<std::string> found = FindPackagesBelow(r, name);
+    if (cache) (*cache)[key] = found;
+    for (const std::string& p : found) package(p);
   };
   for (const auto& [pkg, dir] : options.package_path.packages)
     if (pkg == name) package(dir);
@@ -537,7 +548,7 @@ struct Resolved {
 // Finds `uri` and checks it may be read: inside its package (package://) or
 // inside the allowed folders (whether the file exists or not).
 Resolved Resolve(const std::string& uri, const std::string& urdf_dir, const UrdfOptions& options,
-                 const std::vector<std::string>& allowed) {
+                 const std::vector<std::string>& allowed, PackageCache* cache = nullptr) {
   Resolved r;
   std::string name, rel;
   const bool is_package = SplitPackageUri(uri, name, rel);
@@ -547,7 +558,7 @@ Resolved Resolve(const std::string& uri, const std::string& urdf_dir, const Urdf
     return r;
   }
   PackageSearch search;
-  if (is_package) search = SearchPackage(name, rel, urdf_dir, options);
+  if (is_package) search = SearchPackage(name, rel, urdf_dir, options, cache);
   const std::vector<Candidate> candidates = is_package ? search.candidates : Candidates(uri, urdf_dir, options);
   if (is_package && !search.package_found) {
     r.error = "'" + uri + "': package '" + name + "' not found (looked for it in: " +
@@ -695,7 +706,7 @@ class Builder {
             throw RobotError(where + ": mesh '" + out.mesh_uri + "' scale " + std::to_string(out.mesh_scale.x()) +
                              " " + std::to_string(out.mesh_scale.y()) + " " + std::to_string(out.mesh_scale.z()) +
                              ": expected finite, non-zero factors");
-        const Resolved r = Resolve(out.mesh_uri, base_dir_, options_, allowed_);
+        const Resolved r = Resolve(out.mesh_uri, base_dir_, options_, allowed_, &packages_);
         if (r.path.empty()) {
           // Physics needs collision geometry; a visual is only drawn.
           if (collision || r.fatal) throw RobotError(where + ": mesh " + r.error);
@@ -789,6 +800,7 @@ class Builder {
   const UrdfOptions& options_;
   std::vector<std::string> allowed_;
   std::map<std::string, std::shared_ptr<const TriangleMesh>> cache_;
+  PackageCache packages_;
   std::vector<std::string> warnings_;
 };
 

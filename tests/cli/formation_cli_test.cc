@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "../robots/test_urdfs.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -194,3 +196,116 @@ TEST_F(FormationCli, TheWorldFilesRenderSettingsApplyUnderTheFlags) {
 }
 
 }  // namespace
+
+namespace {
+
+namespace t = formation::testing;
+
+// A world with one robot from `urdf` (a file beside it), on Bullet.
+std::string BulletWorld(const std::string& urdf, const std::string& robot_keys = "") {
+  return "engine: bullet\nduration: 0.2\nrobots:\n  - name: r\n    urdf: " + urdf + "\n    pose: [0, 0, 0]\n" +
+         robot_keys;
+}
+
+std::string WheelsAnd(const std::string& more) {
+  return t::Robot("r", t::Wheel("left", 0, 0.1, 0.04) + t::Wheel("right", 0, -0.1, 0.04, -1) + t::BallCaster(-0.08) +
+                           "\n" + more);
+}
+
+// Broken descriptions `run` rejects: `check` rejects every one first, with
+// the same one line (file, line, key where one applies, what to do), and
+// without writing anything.
+TEST_F(FormationCli, CheckLoadsEveryRobotSoWhatRunRejectsCheckRejects) {
+  std::ofstream(dir_ / "deep.urdf") << "<robot name=\"d\">" + std::string(5000, ' ') + [] {
+    std::string s;
+    for (int i = 0; i < 5000; ++i) s += "<x>";
+    return s;
+  }() << "</robot>";
+  std::ofstream(dir_ / "r.urdf.xacro") << "<robot name=\"x\"/>";
+  struct Case {
+    const char* name;
+    std::string urdf;          // written to DIR/NAME.urdf unless empty
+    std::string robot_keys;    // under the robot
+    std::string expected;      // in the message
+  };
+  const std::vector<Case> cases = {
+      {"no_effort", t::Robot("e", t::Wheel("left", 0, 0.1, 0.04, 1, "") + t::Wheel("right", 0, -0.1, 0.04, -1, "")), "",
+       "joint 'left_joint': wheel joint has no effort limit (<limit effort=...>): set robots[0].drive.wheel_effort in "},
+      {"missing_collision_mesh",
+       WheelsAnd("<link name=\"shell\">" + t::Inertial(0.1) +
+                 "<collision><geometry><mesh filename=\"meshes/shell.stl\"/></geometry></collision></link>"
+                 "<joint name=\"s\" type=\"fixed\"><parent link=\"base\"/><child link=\"shell\"/></joint>"),
+       "", "link 'shell': collision: mesh 'meshes/shell.stl' not found"},
+      {"no_radius",
+       t::Robot("c", "<link name=\"left_link\">" + t::Inertial(0.05) +
+                         "<collision><geometry><cylinder length=\"0.02\"/></geometry></collision></link>"
+                         "<joint name=\"left_joint\" type=\"continuous\"><parent link=\"base\"/>"
+                         "<child link=\"left_link\"/><origin xyz=\"0 0.1 0.04\"/><axis xyz=\"0 1 0\"/></joint>" +
+                         t::Wheel("right", 0, -0.1, 0.04, -1)),
+       "", "link 'left_link': not a valid URDF: urdfdom: Cylinder shape must have both length and radius attributes"},
+      {"cycle",
+       WheelsAnd("<link name=\"a\"/><link name=\"b\"/><joint name=\"ab\" type=\"fixed\"><parent link=\"a\"/>"
+                 "<child link=\"b\"/></joint><joint name=\"ba\" type=\"fixed\"><parent link=\"b\"/>"
+                 "<child link=\"a\"/></joint>"),
+       "", "the joints form a cycle ("},
+      {"outside",
+       WheelsAnd("<link name=\"shell\">" + t::Inertial(0.1) +
+                 "<visual><geometry><mesh filename=\"/etc/passwd\"/></geometry></visual></link>"
+                 "<joint name=\"s\" type=\"fixed\"><parent link=\"base\"/><child link=\"shell\"/></joint>"),
+       "", "link 'shell': visual: mesh '/etc/passwd' is /etc/passwd, outside the folders a URDF may read from"},
+      {"massless_swivel",
+       WheelsAnd("<link name=\"fork\"/><joint name=\"swivel\" type=\"continuous\"><parent link=\"base\"/>"
+                 "<child link=\"fork\"/><axis xyz=\"0 0 1\"/></joint>"),
+       "", "link 'fork': moves on joint 'swivel'"},
+      {"unknown_package",
+       WheelsAnd("<link name=\"shell\">" + t::Inertial(0.1) +
+                 "<collision><geometry><mesh filename=\"package://acme_description/m.stl\"/></geometry></collision>"
+                 "</link><joint name=\"s\" type=\"fixed\"><parent link=\"base\"/><child link=\"shell\"/></joint>"),
+       "", "package 'acme_description' not found"},
+      {"bad_wheel_name", WheelsAnd(""), "    drive: {left_wheels: [left_joint], right_wheels: [rigth_joint]}\n",
+       "robots[0].drive.right_wheels: no joint named 'rigth_joint'"},
+      {"deep", "", "", "deep.urdf:1: elements nested more than 64 deep"},
+      {"xacro", "", "", "r.urdf.xacro: this is a xacro file: expand it first with `xacro"},
+      {"typo", "", "", "robots[0].urdf: no shipped robot 'turtlebot3_wafle_pi' (did you mean 'turtlebot3_waffle_pi'?)"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::string urdf = std::string(c.name) + ".urdf";
+    if (!c.urdf.empty()) std::ofstream(dir_ / urdf) << c.urdf;
+    if (std::string(c.name) == "deep") urdf = "deep.urdf";
+    if (std::string(c.name) == "xacro") urdf = "r.urdf.xacro";
+    if (std::string(c.name) == "typo") urdf = "turtlebot3_wafle_pi";
+    const fs::path world = dir_ / (std::string(c.name) + ".yaml");
+    std::ofstream(world) << BulletWorld(urdf, c.robot_keys);
+    const Result check = RunCli("check " + world.string());
+    EXPECT_NE(check.exit_code, 0) << check.output;
+    EXPECT_EQ(std::count(check.output.begin(), check.output.end(), '\n'), 1) << check.output;
+    EXPECT_NE(check.output.find(c.expected), std::string::npos) << check.output;
+    const fs::path out = dir_ / (std::string(c.name) + "_out");
+    const Result run = RunCli("run " + world.string() + " --quiet --out " + out.string());
+    EXPECT_NE(run.exit_code, 0);
+    EXPECT_EQ(run.output, check.output);
+    EXPECT_FALSE(fs::exists(out / "log.csv"));
+  }
+}
+
+TEST_F(FormationCli, CheckWarnsOfAMissingVisualMeshAndPasses) {
+  std::ofstream(dir_ / "r.urdf") << WheelsAnd("<link name=\"shell\">" + t::Inertial(0.1) +
+                                              "<visual><geometry><mesh filename=\"meshes/shell.dae\"/></geometry>"
+                                              "</visual></link><joint name=\"s\" type=\"fixed\"><parent "
+                                              "link=\"base\"/><child link=\"shell\"/></joint>");
+  std::ofstream(dir_ / "w.yaml") << BulletWorld("r.urdf");
+  const Result check = RunCli("check " + (dir_ / "w.yaml").string());
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  EXPECT_NE(check.output.find("formation: warning: " + (dir_ / "r.urdf").string() +
+                              ":5: link 'shell': visual: mesh 'meshes/shell.dae' not found"),
+            std::string::npos)
+      << check.output;
+  EXPECT_NE(check.output.find("w.yaml: ok (1 robots"), std::string::npos) << check.output;
+  const Result run = RunCli("run " + (dir_ / "w.yaml").string() + " --quiet --out " + (dir_ / "out").string());
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "log.csv"));
+}
+
+}  // namespace
+

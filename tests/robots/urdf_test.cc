@@ -284,7 +284,7 @@ TEST(ResolveResource, PathsOutsideTheAllowedFoldersAreErrorsNamingThem) {
   const std::string urdf_dir = (dir.path() / "pkg" / "urdf").string();
   UrdfOptions o;
   o.use_shipped_packages = false;
-  for (const std::string uri : {std::string("/etc/passwd"), std::string("file:///etc/shadow"),
+  for (const std::string& uri : {std::string("/etc/passwd"), std::string("file:///etc/shadow"),
                                 std::string("../../../../../../../../etc/passwd"), "file://" + outside,
                                 std::string("package://pkg/../../elsewhere/secret.stl")}) {
     const std::string msg = ErrorOf([&] { ResolveResource(uri, urdf_dir, o); });

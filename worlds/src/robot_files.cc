@@ -20,6 +20,16 @@ std::string Resolve(const WorldSpec& world, const std::string& path) {
   return (fs::path(world.source).parent_path() / p).lexically_normal().string();
 }
 
+// "file:line" (just "file" without a line).
+std::string At(const std::string& file, int line) {
+  std::string s = file;
+  if (line > 0) {
+    s += ':';
+    s += std::to_string(line);
+  }
+  return s;
+}
+
 std::size_t EditDistance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -63,8 +73,7 @@ UrdfOptions WorldUrdfOptions(const WorldSpec& world) {
 std::string WorldUrdfPath(const WorldSpec& world, std::size_t index) {
   const RobotSpec& r = world.robots.at(index);
   const std::string value = r.physical ? r.physical->urdf : "";
-  const std::string where = world.source + (r.line > 0 ? ":" + std::to_string(r.line) : "") + ": robots[" +
-                            std::to_string(index) + "].urdf: ";
+  const std::string where = At(world.source, r.line) + ": robots[" + std::to_string(index) + "].urdf: ";
   const std::string path = Resolve(world, value);
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
@@ -106,7 +115,7 @@ DriveOverrides WorldDriveOverrides(const WorldSpec& world, std::size_t index, Dr
   base.key_location = w.key_location;
   if (base.key_location.empty()) {
     base.key_prefix = "robots[" + std::to_string(index) + "].drive.";
-    base.key_location = world.source + (r.line > 0 ? ":" + std::to_string(r.line) : "");
+    base.key_location = At(world.source, r.line);
   }
   return base;
 }
