@@ -28,5 +28,13 @@ TEST(Shipped, TurtleBot3OverridesSupplyTheMissingTorque) {
   EXPECT_TRUE(o.left_wheels.empty());  // the wheels are detected
 }
 
+TEST(Shipped, RobotsAreFoundByTheNamesWorldFilesUse) {
+  EXPECT_EQ(FindShippedRobot("turtlebot3_burger"), TurtleBot3Model::kBurger);
+  EXPECT_EQ(FindShippedRobot("turtlebot3_waffle_pi"), TurtleBot3Model::kWafflePi);
+  EXPECT_FALSE(FindShippedRobot("turtlebot3_burgr"));
+  EXPECT_FALSE(FindShippedRobot("robots/turtlebot3/urdf/turtlebot3_burger.urdf"));  // a path is a path
+  EXPECT_EQ(ShippedRobotNames(), "turtlebot3_burger, turtlebot3_waffle_pi");
+}
+
 }  // namespace
 }  // namespace formation
