@@ -1,6 +1,6 @@
 // formation: the testbed's command line.
-//   formation run WORLD --out DIR [--seed N] [--duration S]
-//   formation check WORLD
+//   formation run WORLD --out DIR [--seed N] [--duration S] [--allow-large]
+//   formation check WORLD [--allow-large]
 //   formation reproduce [--out DIR] [--report FILE]
 //   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
 //   formation render DIR (see cli/render_command.h)
@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <optional>
 
 #include "formation/worlds/bullet_world.h"
@@ -19,14 +20,19 @@
 
 namespace {
 
+// A run beyond the large-run limit, allowed by --allow-large: say how large.
+void NoteLargeRun(const std::string& world_path, const formation::WorldSpec& world) {
+  if (formation::RunSteps(world) > formation::kLargeRunSteps)
+    std::fprintf(stderr, "formation: note: %s: a large run (--allow-large): %s\n", world_path.c_str(),
+                 formation::WorkText(world).c_str());
+}
+
 int RunCommand(const std::string& world_path, const std::string& out_dir, std::optional<std::uint64_t> seed,
-               std::optional<double> duration, bool quiet, bool render) {
-  formation::WorldSpec world = formation::LoadWorldFile(world_path);
+               std::optional<double> duration, bool quiet, bool render, const formation::LoadOptions& load) {
+  formation::WorldSpec world = formation::LoadWorldFile(world_path, load);
   if (seed) world.seed = *seed;
-  if (duration) {
-    if (!(*duration > 0.0)) throw formation::WorldError("--duration: expected a value > 0");
-    world.duration = *duration;
-  }
+  if (duration) formation::SetDuration(world, *duration, load);
+  NoteLargeRun(world_path, world);
   formation::RunOptions options;
   options.out_dir = out_dir;
   options.progress = !quiet;
@@ -69,6 +75,10 @@ int main(int argc, char** argv) {
   run->add_option("--seed", seed, "Override the world's random seed");
   run->add_option("--duration", duration, "Override the world's duration, s");
   run->add_flag("--quiet,-q", quiet, "No progress line or summary on the terminal");
+  formation::LoadOptions load;
+  const std::string allow_large_help = "Accept a run of more than " + std::to_string(formation::kLargeRunSteps) +
+                                       " engine steps (the work is printed)";
+  run->add_flag("--allow-large", load.allow_large, allow_large_help);
   bool render_after = false;
   run->add_flag("--render", render_after,
                 "Also write snapshots, video.mp4 and plots/ (as `formation render DIR` with its defaults)");
@@ -82,6 +92,7 @@ int main(int argc, char** argv) {
   std::string check_path;
   CLI::App* check = app.add_subcommand("check", "Validate a world file and exit");
   check->add_option("world", check_path, "World file (YAML)")->required();
+  check->add_flag("--allow-large", load.allow_large, allow_large_help);
 
   formation::ReproductionOptions repro;
   CLI::App* reproduce = app.add_subcommand(
@@ -96,7 +107,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet, render_after);
+    if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet, render_after, load);
     if (*render) return formation::RenderCommand(render_dir, render_options);
     if (*sweep) return formation::SweepCommand(sweep_options);
     if (*reproduce) {
@@ -106,11 +117,17 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*check) {
-      const formation::WorldSpec world = formation::LoadWorldFile(check_path);
-      std::printf("%s: ok (%zu robots, %zu formation links)\n", check_path.c_str(), world.robots.size(),
-                  world.links.size());
+      const formation::WorldSpec world = formation::LoadWorldFile(check_path, load);
+      std::printf("%s: ok (%zu robots, %zu formation links; %s)\n", check_path.c_str(), world.robots.size(),
+                  world.links.size(), formation::WorkText(world).c_str());
+      NoteLargeRun(check_path, world);
       return 0;
     }
+  } catch (const std::bad_alloc&) {
+    // Every size a file gives is checked before it is allocated; should one still be too large:
+    std::fprintf(stderr, "formation: error: out of memory: the input asks for more memory than this machine has "
+                         "(a world, sweep or log too large to hold)\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "formation: error: %s\n", e.what());
     return 1;

@@ -19,6 +19,7 @@
 #include "formation/render/render_error.h"
 #include "formation/render/robot_visuals.h"
 #include "formation/render/run_log.h"
+#include "formation/worlds/input.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
@@ -28,10 +29,10 @@ namespace fs = std::filesystem;
 
 // The world file that summary.json says the run came from ("" if none).
 std::string SummaryWorld(const fs::path& dir) {
-  std::ifstream in(dir / "summary.json");
-  if (!in) return "";
+  const std::optional<std::string> text = TryReadInputFile((dir / "summary.json").string(), kMaxInputFileBytes, nullptr);
+  if (!text) return "";
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json j = nlohmann::json::parse(*text);
     if (j.contains("world") && j["world"].is_string()) return j["world"].get<std::string>();
   } catch (const std::exception&) {
   }
@@ -98,7 +99,7 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
       world_path = summary_world;
     std::optional<WorldSpec> world;
     if (!world_path.empty()) {
-      world = LoadWorldFile(world_path);
+      world = LoadWorldFile(world_path, LoadOptions{.allow_large = true});  // the run is done: its length is no work here
       options = WithWorldSettings(options, world->render);
     } else {
       std::fprintf(stderr,

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <new>
 
 #include "formation/sweeps/slurm.h"
 #include "formation/sweeps/sweep_file.h"
@@ -106,7 +107,10 @@ int EmitSlurm(const SweepSpec& sweep, const SweepCommandOptions& o) {
 
 int Run(const SweepCommandOptions& o) {
   if (o.sweep_file.empty()) throw WorldError("name a sweep file (or --merge DIR... --out DIR)");
-  const SweepSpec sweep = LoadSweepFile(o.sweep_file);
+  const SweepSpec sweep = LoadSweepFile(o.sweep_file, LoadOptions{o.allow_large});
+  if (sweep.num_runs() > kLargeSweepRuns)
+    std::fprintf(stderr, "formation sweep: note: %s: a large sweep (--allow-large): %s\n", o.sweep_file.c_str(),
+                 WorkText(sweep).c_str());
   if (o.dry_run) {
     std::printf("%s: ok: %zu points x %d repetitions = %zu runs on %s (%s sampling)\n", o.sweep_file.c_str(),
                 sweep.points.size(), sweep.repetitions, sweep.num_runs(), sweep.base.c_str(), sweep.sampling.c_str());
@@ -170,6 +174,9 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions& o) {
   sweep->add_flag("--keep-logs", o.keep_logs, "Also write each run's log.csv, summary.json and world.yaml");
   sweep->add_flag("--quiet,-q", o.quiet, "No progress bar or closing line");
   sweep->add_flag("--dry-run", o.dry_run, "Validate the sweep file, print its points and exit");
+  sweep->add_flag("--allow-large", o.allow_large,
+                  "Accept more than " + std::to_string(kLargeSweepRuns) + " runs, or runs of more than " +
+                      std::to_string(kLargeRunSteps) + " engine steps (the work is printed)");
   sweep->add_option("--merge", o.merge, "Join these sweep folders (shards) into --out")->expected(1, -1);
   sweep->add_flag("--emit-slurm", o.emit_slurm, "Write DIR/sweep.sbatch (a job array, one shard per task) and DIR/merge.sbatch");
   sweep->add_option("--cpus-per-task", o.cpus_per_task, "With --emit-slurm: CPUs per array task")->capture_default_str();
@@ -185,6 +192,9 @@ int SweepCommand(const SweepCommandOptions& options) {
       return Merge(options);
     }
     return Run(options);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "formation: error: out of memory: the sweep asks for more memory than this machine has\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "formation: error: %s\n", e.what());
     return 1;

@@ -2,7 +2,7 @@
 // run in parallel, resumable, in Slurm shards if asked (docs/sweeps.md).
 //   formation sweep SWEEP --out DIR [--jobs N] [--shard I --shards N] [--keep-logs] [--quiet]
 //   formation sweep SWEEP --out DIR --emit-slurm [--shards N] [--cpus-per-task C] [--time T] [--partition P]
-//   formation sweep SWEEP --dry-run
+//   formation sweep SWEEP --dry-run [--allow-large]
 //   formation sweep --merge DIR1 DIR2 ... --out DIR
 //
 // Wiring (cli/formation_main.cc):
@@ -27,6 +27,7 @@ struct SweepCommandOptions {
   bool keep_logs = false;
   bool quiet = false;
   bool dry_run = false;
+  bool allow_large = false;  // more than kLargeSweepRuns runs, or large runs
   std::vector<std::string> merge;
   bool emit_slurm = false;
   int cpus_per_task = 2;

@@ -6,6 +6,8 @@ set -euo pipefail
 PACKAGES=(
   cmake g++ make pkg-config
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  # number expressions in world files (pi, + - * / ^)
+  libmuparser-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libbullet-dev liburdfdom-dev libtinyxml-dev libconsole-bridge-dev libassimp-dev
   # render/: OSMesa (loaded at run time), GL headers, PNG, text, mesh simplification, video, plots

@@ -1,4 +1,6 @@
+find_package(muparser REQUIRED)
 add_library(formation_worlds
+  src/input.cc
   src/reproduction.cc
   src/run.cc
   src/run_outputs.cc
@@ -12,7 +14,7 @@ target_include_directories(formation_worlds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(formation_worlds
   PUBLIC formation::engine formation::controllers nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp)
+  PRIVATE yaml-cpp muparser::muparser)
 target_link_libraries(formation_worlds PUBLIC formation::robots)
 
 # engine: bullet for world files; links Bullet (through formation::engine_bullet).

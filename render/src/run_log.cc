@@ -1,12 +1,12 @@
 #include "formation/render/run_log.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <limits>
-#include <sstream>
 
 #include "formation/render/render_error.h"
+#include "formation/worlds/input.h"
 
 namespace formation::render {
 namespace {
@@ -48,6 +48,7 @@ const std::vector<double>& RunLog::Numbers(std::string_view name) const {
 RunLog ParseRunLog(std::string_view text, const std::string& source) {
   RunLog log;
   log.source = source;
+  const std::size_t lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
   std::vector<std::string_view> cells;
   std::size_t pos = 0;
   int line_no = 0;
@@ -63,11 +64,25 @@ RunLog ParseRunLog(std::string_view text, const std::string& source) {
     SplitLine(line, cells);
     const std::string where = source + ":" + std::to_string(line_no) + ": ";
     if (header) {
+      // What the columns will hold, checked before any is allocated.
+      if (cells.size() > kMaxLogColumns)
+        throw RenderError(where + std::to_string(cells.size()) + " columns, more than the limit of " +
+                          std::to_string(kMaxLogColumns));
+      double row_bytes = 0.0;
       for (std::string_view c : cells) {
         RunLog::Column col;
         col.name = std::string(c);
         col.is_text = EndsWith(c, ".status") || EndsWith(c, ".mode");
+        row_bytes += sizeof(double) + (col.is_text ? sizeof(std::string) : 0);
         log.columns.push_back(std::move(col));
+      }
+      if (row_bytes * static_cast<double>(lines) > static_cast<double>(kMaxLogMemoryBytes))
+        throw RenderError(source + ": " + std::to_string(lines) + " rows of " + std::to_string(cells.size()) +
+                          " columns would take more than " + std::to_string(kMaxLogMemoryBytes >> 30) +
+                          " GiB to hold");
+      for (RunLog::Column& col : log.columns) {
+        col.numbers.reserve(lines);
+        if (col.is_text) col.text.reserve(lines);
       }
       if (log.Find("t") != 0) throw RenderError(where + "expected a header starting with the time column t");
       header = false;
@@ -102,11 +117,10 @@ RunLog ParseRunLog(std::string_view text, const std::string& source) {
 }
 
 RunLog ReadRunLog(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RenderError(path + ": cannot open the log");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return ParseRunLog(buffer.str(), path);
+  std::string why;
+  const std::optional<std::string> text = TryReadInputFile(path, kMaxLogBytes, &why);
+  if (!text) throw RenderError(path + ": cannot open the log (" + why + ")");
+  return ParseRunLog(*text, path);
 }
 
 }  // namespace formation::render

@@ -4,11 +4,14 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <optional>
 #include <set>
 #include <stdexcept>
 
+#include "formation/core/format.h"
+#include "formation/worlds/input.h"
 #include "formation/worlds/world_file.h"
 #include "internal/files.h"
 
@@ -18,6 +21,20 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::size_t kMaxPoints = 100000;
+// Above this many runs a sweep is large (LoadOptions::allow_large); above
+// kMaxRuns it is an error whatever the options.
+constexpr std::size_t kMaxRuns = 10'000'000;
+// The expanded points' world documents together: at most 1 GiB.
+constexpr std::size_t kMaxExpandedPointBytes = std::size_t{1} << 30;
+
+// The valid ranges of the sweep file's own numbers (docs/sweeps.md).
+const IntRange kRepetitions{1, 100000};
+const IntRange kSamples{1, static_cast<std::int64_t>(kMaxPoints)};
+const IntRange kSteps{1, static_cast<std::int64_t>(kMaxPoints)};
+const Range kAxisNumber{-1e15, 1e15};
+const Range kAfter{0.0, 1e6};      // s
+const Range kBound{1e-12, 1e12};   // band bounds, max_error
+const Range kSeparation{0.0, 1e6};  // m
 
 // Results' own columns, which an axis cannot be named.
 const std::set<std::string> kReservedNames = {
@@ -30,13 +47,6 @@ std::string NumberText(double v) {
   char buffer[32];
   auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
   return std::string(buffer, ec == std::errc() ? end : buffer);
-}
-
-std::optional<double> ParsePlainNumber(const std::string& s) {
-  double value = 0.0;
-  auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-  if (s.empty() || ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(value)) return std::nullopt;
-  return value;
 }
 
 // A strict reader over a map of the sweep file, as the world parser's: every
@@ -72,26 +82,30 @@ class Reader {
     if (!v) FailAt(node_.line, key, "missing required key");
     return *v;
   }
-  double ToNumber(const DocNode& v, const std::string& key) const {
+  double ToNumber(const DocNode& v, const std::string& key, const Range& range) const {
     if (v.kind != DocNode::Kind::kScalar) FailAt(v.line, key, "expected a number");
-    auto number = ParsePlainNumber(v.scalar);
-    if (!number) FailAt(v.line, key, "expected a number, got '" + v.scalar + "'");
+    std::string why;
+    auto number = ParseNumberText(v.scalar, &why);
+    if (!number) FailAt(v.line, key, "expected a number, got '" + Excerpt(v.scalar) + "': " + why);
+    if (!std::isfinite(*number)) FailAt(v.line, key, "expected a finite number, got '" + Excerpt(v.scalar) + "'");
+    if (!range.Contains(*number))
+      FailAt(v.line, key, "expected a value in " + range.Text() + ", got " + FormatNumber(*number));
     return *number;
   }
-  double Number(const std::string& key) { return ToNumber(Required(key), key); }
-  double Number(const std::string& key, double fallback) {
+  double Number(const std::string& key, const Range& range) { return ToNumber(Required(key), key, range); }
+  double Number(const std::string& key, double fallback, const Range& range) {
     const DocNode* v = Get(key);
-    return v ? ToNumber(*v, key) : fallback;
+    return v ? ToNumber(*v, key, range) : fallback;
   }
-  long long Integer(const std::string& key, long long fallback, long long min) {
+  // std::nullopt when absent.
+  std::optional<std::int64_t> Integer(const std::string& key, const IntRange& range) {
     const DocNode* v = Get(key);
-    if (!v) return fallback;
-    long long result = 0;
-    const std::string& s = v->scalar;
-    auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), result);
-    if (v->kind != DocNode::Kind::kScalar || s.empty() || ec != std::errc() || ptr != s.data() + s.size())
-      FailAt(v->line, key, "expected a whole number, got '" + ToFlowYaml(*v) + "'");
-    if (result < min) FailAt(v->line, key, "expected a whole number >= " + std::to_string(min) + ", got " + s);
+    if (!v) return std::nullopt;
+    if (v->kind != DocNode::Kind::kScalar)
+      FailAt(v->line, key, "expected a whole number in " + range.Text() + ", got '" + Excerpt(ToFlowYaml(*v)) + "'");
+    std::string why;
+    const auto result = ParseIntegerText(v->scalar, range, &why);
+    if (!result) FailAt(v->line, key, why);
     return result;
   }
   std::uint64_t Unsigned(const std::string& key, std::uint64_t fallback) {
@@ -101,7 +115,7 @@ class Reader {
     const std::string& s = v->scalar;
     auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), result);
     if (v->kind != DocNode::Kind::kScalar || s.empty() || ec != std::errc() || ptr != s.data() + s.size())
-      FailAt(v->line, key, "expected a non-negative integer, got '" + ToFlowYaml(*v) + "'");
+      FailAt(v->line, key, "expected a whole number in [0, 18446744073709551615], got '" + Excerpt(ToFlowYaml(*v)) + "'");
     return result;
   }
   std::string String(const std::string& key) {
@@ -137,11 +151,11 @@ struct Override {
 // The base document with the overrides applied, parsed by the world parser.
 // SetPath errors come out as std::invalid_argument, parser errors as WorldError.
 WorldSpec BuildWorld(const DocNode& base, const std::vector<Override>& overrides, const std::string& base_path,
-                     std::string* canonical) {
+                     std::string* canonical, const LoadOptions& options) {
   DocNode doc = base;
   for (const Override& o : overrides) SetPath(doc, *o.path, *o.value);
   if (canonical) *canonical = ToFlowYaml(doc);
-  return ParseWorld(ToLinePreservingYaml(doc), base_path);
+  return ParseWorld(ToLinePreservingYaml(doc), base_path, options);
 }
 
 std::string PointText(const SweepSpec& sweep, std::size_t p, const std::vector<std::string>& labels) {
@@ -195,24 +209,27 @@ SweepAxis ReadAxis(Reader& r, bool random) {
     axis.values = values->items;
   } else {
     Reader rr(*range, r.file(), r.Key("range"));
-    axis.from = rr.Number("from");
-    axis.to = rr.Number("to");
-    const long long steps = rr.Integer("steps", -1, -1);
+    axis.from = rr.Number("from", kAxisNumber);
+    axis.to = rr.Number("to", kAxisNumber);
+    const std::optional<std::int64_t> given_steps =
+        rr.Integer("steps", IntRange{std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max()});
     rr.Finish();
+    if (given_steps && *given_steps < kSteps.lo)
+      r.FailAt(range->line, "range", "empty range (steps: " + std::to_string(*given_steps) + "); give steps >= 1");
+    if (given_steps && *given_steps > kSteps.hi)
+      r.FailAt(range->line, "range", "too many steps (" + std::to_string(*given_steps) + "); at most " +
+                                         std::to_string(kSteps.hi));
+    const std::int64_t steps = given_steps.value_or(-1);
     if (axis.from > axis.to)
       r.FailAt(range->line, "range", "empty range (from " + NumberText(axis.from) + " > to " + NumberText(axis.to) + ")");
     if (steps == -1 && !random)
       r.FailAt(range->line, "range", "missing steps (a grid needs steps >= 1; only random sampling draws from [from, to])");
-    if (steps != -1 && steps < 1)
-      r.FailAt(range->line, "range", "empty range (steps: " + std::to_string(steps) + "); give steps >= 1");
-    if (steps > static_cast<long long>(kMaxPoints))
-      r.FailAt(range->line, "range", "too many steps (" + std::to_string(steps) + ")");
     if (steps == -1) {
       axis.continuous = true;
       axis.values = {DocNode::Scalar(NumberText(axis.from), range->line),
                      DocNode::Scalar(NumberText(axis.to), range->line)};  // checked, never a grid
     } else {
-      for (long long i = 0; i < steps; ++i) {
+      for (std::int64_t i = 0; i < steps; ++i) {
         const double v = steps == 1 ? axis.from
                          : i == steps - 1
                              ? axis.to
@@ -246,23 +263,18 @@ SweepAxis ReadAxis(Reader& r, bool random) {
 
 SweepCriteria ReadCriteria(Reader& r) {
   SweepCriteria c;
-  c.after = r.Number("after", 0.0);
-  if (c.after < 0.0) r.FailAt(r.KeyLine("after"), "after", "expected a time >= 0 s");
+  c.after = r.Number("after", 0.0, kAfter);
   if (const DocNode* band = r.Get("band")) {
     Reader b(*band, r.file(), r.Key("band"));
     for (const DocEntry& e : band->entries) {
       if (!kErrorNames.count(e.key))
         b.FailAt(e.key_line, e.key, "unknown error name (known: l, psi, l13, l23)");
-      const double bound = b.Number(e.key);
-      if (!(bound > 0.0)) b.FailAt(e.value.line, e.key, "expected a bound > 0");
-      c.band[e.key] = bound;
+      c.band[e.key] = b.Number(e.key, kBound);
     }
     if (c.band.empty()) b.FailAt(band->line, "", "name at least one error (l, psi, l13, l23)");
   }
-  c.max_error = r.Number("max_error", c.max_error);
-  if (!(c.max_error > 0.0)) r.FailAt(r.KeyLine("max_error"), "max_error", "expected a value > 0");
-  c.min_separation = r.Number("min_separation", 0.0);
-  if (c.min_separation < 0.0) r.FailAt(r.KeyLine("min_separation"), "min_separation", "expected a distance >= 0 m");
+  c.max_error = r.Number("max_error", c.max_error, kBound);
+  c.min_separation = r.Number("min_separation", 0.0, kSeparation);
   r.Finish();
   return c;
 }
@@ -303,13 +315,20 @@ SweepRunKey RunKeyOf(const SweepSpec& sweep, std::size_t id) {
   return key;
 }
 
-SweepSpec LoadSweepFile(const std::string& path) {
-  const std::optional<std::string> text = internal::ReadFile(path);
-  if (!text) throw WorldError(path + ": cannot open the sweep file");
-  return ParseSweep(*text, path);
+SweepSpec LoadSweepFile(const std::string& path, const LoadOptions& options) {
+  return ParseSweep(ReadInputFile(path, "sweep file"), path, options);
 }
 
-SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_name) {
+std::string WorkText(const SweepSpec& sweep) {
+  double steps = 0.0;
+  for (const SweepPoint& point : sweep.points) steps += static_cast<double>(RunSteps(point.world));
+  steps *= sweep.repetitions;
+  return std::to_string(sweep.points.size()) + " points x " + std::to_string(sweep.repetitions) +
+         " repetitions = " + std::to_string(sweep.num_runs()) + " runs, " + FormatNumber(steps) +
+         " engine steps in all";
+}
+
+SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_name, const LoadOptions& options) {
   const DocNode root = ParseDocument(yaml_text, source_name);
   if (root.kind == DocNode::Kind::kNull) throw WorldError(source_name + ": the sweep file is empty");
   Reader r(root, source_name, "");
@@ -324,21 +343,20 @@ SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_nam
   if (base_path.is_relative()) base_path = fs::path(source_name).parent_path() / base_path;
   sweep.base = base_path.lexically_normal().string();
   const int base_line = r.KeyLine("base");
-  const std::optional<std::string> base_text = internal::ReadFile(sweep.base);
-  if (!base_text) r.FailAt(base_line, "base", "cannot open the world file '" + sweep.base + "'");
+  std::string why;
+  const std::optional<std::string> base_text = TryReadInputFile(sweep.base, kMaxInputFileBytes, &why);
+  if (!base_text) r.FailAt(base_line, "base", "cannot open the world file '" + sweep.base + "' (" + why + ")");
   const DocNode base_doc = ParseDocument(*base_text, sweep.base);
 
   sweep.seed = r.Unsigned("seed", 1);
-  sweep.repetitions = static_cast<int>(r.Integer("repetitions", 1, 1));
+  sweep.repetitions = static_cast<int>(r.Integer("repetitions", kRepetitions).value_or(1));
   sweep.sampling = r.String("sampling", "grid");
   if (sweep.sampling != "grid" && sweep.sampling != "random")
     r.FailAt(r.KeyLine("sampling"), "sampling", "unknown sampling '" + sweep.sampling + "' (known: grid, random)");
   const bool random = sweep.sampling == "random";
-  const long long samples = r.Integer("samples", -1, 1);
+  const std::int64_t samples = r.Integer("samples", kSamples).value_or(-1);
   if (random && samples == -1) r.FailAt(r.line(), "samples", "random sampling needs samples: N (points to draw)");
   if (!random && samples != -1) r.FailAt(r.KeyLine("samples"), "samples", "only with sampling: random");
-  if (samples > static_cast<long long>(kMaxPoints))
-    r.FailAt(r.KeyLine("samples"), "samples", "at most " + std::to_string(kMaxPoints) + " points");
 
   // Fixed overrides, each checked on its own, then together.
   std::vector<DocPath> set_paths;
@@ -358,7 +376,7 @@ SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_nam
   for (std::size_t i = 0; i < set_paths.size(); ++i) {
     fixed.push_back({&set_paths[i], &set_entries[i]->value});
     try {
-      BuildWorld(base_doc, {fixed.back()}, sweep.base, nullptr);
+      BuildWorld(base_doc, {fixed.back()}, sweep.base, nullptr, options);
     } catch (const std::invalid_argument& e) {
       r.FailAt(set_entries[i]->key_line, "set." + set_entries[i]->key, std::string("unknown key: ") + e.what());
     } catch (const WorldError& e) {
@@ -366,20 +384,20 @@ SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_nam
     }
   }
   try {
-    BuildWorld(base_doc, fixed, sweep.base, nullptr);
+    BuildWorld(base_doc, fixed, sweep.base, nullptr, options);
   } catch (const WorldError& e) {
     r.FailAt(fixed.empty() ? base_line : r.KeyLine("set"), fixed.empty() ? "base" : "set", e.what());
   }
   DocNode fixed_doc = base_doc;
   for (const Override& o : fixed) SetPath(fixed_doc, *o.path, *o.value);
 
-  // Axes: each path must select something; each value must make a valid world.
-  if (const DocNode* axes = r.Get("axes")) {
+  // Axes: each path must select something.
+  const DocNode* axes = r.Get("axes");
+  if (axes) {
     if (axes->kind != DocNode::Kind::kList) r.FailAt(axes->line, "axes", "expected a list of axes");
     std::set<std::string> names;
     for (std::size_t a = 0; a < axes->items.size(); ++a) {
-      const std::string key = "axes[" + std::to_string(a) + "]";
-      Reader ar(axes->items[a], source_name, key);
+      Reader ar(axes->items[a], source_name, "axes[" + std::to_string(a) + "]");
       SweepAxis axis = ReadAxis(ar, random);
       if (!names.insert(axis.name).second)
         ar.FailAt(ar.KeyLine("name"), "name", "two axes are named '" + axis.name + "'");
@@ -393,34 +411,12 @@ SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_nam
                     std::string("unknown axis: ") + e.what());
         }
       }
-      for (std::size_t j = 0; j < axis.values.size(); ++j) {
-        std::vector<Override> overrides = fixed;
-        for (const DocPath& p : axis.paths) overrides.push_back({&p, &axis.values[j]});
-        try {
-          BuildWorld(base_doc, overrides, sweep.base, nullptr);
-        } catch (const std::invalid_argument& e) {  // one of the axis's paths undoes another
-          ar.FailAt(ar.KeyLine("path"), "path", std::string("unknown axis: ") + e.what());
-        } catch (const WorldError& e) {
-          const std::string which = axis.continuous ? (j == 0 ? ".range.from" : ".range.to")
-                                                    : ".values[" + std::to_string(j) + "]";
-          throw WorldError(source_name + ":" + std::to_string(axis.values[j].line) + ": " + key + which + " (" +
-                           axis.name + " = " + axis.labels[j] + "): " + e.what());
-        }
-      }
       sweep.axes.push_back(std::move(axis));
     }
   }
   const int axes_line = r.KeyLine("axes");
 
-  int after_line = axes_line;
-  if (const DocNode* criteria = r.Get("criteria")) {
-    Reader cr(*criteria, source_name, "criteria");
-    sweep.criteria = ReadCriteria(cr);
-    after_line = cr.KeyLine("after");
-  }
-  r.Finish();
-
-  // The points.
+  // The size of the sweep, before any point is built.
   std::size_t num_points = 1;
   if (random) {
     num_points = static_cast<std::size_t>(samples);
@@ -431,6 +427,51 @@ SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_nam
         r.FailAt(axes_line, "axes", "the grid has more than " + std::to_string(kMaxPoints) + " points");
     }
   }
+  const int size_line = random ? r.KeyLine("samples") : axes_line;
+  const std::string size_key = random ? "samples" : "axes";
+  const std::size_t num_runs = num_points * static_cast<std::size_t>(sweep.repetitions);
+  const std::string runs_text = std::to_string(num_points) + " points x " + std::to_string(sweep.repetitions) +
+                                " repetitions = " + std::to_string(num_runs) + " runs";
+  if (num_runs > kMaxRuns)
+    r.FailAt(size_line, size_key, runs_text + ", more than the limit of " + std::to_string(kMaxRuns));
+  if (num_runs > kLargeSweepRuns && !options.allow_large)
+    r.FailAt(size_line, size_key, "a large sweep: " + runs_text + ", more than " + std::to_string(kLargeSweepRuns) +
+                                      "; pass --allow-large to run it anyway");
+  const std::size_t point_bytes = ToFlowYaml(fixed_doc).size();
+  if (static_cast<double>(point_bytes) * static_cast<double>(num_points) > static_cast<double>(kMaxExpandedPointBytes))
+    r.FailAt(size_line, size_key, std::to_string(num_points) + " points of a " + std::to_string(point_bytes) +
+                                      "-byte world would take more than 1 GiB to hold; use fewer points");
+
+  // Each value must make a valid world.
+  for (std::size_t a = 0; a < sweep.axes.size(); ++a) {
+    const SweepAxis& axis = sweep.axes[a];
+    const std::string key = "axes[" + std::to_string(a) + "]";
+    Reader ar(axes->items[a], source_name, key);
+    for (std::size_t j = 0; j < axis.values.size(); ++j) {
+      std::vector<Override> overrides = fixed;
+      for (const DocPath& p : axis.paths) overrides.push_back({&p, &axis.values[j]});
+      try {
+        BuildWorld(base_doc, overrides, sweep.base, nullptr, options);
+      } catch (const std::invalid_argument& e) {  // one of the axis's paths undoes another
+        ar.FailAt(ar.KeyLine("path"), "path", std::string("unknown axis: ") + e.what());
+      } catch (const WorldError& e) {
+        const std::string which = axis.continuous ? (j == 0 ? ".range.from" : ".range.to")
+                                                  : ".values[" + std::to_string(j) + "]";
+        throw WorldError(source_name + ":" + std::to_string(axis.values[j].line) + ": " + key + which + " (" +
+                         axis.name + " = " + axis.labels[j] + "): " + e.what());
+      }
+    }
+  }
+
+  int after_line = axes_line;
+  if (const DocNode* criteria = r.Get("criteria")) {
+    Reader cr(*criteria, source_name, "criteria");
+    sweep.criteria = ReadCriteria(cr);
+    after_line = cr.KeyLine("after");
+  }
+  r.Finish();
+
+  // The points.
   std::set<std::string> error_names;
   std::uint64_t fingerprint = Fnv1a(0xCBF29CE484222325ULL, "formation-sweep/1\n");
   fingerprint = Fnv1a(fingerprint, std::to_string(sweep.seed) + "\n" + std::to_string(sweep.repetitions) + "\n" +
@@ -464,7 +505,7 @@ SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_nam
       for (const DocPath& path : axis.paths) overrides.push_back({&path, &value});
     }
     try {
-      point.world = BuildWorld(base_doc, overrides, sweep.base, &point.canonical);
+      point.world = BuildWorld(base_doc, overrides, sweep.base, &point.canonical, options);
     } catch (const std::exception& e) {
       r.FailAt(axes_line, "axes", PointText(sweep, p, point.labels) + ": " + e.what());
     }

@@ -5,12 +5,13 @@
 #include <cctype>
 #include <stdexcept>
 
+#include "formation/worlds/input.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
 namespace {
 
-constexpr int kMaxDepth = 200;
+constexpr int kMaxDepth = kMaxYamlDepth;
 
 int LineOf(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
 
@@ -228,6 +229,7 @@ bool DocNode::operator==(const DocNode& other) const {
 }
 
 DocNode ParseDocument(const std::string& text, const std::string& source) {
+  CheckYamlText(text, source);  // duplicate keys, long scalars, depth and the aliases' expanded size
   YAML::Node root;
   try {
     root = YAML::Load(text);

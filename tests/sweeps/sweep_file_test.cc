@@ -167,7 +167,7 @@ TEST_F(SweepFile, OtherMistakesNameTheirKey) {
   EXPECT_EQ(Error(Base() + "colour: red\n").rfind(where(2) + "colour: unknown key", 0), 0u);
   EXPECT_EQ(Error("seed: 1\n"), where(1) + "base: missing required key");
   EXPECT_EQ(Error("base: nope.yaml\n").rfind(where(1) + "base: cannot open the world file", 0), 0u);
-  EXPECT_EQ(Error(Base() + "repetitions: 0\n"), where(2) + "repetitions: expected a whole number >= 1, got 0");
+  EXPECT_EQ(Error(Base() + "repetitions: 0\n"), where(2) + "repetitions: expected a whole number in [1, 100000], got 0");
   EXPECT_EQ(Error(Base() + "sampling: sobol\n"), where(2) + "sampling: unknown sampling 'sobol' (known: grid, random)");
   EXPECT_EQ(Error(Base() + "criteria: {band: {x: 1}}\n"),
             where(2) + "criteria.band.x: unknown error name (known: l, psi, l13, l23)");

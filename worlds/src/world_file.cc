@@ -2,18 +2,81 @@
 #include "formation/worlds/world_file.h"
 
 #include <cmath>
-#include <fstream>
+#include <limits>
 #include <map>
+#include <numbers>
 #include <set>
-#include <sstream>
 
 #include "formation/robots/presets.h"
+#include "formation/worlds/input.h"
 #include "internal/yaml_reader.h"
 
 namespace formation {
 namespace {
 
 using internal::YamlReader;
+
+// The valid range of every numeric key; docs/world-files.md lists each beside its key.
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+const Range kTimeStep{1e-6, 0.1};             // s
+const Range kDuration{1e-6, 1e6};             // s
+const Range kRate{1e-3, 1e6, true};           // Hz; 0: every engine step
+const Range kLogRate{1e-3, 1e6};              // Hz
+const Range kPosition{-1e6, 1e6};             // m
+const Range kAngle{-1e3, 1e3};                // rad
+const Range kSpeed{-1e4, 1e4};                // m/s, and rad/s for turning speeds
+const Range kAcceleration{-1e6, 1e6};         // m/s^2, rad/s^2
+const Range kSpeedLimit{1e-6, 1e4};           // m/s, rad/s
+const Range kAccelerationLimit{1e-6, 1e6};    // m/s^2, rad/s^2
+const Range kDistance{1e-6, 1e6};             // m, > 0
+const Range kLength{0.0, 1e6};                // m, >= 0
+const Range kOffset{0.0, 100.0};              // m (d)
+const Range kTime{0.0, 1e6};                  // s
+const Range kTimeConstant{0.0, 1e3};          // s
+const Range kRangeMax{1e-6, 1e7};             // m
+const Range kNoiseAngle{0.0, kTwoPi};         // rad
+const Range kBiasAngle{-kTwoPi, kTwoPi};      // rad
+const Range kFov{1e-6, kTwoPi};               // rad
+const Range kFraction{0.0, 1.0};
+const Range kGain{1e-6, 1e6};                 // > 0
+const Range kSignedGain{-1e6, 1e6};
+const Range kNonNegativeGain{0.0, 1e6};
+const Range kMinRange{1e-9, 1e6};             // m
+const Range kFriction{0.0, 100.0};
+const Range kFrictionLength{0.0, 1.0};        // m (rolling, spinning)
+const Range kStiffness{0.0, 1e12};            // N/m, N s/m
+const Range kSize{1e-6, 1e4};                 // m
+const Range kMass{0.0, 1e4};                  // kg
+const Range kPayloadOffset{-10.0, 10.0};      // m
+const Range kWheelSize{1e-4, 100.0};          // m
+const Range kEffort{1e-6, 1e6};               // N m
+const Range kForce{-1e6, 1e6};                // N, N m
+const Range kFrequency{0.0, 1e6};             // Hz
+const Range kRadius{-1e7, 1e7};               // m (a circle's: the sign turns)
+const Range kWavelength{1e-3, 1e7};           // m
+const Range kVideoFps{1.0, 240.0};            // Hz
+const Range kVideoSpeed{1e-3, 1e3};
+const IntRange kSolverIterations{1, 1000};
+const IntRange kPixels{16, 8192};
+
+// Lengths of lists, checked before they are read.
+constexpr std::size_t kMaxBodies = 1000;       // robots, and obstacles
+constexpr std::size_t kMaxListItems = 100000;  // waypoints, segments
+constexpr std::size_t kMaxPatches = 10000;     // ground patches, bumps
+constexpr std::size_t kMaxNames = 100;         // package_path, avoid.obstacles
+constexpr std::size_t kMaxSnapshots = 1000;
+
+// What a robot's keys are checked against: the run's step and duration.
+struct RunContext {
+  double time_step = 1e-3;
+  double duration = 10.0;
+  // A rate a step can sample: at most one sample per engine step.
+  void CheckRate(YamlReader& r, const char* key, double rate) const {
+    if (rate > 0.0 && rate * time_step > 1.0 + 1e-9)
+      r.Fail(key, FormatNumber(rate) + " Hz is faster than the engine steps (1 / time_step = " +
+                      FormatNumber(1.0 / time_step) + " Hz)");
+  }
+};
 
 DriveLimits ReadLimits(YamlReader& robot) {
   DriveLimits limits;
@@ -26,28 +89,21 @@ DriveLimits ReadLimits(YamlReader& robot) {
     limits.v_max = preset->v_max;
     limits.w_max = preset->w_max;
   }
-  limits.v_max = r.Number("v_max", limits.v_max);
-  limits.w_max = r.Number("w_max", limits.w_max);
-  limits.a_max = r.Number("a_max", limits.a_max);
-  limits.alpha_max = r.Number("alpha_max", limits.alpha_max);
-  auto positive = [&](const char* key, double v) {
-    if (!(v > 0.0)) r.Fail(key, "expected a value > 0, got " + FormatNumber(v));
-  };
-  positive("v_max", limits.v_max);
-  positive("w_max", limits.w_max);
-  positive("a_max", limits.a_max);
-  positive("alpha_max", limits.alpha_max);
+  limits.v_max = r.Number("v_max", limits.v_max, kSpeedLimit);
+  limits.w_max = r.Number("w_max", limits.w_max, kSpeedLimit);
+  limits.a_max = r.Number("a_max", limits.a_max, kAccelerationLimit);
+  limits.alpha_max = r.Number("alpha_max", limits.alpha_max, kAccelerationLimit);
   r.Finish();
   return limits;
 }
 
 SurfaceSpec ReadSurface(YamlReader& r, SurfaceSpec s = {}) {
-  s.friction = r.Number("friction", s.friction);
-  s.rolling_friction = r.Number("rolling_friction", s.rolling_friction);
-  s.spinning_friction = r.Number("spinning_friction", s.spinning_friction);
-  s.restitution = r.Number("restitution", s.restitution);
-  s.contact_stiffness = r.Number("contact_stiffness", s.contact_stiffness);
-  s.contact_damping = r.Number("contact_damping", s.contact_damping);
+  s.friction = r.Number("friction", s.friction, kFriction);
+  s.rolling_friction = r.Number("rolling_friction", s.rolling_friction, kFrictionLength);
+  s.spinning_friction = r.Number("spinning_friction", s.spinning_friction, kFrictionLength);
+  s.restitution = r.Number("restitution", s.restitution, kFraction);
+  s.contact_stiffness = r.Number("contact_stiffness", s.contact_stiffness, kStiffness);
+  s.contact_damping = r.Number("contact_damping", s.contact_damping, kStiffness);
   return s;
 }
 
@@ -55,21 +111,21 @@ PhysicalRobotSpec ReadPhysical(YamlReader& r) {
   PhysicalRobotSpec p;
   p.urdf = r.String("urdf");
   if (auto payload = r.OptionalMap("payload")) {
-    p.payload_mass = payload->Number("mass", 0.0);
+    p.payload_mass = payload->Number("mass", 0.0, kMass);
     if (payload->Has("offset")) {
-      const std::vector<double> o = payload->Numbers("offset", 3);
+      const std::vector<double> o = payload->Numbers("offset", {kPayloadOffset, kPayloadOffset, kPayloadOffset});
       p.payload_offset = {o[0], o[1], o[2]};
     }
     payload->Finish();
   }
   if (auto drive = r.OptionalMap("drive")) {
-    if (drive->Has("wheel_radius")) p.wheel_radius = drive->Number("wheel_radius");
-    if (drive->Has("track")) p.track = drive->Number("track");
-    if (drive->Has("wheel_effort")) p.wheel_effort = drive->Number("wheel_effort");
+    if (drive->Has("wheel_radius")) p.wheel_radius = drive->Number("wheel_radius", kWheelSize);
+    if (drive->Has("track")) p.track = drive->Number("track", kWheelSize);
+    if (drive->Has("wheel_effort")) p.wheel_effort = drive->Number("wheel_effort", kEffort);
     drive->Finish();
   }
-  p.caster_friction = r.Number("caster_friction", p.caster_friction);
-  p.chassis_friction = r.Number("chassis_friction", p.chassis_friction);
+  p.caster_friction = r.Number("caster_friction", p.caster_friction, kFriction);
+  p.chassis_friction = r.Number("chassis_friction", p.chassis_friction, kFriction);
   return p;
 }
 
@@ -81,28 +137,35 @@ void RequirePhysicsEngine(YamlReader& r, bool physics, std::initializer_list<con
     if (r.Has(key)) r.Fail(key, "only with engine: bullet (the kinematic engine has no contact physics)");
 }
 
-SensorChannels ReadChannels(YamlReader& sensor, const std::string& key) {
+// A sensor's noise (sigma >= 0) or bias (signed) per channel; a range noise
+// or bias must stay below the sensor's range.
+SensorChannels ReadChannels(YamlReader& sensor, const std::string& key, bool signed_values, double range_max) {
   SensorChannels c;
   if (auto r = sensor.OptionalMap(key)) {
-    c.range = r->Number("range", 0.0);
-    c.bearing = r->Number("bearing", 0.0);
-    c.heading = r->Number("heading", 0.0);
+    const double max_range = std::isfinite(range_max) ? range_max : 1e6;
+    c.range = r->Number("range", 0.0, signed_values ? Range{-max_range, max_range} : Range{0.0, max_range});
+    c.bearing = r->Number("bearing", 0.0, signed_values ? kBiasAngle : kNoiseAngle);
+    c.heading = r->Number("heading", 0.0, signed_values ? kBiasAngle : kNoiseAngle);
     r->Finish();
   }
   return c;
 }
 
-SensorConfig ReadSensor(YamlReader& robot) {
+SensorConfig ReadSensor(YamlReader& robot, const RunContext& run) {
   YamlReader r = robot.Map("sensor");
   SensorConfig c;
-  c.rate_hz = r.Number("rate", c.rate_hz);
-  c.latency = r.Number("latency", c.latency);
-  c.noise_sigma = ReadChannels(r, "noise");
-  c.bias = ReadChannels(r, "bias");
-  c.range_max = r.Number("range_max", c.range_max);
-  c.fov = r.Number("fov", c.fov);
-  c.dropout_probability = r.Number("dropout", c.dropout_probability);
-  c.rate_filter_tau = r.Number("rate_filter_tau", c.rate_filter_tau);
+  c.rate_hz = r.Number("rate", c.rate_hz, kRate);
+  run.CheckRate(r, "rate", c.rate_hz);
+  c.latency = r.Number("latency", c.latency, kTimeConstant);
+  if (c.latency >= run.duration)
+    r.Fail("latency", FormatNumber(c.latency) + " s is not below the run's duration (" + FormatNumber(run.duration) +
+                          " s): no sample would ever be delivered");
+  c.range_max = r.Number("range_max", c.range_max, kRangeMax);
+  c.noise_sigma = ReadChannels(r, "noise", false, c.range_max);
+  c.bias = ReadChannels(r, "bias", true, c.range_max);
+  c.fov = r.Number("fov", c.fov, kFov);
+  c.dropout_probability = r.Number("dropout", c.dropout_probability, kFraction);
+  c.rate_filter_tau = r.Number("rate_filter_tau", c.rate_filter_tau, kTimeConstant);
   try {
     ValidateSensorConfig(c);
   } catch (const std::invalid_argument& e) {
@@ -117,28 +180,35 @@ TrajectorySpec ReadTrajectory(YamlReader& robot) {
   const std::string type = r.String("type");
   TrajectorySpec spec;
   if (type == "constant") {
-    spec = ConstantVelocitySpec{r.Number("v"), r.Number("w", 0.0)};
+    const double v = r.Number("v", kSpeed);
+    spec = ConstantVelocitySpec{v, r.Number("w", 0.0, kSpeed)};
   } else if (type == "circle") {
-    spec = CircleSpec{r.Number("v"), r.Number("radius")};
+    const double v = r.Number("v", kSpeed);
+    spec = CircleSpec{v, r.Number("radius", kRadius)};
   } else if (type == "sinusoid") {
-    spec = SinusoidSpec{r.Number("speed"), r.Number("amplitude"), r.Number("wavelength")};
+    const double speed = r.Number("speed", kSpeed);
+    const double amplitude = r.Number("amplitude", kPosition);
+    spec = SinusoidSpec{speed, amplitude, r.Number("wavelength", kWavelength)};
   } else if (type == "piecewise") {
     PiecewiseSpec p;
-    p.v0 = r.Number("v0", 0.0);
-    p.w0 = r.Number("w0", 0.0);
-    for (YamlReader& seg : r.List("segments")) {
-      p.segments.push_back({seg.Number("duration"), seg.Number("a", 0.0), seg.Number("alpha", 0.0)});
+    p.v0 = r.Number("v0", 0.0, kSpeed);
+    p.w0 = r.Number("w0", 0.0, kSpeed);
+    for (YamlReader& seg : r.List("segments", kMaxListItems)) {
+      const double duration = seg.Number("duration", kDuration);
+      const double a = seg.Number("a", 0.0, kAcceleration);
+      p.segments.push_back({duration, a, seg.Number("alpha", 0.0, kAcceleration)});
       seg.Finish();
     }
     spec = p;
   } else if (type == "waypoints") {
     WaypointsSpec w;
-    w.speed = r.Number("speed");
-    w.heading_gain = r.Number("heading_gain", w.heading_gain);
-    w.tolerance = r.Number("tolerance", w.tolerance);
+    w.speed = r.Number("speed", kSpeedLimit);
+    w.heading_gain = r.Number("heading_gain", w.heading_gain, kGain);
+    w.tolerance = r.Number("tolerance", w.tolerance, kDistance);
     w.loop = r.Bool("loop", false);
-    for (YamlReader& point : r.List("points")) {
-      w.points.push_back({point.Number("x"), point.Number("y"), 0.0});
+    for (YamlReader& point : r.List("points", kMaxListItems)) {
+      const double x = point.Number("x", kPosition);
+      w.points.push_back({x, point.Number("y", kPosition), 0.0});
       point.Finish();
     }
     spec = w;
@@ -166,26 +236,25 @@ Pose2 ReadPlacement(YamlReader& robot, const std::vector<RobotSpec>& earlier, do
     if (e.body.name == ref_name) ref = &e;
   if (!ref) r.Fail("relative_to", "unknown robot '" + ref_name + "' (it must be declared earlier)");
   const Pose2& p = ref->body.initial;
-  const double l = r.Number("l"), psi = r.Number("psi");
-  const double theta = r.Number("theta", p.theta);
+  const double l = r.Number("l", kLength), psi = r.Number("psi", kAngle);
+  const double theta = r.Number("theta", p.theta, kAngle);
   r.Finish();
   const double cx = p.x + l * std::cos(p.theta + psi), cy = p.y + l * std::sin(p.theta + psi);
   return {cx - d * std::cos(theta), cy - d * std::sin(theta), theta};
 }
 
-RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier, bool physics) {
+RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier, bool physics, const RunContext& run) {
   RobotSpec robot;
   RequirePhysicsEngine(r, physics, {"urdf", "payload", "drive", "caster_friction", "chassis_friction"});
   if (physics) robot.physical = ReadPhysical(r);
   robot.line = r.line();
   robot.body.name = r.String("name");
   robot.body.limits = ReadLimits(r);
-  robot.d = r.Number("d", 0.0);
-  if (robot.d < 0.0) r.Fail("d", "expected a value >= 0, got " + FormatNumber(robot.d));
+  robot.d = r.Number("d", 0.0, kOffset);
   const bool has_pose = r.Has("pose"), has_place = r.Has("place");
   if (has_pose == has_place) r.Fail("pose", "give exactly one of 'pose' ([x, y, theta]) or 'place'");
   if (has_pose) {
-    const std::vector<double> pose = r.Numbers("pose", 3);  // [x, y, theta]
+    const std::vector<double> pose = r.Numbers("pose", {kPosition, kPosition, kAngle});  // [x, y, theta]
     robot.body.initial = {pose[0], pose[1], pose[2]};
   } else {
     robot.body.initial = ReadPlacement(r, earlier, robot.d);
@@ -203,12 +272,12 @@ RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier, bool p
         if (dist->Has(key))
           dist->Fail(key, "an acceleration term is not available on engine: bullet (its robots have masses); push "
                           "the robot with force_x, force_y, torque (N, N m) and their _amplitude instead");
-      d.force_x = dist->Number("force_x", 0.0);
-      d.force_y = dist->Number("force_y", 0.0);
-      d.torque = dist->Number("torque", 0.0);
-      d.force_x_amplitude = dist->Number("force_x_amplitude", 0.0);
-      d.force_y_amplitude = dist->Number("force_y_amplitude", 0.0);
-      d.torque_amplitude = dist->Number("torque_amplitude", 0.0);
+      d.force_x = dist->Number("force_x", 0.0, kForce);
+      d.force_y = dist->Number("force_y", 0.0, kForce);
+      d.torque = dist->Number("torque", 0.0, kForce);
+      d.force_x_amplitude = dist->Number("force_x_amplitude", 0.0, kForce);
+      d.force_y_amplitude = dist->Number("force_y_amplitude", 0.0, kForce);
+      d.torque_amplitude = dist->Number("torque_amplitude", 0.0, kForce);
     } else {
       for (const char* key : {"force_x", "force_y", "torque", "force_x_amplitude", "force_y_amplitude",
                               "torque_amplitude"})
@@ -216,22 +285,24 @@ RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier, bool p
           dist->Fail(key, "a force is only available with engine: bullet (the kinematic engine has no masses); "
                           "on the kinematic engine use v, w, v_amplitude, w_amplitude (m/s, rad/s) or a, alpha, "
                           "a_amplitude, alpha_amplitude (m/s^2, rad/s^2)");
-      d.v = dist->Number("v", 0.0);
-      d.w = dist->Number("w", 0.0);
-      d.v_amplitude = dist->Number("v_amplitude", 0.0);
-      d.w_amplitude = dist->Number("w_amplitude", 0.0);
-      d.a = dist->Number("a", 0.0);
-      d.alpha = dist->Number("alpha", 0.0);
-      d.a_amplitude = dist->Number("a_amplitude", 0.0);
-      d.alpha_amplitude = dist->Number("alpha_amplitude", 0.0);
+      d.v = dist->Number("v", 0.0, kSpeed);
+      d.w = dist->Number("w", 0.0, kSpeed);
+      d.v_amplitude = dist->Number("v_amplitude", 0.0, kSpeed);
+      d.w_amplitude = dist->Number("w_amplitude", 0.0, kSpeed);
+      d.a = dist->Number("a", 0.0, kAcceleration);
+      d.alpha = dist->Number("alpha", 0.0, kAcceleration);
+      d.a_amplitude = dist->Number("a_amplitude", 0.0, kAcceleration);
+      d.alpha_amplitude = dist->Number("alpha_amplitude", 0.0, kAcceleration);
     }
-    d.frequency = dist->Number("frequency", 0.0);
-    if (d.frequency < 0.0) dist->Fail("frequency", "expected a value >= 0");
+    d.frequency = dist->Number("frequency", 0.0, kFrequency);
+    if (d.frequency * run.time_step > 0.5)
+      dist->Fail("frequency", FormatNumber(d.frequency) + " Hz is above what the engine steps can sample (0.5 / "
+                              "time_step = " + FormatNumber(0.5 / run.time_step) + " Hz)");
     dist->Finish();
   }
-  if (r.Has("sensor")) robot.sensor = ReadSensor(r);
+  if (r.Has("sensor")) robot.sensor = ReadSensor(r, run);
   if (r.Has("trajectory")) robot.trajectory = ReadTrajectory(r);
-  const Eigen::Vector2d velocity = r.Pair("velocity", Eigen::Vector2d::Zero());
+  const Eigen::Vector2d velocity = r.Pair("velocity", Eigen::Vector2d::Zero(), kSpeed);
   robot.body.v0 = velocity(0);
   robot.body.w0 = velocity(1);
   return robot;
@@ -244,12 +315,12 @@ ControllerSpec ReadFirstOrder(YamlReader& r) {
   else if (variant == "lyapunov") v = FirstOrderVariant::kLyapunov;
   else r.Fail("variant", "unknown first_order variant '" + variant + "' (known: published, lyapunov)");
   FirstOrderGains g;
-  g.lambda = r.Pair("lambda", g.lambda);
-  g.gamma_bar0 = r.Pair("gamma_bar0", g.gamma_bar0);
-  g.adaptation_rate = r.Number("adaptation_rate", g.adaptation_rate);
-  g.min_range = r.Number("min_range", g.min_range);
-  g.singular_sine = r.Number("singular_sine", g.singular_sine);
-  g.gamma_bar_max = r.Number("gamma_bar_max", g.gamma_bar_max);
+  g.lambda = r.Pair("lambda", g.lambda, kGain);
+  g.gamma_bar0 = r.Pair("gamma_bar0", g.gamma_bar0, kSignedGain);
+  g.adaptation_rate = r.Number("adaptation_rate", g.adaptation_rate, kGain);
+  g.min_range = r.Number("min_range", g.min_range, kMinRange);
+  g.singular_sine = r.Number("singular_sine", g.singular_sine, kFraction);
+  g.gamma_bar_max = r.Number("gamma_bar_max", g.gamma_bar_max, kGain);
   return FirstOrderControllerSpec(v, g);
 }
 
@@ -260,26 +331,26 @@ ControllerSpec ReadSecondOrder(YamlReader& r) {
   else if (variant == "mapped") v = SecondOrderVariant::kMapped;
   else r.Fail("variant", "unknown second_order variant '" + variant + "' (known: published, mapped)");
   SecondOrderGains g;
-  g.k = r.Pair("k", g.k);
-  g.lambda_r = r.Pair("lambda_r", g.lambda_r);
-  g.k_eps = r.Number("k_eps", g.k_eps);
-  g.eps0 = r.Number("eps0", g.eps0);
-  g.gamma = r.Number("gamma", g.gamma);
+  g.k = r.Pair("k", g.k, kGain);
+  g.lambda_r = r.Pair("lambda_r", g.lambda_r, kGain);
+  g.k_eps = r.Number("k_eps", g.k_eps, kGain);
+  g.eps0 = r.Number("eps0", g.eps0, kGain);
+  g.gamma = r.Number("gamma", g.gamma, kGain);
   if (r.Has("theta_hat0")) {
-    const std::vector<double> t = r.Numbers("theta_hat0", 3);
+    const std::vector<double> t = r.Numbers("theta_hat0", {kNonNegativeGain, kNonNegativeGain, kNonNegativeGain});
     g.theta_hat0 = {t[0], t[1], t[2]};
   }
-  g.sigma = r.Number("sigma", g.sigma);
-  g.min_range = r.Number("min_range", g.min_range);
-  g.singular_sine = r.Number("singular_sine", g.singular_sine);
+  g.sigma = r.Number("sigma", g.sigma, kNonNegativeGain);
+  g.min_range = r.Number("min_range", g.min_range, kMinRange);
+  g.singular_sine = r.Number("singular_sine", g.singular_sine, kFraction);
   return SecondOrderControllerSpec(v, g);
 }
 
 ControllerSpec ReadDesai(YamlReader& r) {
   DesaiGains g;
-  g.lambda = r.Pair("lambda", g.lambda);
-  g.min_range = r.Number("min_range", g.min_range);
-  g.singular_sine = r.Number("singular_sine", g.singular_sine);
+  g.lambda = r.Pair("lambda", g.lambda, kGain);
+  g.min_range = r.Number("min_range", g.min_range, kMinRange);
+  g.singular_sine = r.Number("singular_sine", g.singular_sine, kFraction);
   return DesaiControllerSpec(g);
 }
 
@@ -318,19 +389,18 @@ ControllerSpec ReadController(YamlReader& parent, FormationKind kind) {
 AvoidSpec ReadAvoid(YamlReader& link, const ControllerSpec& link_controller) {
   YamlReader r = link.Map("avoid");
   AvoidSpec avoid;
-  avoid.obstacles = r.StringList("obstacles");
-  avoid.switching.trigger_range = r.Number("trigger_range");
-  avoid.switching.release_range = r.Number("release_range");
-  avoid.switching.min_dwell = r.Number("min_dwell", avoid.switching.min_dwell);
+  avoid.obstacles = r.StringList("obstacles", kMaxNames);
+  avoid.switching.trigger_range = r.Number("trigger_range", kDistance);
+  avoid.switching.release_range = r.Number("release_range", kDistance);
+  avoid.switching.min_dwell = r.Number("min_dwell", avoid.switching.min_dwell, kTimeConstant);
   try {
     ValidateSwitchingConfig(avoid.switching);
   } catch (const std::invalid_argument& e) {
     r.Fail("", e.what());
   }
   YamlReader desired = r.Map("desired");
-  avoid.desired = {desired.Number("l13"), desired.Number("l23")};
-  if (!(avoid.desired(0) > 0.0)) desired.Fail("l13", "expected a distance > 0");
-  if (!(avoid.desired(1) > 0.0)) desired.Fail("l23", "expected a distance > 0");
+  const double l13 = desired.Number("l13", kDistance);
+  avoid.desired = {l13, desired.Number("l23", kDistance)};
   desired.Finish();
   avoid.controller = r.Has("controller") ? ReadController(r, FormationKind::kLL) : link_controller;
   r.Finish();
@@ -347,18 +417,17 @@ LinkSpec ReadLink(YamlReader& r) {
     link.leaders = {r.String("leader")};
     link.kind = FormationKind::kLPsi;
   } else {
-    link.leaders = r.StringList("leaders");
+    link.leaders = r.StringList("leaders", 2);
     if (link.leaders.size() != 2) r.Fail("leaders", "expected exactly two leader names for l-l");
     link.kind = FormationKind::kLL;
   }
   YamlReader desired = r.Map("desired");
   if (link.kind == FormationKind::kLPsi) {
-    link.desired = {desired.Number("l"), desired.Number("psi")};
-    if (!(link.desired(0) > 0.0)) desired.Fail("l", "expected a distance > 0");
+    const double l = desired.Number("l", kDistance);
+    link.desired = {l, desired.Number("psi", kAngle)};
   } else {
-    link.desired = {desired.Number("l13"), desired.Number("l23")};
-    if (!(link.desired(0) > 0.0)) desired.Fail("l13", "expected a distance > 0");
-    if (!(link.desired(1) > 0.0)) desired.Fail("l23", "expected a distance > 0");
+    const double l13 = desired.Number("l13", kDistance);
+    link.desired = {l13, desired.Number("l23", kDistance)};
   }
   desired.Finish();
   link.controller = ReadController(r, link.kind);
@@ -369,7 +438,42 @@ LinkSpec ReadLink(YamlReader& r) {
 
 }  // namespace
 
-WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_name) {
+std::int64_t RunSteps(const WorldSpec& world) {
+  if (!(world.time_step > 0.0) || !(world.duration > 0.0)) return 0;
+  const double steps = world.duration / world.time_step;
+  if (!(steps < 9e18)) return std::numeric_limits<std::int64_t>::max();
+  return std::llround(steps);
+}
+
+std::string WorkText(const WorldSpec& world) {
+  const std::int64_t steps = RunSteps(world);
+  const std::size_t bodies = world.robots.size();
+  return std::to_string(steps) + " engine steps (" + FormatNumber(world.duration) + " s at " +
+         FormatNumber(world.time_step) + " s) x " + std::to_string(bodies) + " bodies = " +
+         std::to_string(steps * static_cast<std::int64_t>(bodies)) + " body-steps";
+}
+
+void CheckRunLength(const WorldSpec& world, const LoadOptions& options, const std::string& where) {
+  if (RunSteps(world) > kLargeRunSteps && !options.allow_large)
+    throw WorldError(where + "a large run: " + WorkText(world) + ", more than " + std::to_string(kLargeRunSteps) +
+                     " steps; shorten duration, lengthen time_step, or pass --allow-large to run it anyway");
+}
+
+void SetDuration(WorldSpec& world, double duration, const LoadOptions& options) {
+  if (!std::isfinite(duration) || !kDuration.Contains(duration))
+    throw WorldError("--duration: expected a value in " + kDuration.Text() + " s, got " + FormatNumber(duration));
+  for (const RobotSpec& robot : world.robots)
+    if (robot.sensor && robot.sensor->latency >= duration)
+      throw WorldError("--duration " + FormatNumber(duration) + ": not above the sensor latency of robot '" +
+                       robot.body.name + "' (" + FormatNumber(robot.sensor->latency) + " s)");
+  WorldSpec shorter = world;
+  shorter.duration = duration;
+  CheckRunLength(shorter, options, "--duration: ");
+  world.duration = duration;
+}
+
+WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_name, const LoadOptions& options) {
+  CheckYamlText(yaml_text, source_name);
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -389,13 +493,13 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
     if (auto ground = r.OptionalMap("ground")) {
       w.ground.surface = ReadSurface(*ground);
       if (ground->Has("patches")) {
-        for (YamlReader& patch : ground->List("patches")) {
+        for (YamlReader& patch : ground->List("patches", kMaxPatches)) {
           FrictionPatch p;
           p.name = patch.String("name", "patch" + std::to_string(w.ground.patches.size()));
-          p.x_min = patch.Number("x_min");
-          p.y_min = patch.Number("y_min");
-          p.x_max = patch.Number("x_max");
-          p.y_max = patch.Number("y_max");
+          p.x_min = patch.Number("x_min", kPosition);
+          p.y_min = patch.Number("y_min", kPosition);
+          p.x_max = patch.Number("x_max", kPosition);
+          p.y_max = patch.Number("y_max", kPosition);
           p.surface = ReadSurface(patch, w.ground.surface);
           patch.Finish();
           w.ground.patches.push_back(p);
@@ -404,51 +508,44 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
       ground->Finish();
     }
     if (r.Has("bumps")) {
-      for (YamlReader& bump : r.List("bumps")) {
+      for (YamlReader& bump : r.List("bumps", kMaxPatches)) {
         BumpSpec b;
         b.name = bump.String("name", "bump" + std::to_string(w.bumps.size()));
-        const std::vector<double> pose = bump.Numbers("pose", 3);
+        const std::vector<double> pose = bump.Numbers("pose", {kPosition, kPosition, kAngle});
         b.pose = {pose[0], pose[1], pose[2]};
-        b.length = bump.Number("length", b.length);
-        b.width = bump.Number("width", b.width);
-        b.height = bump.Number("height", b.height);
-        b.ramp_length = bump.Number("ramp_length", b.ramp_length);
+        b.length = bump.Number("length", b.length, kSize);
+        b.width = bump.Number("width", b.width, kSize);
+        b.height = bump.Number("height", b.height, kSize);
+        b.ramp_length = bump.Number("ramp_length", b.ramp_length, Range{0.0, kSize.hi});
         b.surface = ReadSurface(bump, w.ground.surface);
         bump.Finish();
         w.bumps.push_back(b);
       }
     }
     if (auto p = r.OptionalMap("physics")) {
-      w.solver_iterations = static_cast<int>(p->Unsigned("solver_iterations", static_cast<std::uint64_t>(w.solver_iterations)));
-      w.contact_erp = p->Number("contact_erp", w.contact_erp);
+      w.solver_iterations = static_cast<int>(p->Integer("solver_iterations", w.solver_iterations, kSolverIterations));
+      w.contact_erp = p->Number("contact_erp", w.contact_erp, kFraction);
       p->Finish();
     }
-    if (r.Has("package_path")) w.package_path = r.StringList("package_path");
+    if (r.Has("package_path")) w.package_path = r.StringList("package_path", kMaxNames);
   }
-  w.time_step = r.Number("time_step", w.time_step);
-  if (!(w.time_step > 0.0)) r.Fail("time_step", "expected a value > 0");
-  w.duration = r.Number("duration");
-  if (!(w.duration > 0.0)) r.Fail("duration", "expected a value > 0");
-  w.control_rate = r.Number("control_rate", w.control_rate);
-  if (w.control_rate < 0.0) r.Fail("control_rate", "expected a value >= 0");
-  w.log_rate = r.Number("log_rate", w.log_rate);
-  if (!(w.log_rate > 0.0)) r.Fail("log_rate", "expected a value > 0");
+  w.time_step = r.Number("time_step", w.time_step, kTimeStep);
+  w.duration = r.Number("duration", kDuration);
+  if (w.duration < w.time_step)
+    r.Fail("duration", FormatNumber(w.duration) + " s is shorter than one time_step (" + FormatNumber(w.time_step) +
+                           " s)");
+  const RunContext run{w.time_step, w.duration};
+  w.control_rate = r.Number("control_rate", w.control_rate, kRate);
+  run.CheckRate(r, "control_rate", w.control_rate);
+  w.log_rate = r.Number("log_rate", w.log_rate, kLogRate);
+  if (r.Has("log_rate")) run.CheckRate(r, "log_rate", w.log_rate);
   w.seed = r.Unsigned("seed", w.seed);
   if (auto view = r.OptionalMap("render")) {
     RenderSettings& v = w.render;
-    auto pixels = [&](const char* key, std::optional<int>& out) {
-      if (!view->Has(key)) return;
-      const double x = view->Number(key);
-      if (x < 16 || x > 8192 || x != std::floor(x)) view->Fail(key, "expected a whole number of pixels in [16, 8192]");
-      out = static_cast<int>(x);
-    };
-    pixels("width", v.width);
-    pixels("height", v.height);
-    for (auto [key, out] : {std::pair{"fps", &v.fps}, std::pair{"speed", &v.speed}}) {
-      if (!view->Has(key)) continue;
-      *out = view->Number(key);
-      if (!(**out > 0.0)) view->Fail(key, "expected a value > 0");
-    }
+    if (view->Has("width")) v.width = static_cast<int>(view->Integer("width", 0, kPixels));
+    if (view->Has("height")) v.height = static_cast<int>(view->Integer("height", 0, kPixels));
+    if (view->Has("fps")) v.fps = view->Number("fps", kVideoFps);
+    if (view->Has("speed")) v.speed = view->Number("speed", kVideoSpeed);
     if (view->Has("camera")) {
       v.camera = view->String("camera");
       if (*v.camera != "follow" && *v.camera != "whole" && *v.camera != "chase")
@@ -456,46 +553,36 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
     }
     if (view->Has("video")) v.video = view->Bool("video", true);
     if (view->Has("plots")) v.plots = view->Bool("plots", true);
-    if (view->Has("snapshots")) {
-      for (const std::string& t : view->StringList("snapshots")) {
-        auto value = internal::ParseNumberOrPi(t);
-        if (!value || *value < 0.0) view->Fail("snapshots", "expected times >= 0, got '" + t + "'");
-        v.snapshots.push_back(*value);
-      }
-    }
-    if (view->Has("trail")) {
-      v.trail = view->Number("trail");
-      if (*v.trail < 0.0) view->Fail("trail", "expected a value >= 0");
-    }
+    if (view->Has("snapshots")) v.snapshots = view->NumberList("snapshots", kTime, kMaxSnapshots);
+    if (view->Has("trail")) v.trail = view->Number("trail", kTime);
     view->Finish();
   }
 
-  for (YamlReader& robot : r.List("robots")) {
-    RobotSpec spec = ReadRobot(robot, w.robots, physics);
+  for (YamlReader& robot : r.List("robots", kMaxBodies)) {
+    RobotSpec spec = ReadRobot(robot, w.robots, physics, run);
     robot.Finish();
     w.robots.push_back(std::move(spec));
   }
   if (r.Has("obstacles")) {
-    for (YamlReader& o : r.List("obstacles")) {
+    for (YamlReader& o : r.List("obstacles", kMaxBodies)) {
       RobotSpec spec;
       spec.line = o.line();
       spec.obstacle = true;
       spec.body.name = o.String("name");
-      const std::vector<double> pose = o.Numbers("pose", 3);
+      const std::vector<double> pose = o.Numbers("pose", {kPosition, kPosition, kAngle});
       spec.body.initial = {pose[0], pose[1], pose[2]};
-      spec.radius = o.Number("radius", 0.0);
-      if (spec.radius < 0.0) o.Fail("radius", "expected a value >= 0");
+      spec.radius = o.Number("radius", 0.0, kLength);
       RequirePhysicsEngine(o, physics, {"shape"});
       if (auto shape = o.OptionalMap("shape")) {
         const std::string type = shape->String("type", "cylinder");
         if (type != "cylinder" && type != "box") shape->Fail("type", "unknown shape '" + type + "' (known: cylinder, box)");
         spec.shape.cylinder = type == "cylinder";
         if (shape->Has("size")) {
-          const std::vector<double> size = shape->Numbers("size", 3);
+          const std::vector<double> size = shape->Numbers("size", {kSize, kSize, kSize});
           spec.shape.size = {size[0], size[1], size[2]};
         }
-        spec.shape.height = shape->Number("height", spec.shape.height);
-        spec.shape.friction = shape->Number("friction", spec.shape.friction);
+        spec.shape.height = shape->Number("height", spec.shape.height, kSize);
+        spec.shape.friction = shape->Number("friction", spec.shape.friction, kFriction);
         shape->Finish();
       }
       if (o.Has("trajectory")) spec.trajectory = ReadTrajectory(o);
@@ -503,19 +590,20 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
       w.robots.push_back(std::move(spec));
     }
   }
+  if (w.robots.size() > kMaxBodies)
+    r.Fail("obstacles", "at most " + std::to_string(kMaxBodies) + " robots and obstacles together, got " +
+                            std::to_string(w.robots.size()));
   if (r.Has("formation"))
-    for (YamlReader& link : r.List("formation")) w.links.push_back(ReadLink(link));
+    for (YamlReader& link : r.List("formation", kMaxBodies)) w.links.push_back(ReadLink(link));
   r.Finish();
   ValidateWorld(w);
+  const int length_line = r.Has("duration") ? root["duration"].Mark().line + 1 : r.line();
+  CheckRunLength(w, options, source_name + ":" + std::to_string(length_line) + ": duration: ");
   return w;
 }
 
-WorldSpec LoadWorldFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw WorldError(path + ": cannot open the world file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseWorld(text.str(), path);
+WorldSpec LoadWorldFile(const std::string& path, const LoadOptions& options) {
+  return ParseWorld(ReadInputFile(path, "world file"), path, options);
 }
 
 }  // namespace formation

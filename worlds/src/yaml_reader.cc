@@ -2,77 +2,10 @@
 
 #include <charconv>
 #include <cmath>
-#include <numbers>
-#include <regex>
+
+#include "formation/core/format.h"
 
 namespace formation::internal {
-
-namespace {
-
-std::optional<double> ParsePlain(const std::string& s) {
-  double value = 0.0;
-  const char* end = s.data() + s.size();
-  auto [ptr, ec] = std::from_chars(s.data(), end, value);
-  if (ec != std::errc() || ptr != end) return std::nullopt;
-  return value;
-}
-
-// One term: a number, or a multiple of pi: "pi", "2pi", "2*pi", "pi/3", "2*pi/3".
-std::optional<double> ParseTerm(const std::string& term) {
-  if (auto plain = ParsePlain(term)) return plain;
-  static const std::regex kPi(R"(^([0-9.]+)?\s*\*?\s*pi\s*(?:/\s*([0-9.]+))?$)");
-  std::smatch m;
-  if (!std::regex_match(term, m, kPi)) return std::nullopt;
-  double value = std::numbers::pi;
-  if (m[1].matched) {
-    auto factor = ParsePlain(m[1].str());
-    if (!factor) return std::nullopt;
-    value *= *factor;
-  }
-  if (m[2].matched) {
-    auto divisor = ParsePlain(m[2].str());
-    if (!divisor || *divisor == 0.0) return std::nullopt;
-    value /= *divisor;
-  }
-  return value;
-}
-
-std::string Trim(const std::string& s) {
-  const auto begin = s.find_first_not_of(" \t");
-  if (begin == std::string::npos) return "";
-  return s.substr(begin, s.find_last_not_of(" \t") - begin + 1);
-}
-
-}  // namespace
-
-std::optional<double> ParseNumberOrPi(const std::string& text) {
-  if (auto plain = ParsePlain(text)) return plain;
-  // A sum of signed terms: "2*pi/3 - 0.05", "-pi/2", "pi + 1".
-  double total = 0.0;
-  std::size_t start = 0;
-  double sign = 1.0;
-  const std::string t = Trim(text);
-  if (t.empty()) return std::nullopt;
-  std::size_t i = 0;
-  if (t[0] == '-' || t[0] == '+') {
-    sign = t[0] == '-' ? -1.0 : 1.0;
-    i = start = 1;
-  }
-  for (;; ++i) {
-    const bool at_end = i == t.size();
-    // A + or - splits terms unless it is an exponent's sign (1e-3).
-    const bool split = !at_end && (t[i] == '+' || t[i] == '-') && i > start &&
-                       !(t[i - 1] == 'e' || t[i - 1] == 'E');
-    if (!at_end && !split) continue;
-    auto term = ParseTerm(Trim(t.substr(start, i - start)));
-    if (!term) return std::nullopt;
-    total += sign * *term;
-    if (at_end) break;
-    sign = t[i] == '-' ? -1.0 : 1.0;
-    start = i + 1;
-  }
-  return total;
-}
 
 YamlReader::YamlReader(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
@@ -108,19 +41,34 @@ YAML::Node YamlReader::Required(const std::string& key) {
   return value;
 }
 
-double YamlReader::ToNumber(const YAML::Node& value, const std::string& key) const {
+double YamlReader::ToNumber(const YAML::Node& value, const std::string& key, const Range& range) const {
   if (!value.IsScalar()) FailAt(value, key, "expected a number");
-  const std::string text = value.Scalar();
-  auto number = ParseNumberOrPi(text);
-  if (!number) FailAt(value, key, "expected a number, got '" + text + "'");
-  if (!std::isfinite(*number)) FailAt(value, key, "expected a finite number, got '" + text + "'");
+  const std::string& text = value.Scalar();
+  std::string why;
+  auto number = ParseNumberText(text, &why);
+  if (!number) FailAt(value, key, "expected a number, got '" + Excerpt(text) + "': " + why);
+  if (!std::isfinite(*number)) FailAt(value, key, "expected a finite number, got '" + Excerpt(text) + "'");
+  if (!range.Contains(*number))
+    FailAt(value, key, "expected a value in " + range.Text() + ", got " + FormatNumber(*number));
   return *number;
 }
 
-double YamlReader::Number(const std::string& key) { return ToNumber(Required(key), key); }
+double YamlReader::Number(const std::string& key, const Range& range) {
+  return ToNumber(Required(key), key, range);
+}
 
-double YamlReader::Number(const std::string& key, double fallback) {
-  return Has(key) ? ToNumber(node_[key], key) : fallback;
+double YamlReader::Number(const std::string& key, double fallback, const Range& range) {
+  return Has(key) ? ToNumber(node_[key], key, range) : fallback;
+}
+
+std::int64_t YamlReader::Integer(const std::string& key, std::int64_t fallback, const IntRange& range) {
+  if (!Has(key)) return fallback;
+  YAML::Node value = node_[key];
+  if (!value.IsScalar()) FailAt(value, key, "expected a whole number in " + range.Text());
+  std::string why;
+  const auto result = ParseIntegerText(value.Scalar(), range, &why);
+  if (!result) FailAt(value, key, why);
+  return *result;
 }
 
 std::uint64_t YamlReader::Unsigned(const std::string& key, std::uint64_t fallback) {
@@ -130,8 +78,13 @@ std::uint64_t YamlReader::Unsigned(const std::string& key, std::uint64_t fallbac
   std::uint64_t result = 0;
   auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), result);
   if (text.empty() || ec != std::errc() || ptr != text.data() + text.size())
-    FailAt(value, key, "expected a non-negative integer, got '" + text + "'");
+    FailAt(value, key, "expected a whole number in [0, 18446744073709551615], got '" + Excerpt(text) + "'");
   return result;
+}
+
+void YamlReader::CheckLength(const YAML::Node& value, const std::string& key, std::size_t max_items) const {
+  if (value.size() > max_items)
+    FailAt(value, key, "at most " + std::to_string(max_items) + " entries, got " + std::to_string(value.size()));
 }
 
 std::string YamlReader::String(const std::string& key) {
@@ -153,26 +106,42 @@ bool YamlReader::Bool(const std::string& key, bool fallback) {
   return result;
 }
 
-Eigen::Vector2d YamlReader::Pair(const std::string& key) {
+Eigen::Vector2d YamlReader::Pair(const std::string& key, const Range& range) {
   YAML::Node value = Required(key);
   if (value.IsScalar()) {
-    const double x = ToNumber(value, key);
+    const double x = ToNumber(value, key, range);
     return {x, x};
   }
   if (!value.IsSequence() || value.size() != 2) FailAt(value, key, "expected a number or a list of two numbers");
-  return {ToNumber(value[0], key + "[0]"), ToNumber(value[1], key + "[1]")};
+  return {ToNumber(value[0], key + "[0]", range), ToNumber(value[1], key + "[1]", range)};
 }
 
-Eigen::Vector2d YamlReader::Pair(const std::string& key, const Eigen::Vector2d& fallback) {
-  return Has(key) ? Pair(key) : fallback;
+Eigen::Vector2d YamlReader::Pair(const std::string& key, const Eigen::Vector2d& fallback, const Range& range) {
+  return Has(key) ? Pair(key, range) : fallback;
 }
 
-std::vector<double> YamlReader::Numbers(const std::string& key, std::size_t n) {
+std::vector<double> YamlReader::Numbers(const std::string& key, std::initializer_list<Range> ranges) {
   YAML::Node value = Required(key);
+  const std::size_t n = ranges.size();
   if (!value.IsSequence() || value.size() != n)
     FailAt(value, key, "expected a list of " + std::to_string(n) + " numbers");
   std::vector<double> numbers;
-  for (std::size_t i = 0; i < n; ++i) numbers.push_back(ToNumber(value[i], key + "[" + std::to_string(i) + "]"));
+  std::size_t i = 0;
+  for (const Range& range : ranges) {
+    numbers.push_back(ToNumber(value[i], key + "[" + std::to_string(i) + "]", range));
+    ++i;
+  }
+  return numbers;
+}
+
+std::vector<double> YamlReader::NumberList(const std::string& key, const Range& range, std::size_t max_items) {
+  YAML::Node value = Required(key);
+  if (value.IsScalar()) return {ToNumber(value, key, range)};
+  if (!value.IsSequence()) FailAt(value, key, "expected a number or a list of numbers");
+  CheckLength(value, key, max_items);
+  std::vector<double> numbers;
+  for (std::size_t i = 0; i < value.size(); ++i)
+    numbers.push_back(ToNumber(value[i], key + "[" + std::to_string(i) + "]", range));
   return numbers;
 }
 
@@ -187,9 +156,10 @@ std::optional<YamlReader> YamlReader::OptionalMap(const std::string& key) {
   return Map(key);
 }
 
-std::vector<YamlReader> YamlReader::List(const std::string& key) {
+std::vector<YamlReader> YamlReader::List(const std::string& key, std::size_t max_items) {
   YAML::Node value = Required(key);
   if (!value.IsSequence()) FailAt(value, key, "expected a list");
+  CheckLength(value, key, max_items);
   std::vector<YamlReader> items;
   for (std::size_t i = 0; i < value.size(); ++i) {
     const std::string item_key = Key(key) + "[" + std::to_string(i) + "]";
@@ -202,10 +172,11 @@ std::vector<YamlReader> YamlReader::List(const std::string& key) {
   return items;
 }
 
-std::vector<std::string> YamlReader::StringList(const std::string& key) {
+std::vector<std::string> YamlReader::StringList(const std::string& key, std::size_t max_items) {
   YAML::Node value = Required(key);
   if (value.IsScalar()) return {value.Scalar()};
   if (!value.IsSequence()) FailAt(value, key, "expected a name or a list of names");
+  CheckLength(value, key, max_items);
   std::vector<std::string> names;
   for (std::size_t i = 0; i < value.size(); ++i) {
     if (!value[i].IsScalar()) FailAt(value[i], key, "expected a name");

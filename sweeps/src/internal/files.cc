@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "formation/worlds/input.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation::internal {
@@ -17,12 +18,7 @@ namespace formation::internal {
 namespace fs = std::filesystem;
 
 std::optional<std::string> ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::stringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return std::nullopt;
-  return text.str();
+  return TryReadInputFile(path, kMaxRecordBytes, nullptr);
 }
 
 void WriteFileAtomic(const std::string& path, const std::string& contents) {

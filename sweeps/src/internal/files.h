@@ -9,7 +9,11 @@
 
 namespace formation::internal {
 
-// The file's bytes, or nullopt when it cannot be read.
+// A run record or sweep.json: at most 64 MiB.
+inline constexpr std::size_t kMaxRecordBytes = std::size_t{64} << 20;
+
+// The bytes of a regular file of at most kMaxRecordBytes, or nullopt when it
+// cannot be read (missing, not a regular file, larger).
 std::optional<std::string> ReadFile(const std::string& path);
 
 // Writes through a temporary file unique to this process and call

@@ -1,5 +1,7 @@
 // A strict reader over yaml-cpp nodes: every access names its key path, every
-// error names file, line and key, and Finish() rejects keys nobody read.
+// error names file, line and key, every number and integer is checked against
+// its valid range, every list against its length limit, and Finish() rejects
+// keys nobody read.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -9,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "formation/worlds/input.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation::internal {
@@ -18,21 +21,24 @@ class YamlReader {
   YamlReader(YAML::Node node, std::string file, std::string path);
 
   bool Has(const std::string& key) const;
-  double Number(const std::string& key);
-  double Number(const std::string& key, double fallback);
+  double Number(const std::string& key, const Range& range);
+  double Number(const std::string& key, double fallback, const Range& range);
+  std::int64_t Integer(const std::string& key, std::int64_t fallback, const IntRange& range);
   std::uint64_t Unsigned(const std::string& key, std::uint64_t fallback);
   std::string String(const std::string& key);
   std::string String(const std::string& key, const std::string& fallback);
   bool Bool(const std::string& key, bool fallback);
   // A two-element list of numbers, or a single number applied to both.
-  Eigen::Vector2d Pair(const std::string& key);
-  Eigen::Vector2d Pair(const std::string& key, const Eigen::Vector2d& fallback);
-  // A list of exactly n numbers.
-  std::vector<double> Numbers(const std::string& key, std::size_t n);
+  Eigen::Vector2d Pair(const std::string& key, const Range& range);
+  Eigen::Vector2d Pair(const std::string& key, const Eigen::Vector2d& fallback, const Range& range);
+  // A list of numbers, one per range (a pose: {position, position, angle}).
+  std::vector<double> Numbers(const std::string& key, std::initializer_list<Range> ranges);
+  // A number or a list of at most max_items numbers.
+  std::vector<double> NumberList(const std::string& key, const Range& range, std::size_t max_items);
   YamlReader Map(const std::string& key);
   std::optional<YamlReader> OptionalMap(const std::string& key);
-  std::vector<YamlReader> List(const std::string& key);  // a list of maps
-  std::vector<std::string> StringList(const std::string& key);
+  std::vector<YamlReader> List(const std::string& key, std::size_t max_items);  // a list of maps
+  std::vector<std::string> StringList(const std::string& key, std::size_t max_items);
   // Rejects every key present in the map but never read.
   void Finish() const;
 
@@ -48,15 +54,13 @@ class YamlReader {
     if (key.empty()) return path_.empty() ? "document" : path_;
     return path_.empty() ? key : path_ + "." + key;
   }
-  double ToNumber(const YAML::Node& value, const std::string& key) const;
+  double ToNumber(const YAML::Node& value, const std::string& key, const Range& range) const;
+  void CheckLength(const YAML::Node& value, const std::string& key, std::size_t max_items) const;
 
   YAML::Node node_;
   std::string file_;
   std::string path_;
   mutable std::set<std::string> read_;
 };
-
-// Parses a number, or an angle written with pi: "pi", "-pi/2", "2*pi/3", "2pi/3".
-std::optional<double> ParseNumberOrPi(const std::string& text);
 
 }  // namespace formation::internal

@@ -3,6 +3,7 @@
 // the links' F.status and F.mode.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,9 +28,18 @@ struct RunLog {
   const std::vector<double>& t() const { return Numbers("t"); }
 };
 
+// Bounds on what is read: log.csv must be a regular file of at most 1 GiB,
+// with at most 100,000 columns and at most 4 GiB of values once parsed
+// (8 bytes a cell, 40 a text cell), checked before the columns are allocated.
+inline constexpr std::size_t kMaxLogBytes = std::size_t{1} << 30;
+inline constexpr std::size_t kMaxLogColumns = 100000;
+inline constexpr std::size_t kMaxLogMemoryBytes = std::size_t{4} << 30;
+
 // Throws RenderError "FILE:LINE: ..." for a ragged row, a bad number, an
-// empty file or a time column that goes backwards.
+// empty file, a time column that goes backwards or a log beyond the bounds.
 RunLog ParseRunLog(std::string_view text, const std::string& source);
+// Throws RenderError "PATH: cannot open the log (why)" for a missing file, a
+// folder, a FIFO, a device or a file larger than kMaxLogBytes.
 RunLog ReadRunLog(const std::string& path);
 
 }  // namespace formation::render

@@ -29,6 +29,7 @@
 
 #include "formation/sweeps/criteria.h"
 #include "formation/sweeps/world_document.h"
+#include "formation/worlds/world_file.h"
 #include "formation/worlds/world_spec.h"
 
 namespace formation {
@@ -66,10 +67,20 @@ struct SweepSpec {
   std::size_t num_runs() const { return points.size() * static_cast<std::size_t>(repetitions); }
 };
 
-// Throws WorldError ("FILE:LINE: key: what").
-SweepSpec LoadSweepFile(const std::string& path);
+// A sweep of more than this many runs is "large": legal, but it needs
+// LoadOptions::allow_large (`--allow-large`); the points and runs are
+// counted before any point is built.
+inline constexpr std::size_t kLargeSweepRuns = 10000;
+
+// Throws WorldError ("FILE:LINE: key: what"). The sweep file and its base
+// world are read as bounded input (formation/worlds/input.h); `options`
+// apply to the sweep and to every point's world.
+SweepSpec LoadSweepFile(const std::string& path, const LoadOptions& options = {});
 // `source_name` locates a relative `base` (its folder) and names the file in messages.
-SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_name);
+SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_name, const LoadOptions& options = {});
+
+// The work of a sweep, for messages: "36 points x 5 repetitions = 180 runs, 5400000 engine steps in all".
+std::string WorkText(const SweepSpec& sweep);
 
 // A run of a sweep: id = point * repetitions + repetition, stable across
 // resumes and shards.

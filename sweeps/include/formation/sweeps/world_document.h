@@ -44,7 +44,9 @@ struct DocEntry {
 };
 
 // Parses YAML text; throws WorldError "SOURCE:LINE: not valid YAML: ...".
-// Only scalar keys are accepted.
+// Only scalar keys are accepted, each once per map. Aliases are expanded
+// within a budget (kMaxExpandedNodes, kMaxExpandedBytes of
+// formation/worlds/input.h); beyond it the error names the anchor.
 DocNode ParseDocument(const std::string& text, const std::string& source);
 
 // YAML text (flow style, every scalar double-quoted) that yaml-cpp reads back

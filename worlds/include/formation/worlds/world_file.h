@@ -2,6 +2,7 @@
 // missing field is an error naming the file, the line and the key.
 #pragma once
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -15,8 +16,29 @@ class WorldError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-WorldSpec LoadWorldFile(const std::string& path);
-WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_name);
+// A run of more than this many engine steps (2.8 h at 1 ms) is "large":
+// legal, but it needs LoadOptions::allow_large (`--allow-large`).
+inline constexpr std::int64_t kLargeRunSteps = 10'000'000;
+
+struct LoadOptions {
+  bool allow_large = false;  // accept a run of more than kLargeRunSteps steps
+};
+
+// Reads the file (a regular file of at most kMaxInputFileBytes, input.h)
+// and parses it. Every numeric key is checked against its documented range
+// (docs/world-files.md), every integer parsed as an integer.
+WorldSpec LoadWorldFile(const std::string& path, const LoadOptions& options = {});
+WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_name,
+                     const LoadOptions& options = {});
+
+// duration / time_step, rounded: the run's engine steps (0 for a bad spec,
+// never an overflow).
+std::int64_t RunSteps(const WorldSpec& world);
+// The work of a run, for messages: "30000 engine steps (30 s at 0.001 s) x 3 bodies = 90000 body-steps".
+std::string WorkText(const WorldSpec& world);
+// Replaces the duration (`formation run --duration`), checked as the world
+// file's: its range, above every sensor latency, and the large-run limit.
+void SetDuration(WorldSpec& world, double duration, const LoadOptions& options);
 
 // Checks cross-references (leaders exist, no cycles, followers carry a
 // sensor, ...) and values; throws WorldError. LoadWorldFile calls it.
