@@ -21,7 +21,7 @@ formation_test(engine_test
   LIBS formation::engine formation::controllers)
 
 formation_test(worlds_test
-  SOURCES worlds/world_file_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc
+  SOURCES worlds/world_file_test.cc worlds/input_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc
   LIBS formation::worlds)
 
 formation_test(cli_test

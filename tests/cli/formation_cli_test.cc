@@ -1,6 +1,7 @@
 // The `formation` program as a user meets it: help, a run's files, and bad
 // input answered with one line and a non-zero exit, leaving earlier outputs whole.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -20,8 +21,13 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
+// "__timeout__ ARGS" runs under a 30 s limit (exit 137 when it is reached).
 Result RunCli(const std::string& args) {
-  const std::string command = std::string(FORMATION_CLI) + " " + args + " 2>&1";
+  const std::string limited = "__timeout__ ";
+  const std::string command = args.rfind(limited, 0) == 0
+                                  ? "timeout -s KILL 30 " + std::string(FORMATION_CLI) + " " +
+                                        args.substr(limited.size()) + " 2>&1 </dev/null"
+                                  : std::string(FORMATION_CLI) + " " + args + " 2>&1";
   Result r;
   std::FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
@@ -108,6 +114,87 @@ TEST_F(FormationCli, BadWorldFailsWithOneLineAndKeepsEarlierOutputs) {
   EXPECT_NE(r.output.find("robots[0].colour"), std::string::npos) << r.output;
   EXPECT_EQ(Slurp(out / "log.csv"), log_before);
   EXPECT_EQ(Slurp(out / "summary.json"), summary_before);
+}
+
+// Hostile input as a user meets it: a one-line error and exit 1, at once,
+// where a crash (SIGSEGV), a hang or an exhausted memory used to be.
+class HostileInput : public FormationCli {
+ protected:
+  // Runs with a time limit; a process killed at the limit exits with 137.
+  static Result Within(const std::string& args) { return RunCli("__timeout__ " + args); }
+  static void ExpectOneLineError(const Result& r, const std::string& part) {
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output.substr(0, 400);
+    EXPECT_EQ(r.output.rfind("formation: error: ", 0), 0u) << r.output.substr(0, 400);
+    EXPECT_NE(r.output.find(part), std::string::npos) << r.output.substr(0, 400);
+  }
+  std::string Write(const std::string& name, const std::string& text) const {
+    const fs::path path = dir_ / name;
+    std::ofstream(path) << text;
+    return path.string();
+  }
+  std::string DefaultWith(const std::string& extra) const { return Slurp(World("default.yaml")) + extra; }
+};
+
+TEST_F(HostileInput, SpecialFilesAreOneLineErrorsAtOnce) {
+  const fs::path fifo = dir_ / "fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& path : {fifo.string(), std::string("/dev/zero"), std::string("/dev/urandom"), dir_.string()}) {
+    SCOPED_TRACE(path);
+    ExpectOneLineError(Within("check " + path), "cannot open the world file (it is ");
+    ExpectOneLineError(Within("run " + path + " --out " + (dir_ / "o").string()), "cannot open the world file");
+    ExpectOneLineError(Within("sweep " + path + " --dry-run"), "cannot open the sweep file (it is ");
+    const std::string sweep = Write("s.yaml", "base: " + path + "\n");
+    ExpectOneLineError(Within("sweep " + sweep + " --dry-run"), "base: cannot open the world file '" + path + "' (it is ");
+  }
+  // `formation render` on a folder whose log.csv is a FIFO.
+  fs::create_directories(dir_ / "run");
+  ASSERT_EQ(::mkfifo((dir_ / "run" / "log.csv").c_str(), 0600), 0);
+  ExpectOneLineError(Within("render " + (dir_ / "run").string()), "log.csv: cannot open the log (it is a FIFO");
+}
+
+TEST_F(HostileInput, ExtremeValuesAreOneLineErrors) {
+  const std::string world = Slurp(World("default.yaml"));
+  const std::string long_number(30000, '7');
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string text = world;
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return Write("w.yaml", text.replace(at, from.size(), to));
+  };
+  ExpectOneLineError(Within("check " + with("duration: 40", "duration: " + long_number)),
+                     "duration: a value of 30000 bytes is longer than the limit of 4096 bytes");
+  ExpectOneLineError(Within("run " + with("duration: 40", "duration: " + long_number) + " --out " + (dir_ / "o").string()),
+                     "longer than the limit");
+  ExpectOneLineError(Within("run " + with("time_step: 0.001", "time_step: 1e-300") + " --out " + (dir_ / "o").string()),
+                     "time_step: expected a value in [1e-06, 0.1], got 1e-300");
+  ExpectOneLineError(Within("check " + with("duration: 40", "duration: 5\nduration: -1")),
+                     "duration: the key is given twice in one map (lines ");
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
+TEST_F(HostileInput, LargeRunsAndSweepsNeedAllowLargeAndSayTheirWork) {
+  const std::string world = Write("long.yaml", DefaultWith("").replace(DefaultWith("").find("duration: 40"), 12, "duration: 100000"));
+  ExpectOneLineError(Within("check " + world), "a large run: 100000000 engine steps (100000 s at 0.001 s) x 3 bodies");
+  const Result allowed = Within("check " + world + " --allow-large");
+  EXPECT_EQ(allowed.exit_code, 0) << allowed.output;
+  EXPECT_NE(allowed.output.find("note: " + world + ": a large run (--allow-large): 100000000 engine steps"),
+            std::string::npos) << allowed.output;
+  // --duration is held to the same limit.
+  ExpectOneLineError(Within("run " + World("default.yaml") + " --duration 100000 --out " + (dir_ / "o").string()),
+                     "--duration: a large run");
+  ExpectOneLineError(Within("run " + World("default.yaml") + " --duration 1e300 --out " + (dir_ / "o").string()),
+                     "--duration: expected a value in [1e-06, 1000000] s, got 1e+300");
+  // A sweep of more than 10000 runs.
+  const std::string sweep = Write("big.yaml", "base: " + World("default.yaml") +
+                                                  "\nrepetitions: 10001\nset: {duration: 1}\n");
+  ExpectOneLineError(Within("sweep " + sweep + " --dry-run"), "a large sweep: 1 points x 10001 repetitions = 10001 runs");
+  const Result big = Within("sweep " + sweep + " --dry-run --allow-large");
+  EXPECT_EQ(big.exit_code, 0) << big.output;
+  EXPECT_NE(big.output.find("a large sweep (--allow-large): 1 points x 10001 repetitions = 10001 runs, 10001000 engine "
+                            "steps in all"),
+            std::string::npos)
+      << big.output;
 }
 
 TEST_F(FormationCli, MissingWorldAndBadOptionsAreErrors) {

@@ -3,6 +3,10 @@
 #include "formation/render/run_log.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include <cmath>
 
@@ -10,6 +14,8 @@
 
 namespace formation::render {
 namespace {
+
+namespace fs = std::filesystem;
 
 constexpr const char* kLog =
     "t,r1.x,r1.y,r1.theta,r1.v,r1.w,r2.l,r2.psi,r2.u0,r2.u1,r2.mode,r2.status\n"
@@ -60,6 +66,26 @@ TEST(RunLog, RejectsMalformedFilesWithTheLine) {
   ExpectError("t,a.x\n0,1\n0.1,one\n", "log.csv:3: a.x: expected a number, found 'one'");
   ExpectError("t,a.x\n0.2,1\n0.1,1\n", "log.csv:3: t goes backwards");
   EXPECT_THROW(ReadRunLog("/nonexistent/log.csv"), RenderError);
+}
+
+TEST(RunLog, ReadsOnlyRegularFilesWithinBounds) {
+  const fs::path dir = fs::temp_directory_path() / ("formation_run_log_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path fifo = dir / "log.csv";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& path : {fifo.string(), std::string("/dev/zero"), std::string("/dev/urandom"), dir.string()}) {
+    try {
+      ReadRunLog(path);
+      ADD_FAILURE() << path;
+    } catch (const RenderError& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": cannot open the log (it is "), std::string::npos) << e.what();
+    }
+  }
+  fs::remove_all(dir);
+  // More columns than the limit: refused before any column is allocated.
+  std::string header = "t";
+  for (std::size_t i = 0; i < kMaxLogColumns; ++i) header += ",c";
+  ExpectError(header + "\n", "log.csv:1: 100001 columns, more than the limit of 100000");
 }
 
 }  // namespace

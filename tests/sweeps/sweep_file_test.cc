@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <set>
 #include <string>
 
@@ -14,7 +15,9 @@
 namespace formation {
 namespace {
 
+using testing::Slurp;
 using testing::SourceFile;
+using testing::WriteText;
 
 class SweepFile : public testing::TempDirTest {
  protected:
@@ -176,6 +179,102 @@ TEST_F(SweepFile, OtherMistakesNameTheirKey) {
   EXPECT_EQ(Error(Base() + "axes:\n  - {name: pass, path: duration, values: [1]}\n"),
             where(3) + "axes[0].name: 'pass' names a column of the results; choose another name");
   EXPECT_NE(Error(Base() + "axes:\n  - {path: duration, values: [1, 1]}\n").find("'1' appears twice"), std::string::npos);
+}
+
+// Hostile sweep files: what hung, exhausted memory or was silently truncated
+// before sizes were counted before anything was built and integers were
+// parsed as integers.
+TEST_F(SweepFile, SizesAreCheckedBeforeAnythingIsBuilt) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  // 2^31 and 1e9 repetitions: errors, not an allocation.
+  EXPECT_EQ(Error(Base() + "repetitions: 2147483648\n"),
+            where(2) + "repetitions: expected a whole number in [1, 100000], got 2147483648");
+  EXPECT_EQ(Error(Base() + "repetitions: 4294967296\n"),
+            where(2) + "repetitions: expected a whole number in [1, 100000], got 4294967296");
+  EXPECT_EQ(Error(Base() + "repetitions: 1e9\n"), where(2) + "repetitions: expected a whole number in [1, 100000], got '1e9'");
+  EXPECT_EQ(Error(Base() + "seed: 18446744073709551616\n"),
+            where(2) + "seed: expected a whole number in [0, 18446744073709551615], got '18446744073709551616'");
+  // 1e5 samples, or a range of 1e5 steps: refused at once as a large sweep (before 1e5 worlds are built).
+  EXPECT_EQ(Error(Base() + "sampling: random\nsamples: 1e5\naxes: [{path: duration, range: {from: 1, to: 2}}]\n"),
+            where(3) + "samples: expected a whole number in [1, 100000], got '1e5'");
+  EXPECT_EQ(Error(Base() + "sampling: random\nsamples: 100000\naxes: [{path: duration, range: {from: 1, to: 2}}]\n"),
+            where(3) + "samples: a large sweep: 100000 points x 1 repetitions = 100000 runs, more than 10000; pass "
+                       "--allow-large to run it anyway");
+  EXPECT_EQ(Error(Base() + "axes:\n  - {path: duration, range: {from: 1, to: 2, steps: 100000}}\n"),
+            where(2) + "axes: a large sweep: 100000 points x 1 repetitions = 100000 runs, more than 10000; pass "
+                       "--allow-large to run it anyway");
+  EXPECT_EQ(Error(Base() + "repetitions: 100000\naxes:\n  - {path: duration, range: {from: 1, to: 2, steps: 101}}\n"),
+            where(3) + "axes: 101 points x 100000 repetitions = 10100000 runs, more than the limit of 10000000");
+  EXPECT_EQ(Error(Base() + "axes:\n  - {path: duration, range: {from: 1, to: 2, steps: 100001}}\n"),
+            where(3) + "axes[0].range: too many steps (100001); at most 100000");
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 10.0);
+  // With allow_large, a sweep past the limit is accepted, and its work is said.
+  const SweepSpec large = ParseSweep(Base() + "repetitions: 2001\nset: {duration: 2}\naxes:\n  - {path: duration, values: [1, 2, 3, 4, 5]}\n",
+                                     (dir_ / "s.yaml").string(), LoadOptions{true});
+  EXPECT_EQ(large.num_runs(), 10005u);
+  EXPECT_EQ(WorkText(large), "5 points x 2001 repetitions = 10005 runs, 30015000 engine steps in all");
+}
+
+TEST_F(SweepFile, HostileNumbersAreOneLine) {
+  const std::string long_number(30000, '9');
+  const std::string m = Error(Base() + "axes:\n  - {path: duration, values: [1, " + long_number + "]}\n");
+  EXPECT_EQ(m, where(3) + "axes[0].values[1]: a value of 30000 bytes is longer than the limit of 4096 bytes")
+      << m.substr(0, 300);
+  EXPECT_EQ(Error(Base() + "axes:\n  - {path: duration, range: {from: 1, to: " + std::string(300, '9') + ", steps: 2}}\n"),
+            where(3) + "axes[0].range.to: expected a number, got '9999999999999999999999999999999999999999... (300 "
+                       "characters)': a number of 300 characters is longer than the limit of 256");
+  // An axis value beyond a world key's range: the world parser's message.
+  EXPECT_NE(Error(Base() + "axes:\n  - {path: time_step, values: [0.001, 1e-300]}\n")
+                .find("axes[0].values[1] (time_step = 1e-300): "),
+            std::string::npos);
+  // Ranges may be written with pi, as world files.
+  const SweepSpec s = Parse(Base() + "axes:\n  - {path: 'formation[0].desired.psi', range: {from: pi/2, to: pi, steps: 3}}\n");
+  EXPECT_EQ(s.points.size(), 3u);
+}
+
+TEST_F(SweepFile, DuplicateKeysAreErrorsNamingBothLines) {
+  EXPECT_EQ(Error(Base() + "repetitions: 2\nrepetitions: 3\n"),
+            where(3) + "repetitions: the key is given twice in one map (lines 2 and 3); keep one");
+  EXPECT_EQ(Error(Base() + "criteria:\n  after: 1\n  after: 2\n"),
+            where(4) + "criteria.after: the key is given twice in one map (lines 3 and 4); keep one");
+  // In the base world too, named by its own file and lines.
+  WriteText(dir_ / "base.yaml", Slurp(SourceFile("worlds/default.yaml")) + "duration: 3\n");
+  const std::string m = Error("base: base.yaml\n");
+  EXPECT_NE(m.find("base.yaml:"), std::string::npos) << m;
+  EXPECT_NE(m.find("duration: the key is given twice in one map"), std::string::npos) << m;
+}
+
+TEST_F(SweepFile, AliasBombsAreStoppedNamingTheAnchor) {
+  // 474 bytes that expanded past 4 GB: nested aliases as an axis's values.
+  std::string bomb = "a0: &a0 [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n";
+  for (int i = 1; i < 9; ++i) {
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) bomb += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    bomb += "]\n";
+  }
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const std::string m = Error(Base() + bomb + "axes:\n  - {path: duration, values: *a8}\n");
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 2.0);
+  EXPECT_NE(m.find("expanding the alias '*a4' (anchor '&a4' at line 6, 111111 nodes) makes the document larger than "
+                   "1000000 nodes"),
+            std::string::npos)
+      << m;
+  // The same bomb in the base world.
+  WriteText(dir_ / "bomb.yaml", bomb + Slurp(SourceFile("worlds/default.yaml")));
+  const std::string b = Error("base: bomb.yaml\n");
+  EXPECT_NE(b.find("bomb.yaml:6: a5"), std::string::npos) << b;
+  EXPECT_NE(b.find("alias '*a4'"), std::string::npos) << b;
+}
+
+TEST_F(SweepFile, SpecialFilesAsTheBaseAreOneLine) {
+  for (const char* special : {"/dev/zero", "/dev/urandom"}) {
+    EXPECT_EQ(Error(std::string("base: ") + special + "\n"),
+              where(1) + "base: cannot open the world file '" + special + "' (it is a device, not a regular file)");
+  }
+  EXPECT_EQ(Error("base: " + dir_.string() + "\n"),
+            where(1) + "base: cannot open the world file '" + dir_.string() + "' (it is a folder, not a regular file)");
 }
 
 }  // namespace

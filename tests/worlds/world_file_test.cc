@@ -130,6 +130,127 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"Empty", "", {"bad.yaml", "empty"}}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
 
+// Hostile input: what crashed, hung, exhausted memory or was silently
+// taken for something else before every key had a range, every integer was
+// parsed as one, and YAML was read strictly.
+const std::string kLongNumber(30000, '7');
+
+INSTANTIATE_TEST_SUITE_P(
+    Hostile, BadWorld,
+    ::testing::Values(
+        BadCase{"LongNumberDuration", Mutated("duration: 5", "duration: " + kLongNumber),
+                {"bad.yaml:3:", "duration", "a value of 30000 bytes is longer than the limit of 4096 bytes"}},
+        BadCase{"LongNumberTimeStep", Mutated("time_step: 0.001", "time_step: 0." + kLongNumber),
+                {"bad.yaml:2:", "time_step", "longer than the limit"}},
+        BadCase{"LongPiExpression", Mutated("psi: 2*pi/3", "psi: " + std::string(15000, '2') + "*pi"),
+                {"bad.yaml:16:", "formation[0].desired.psi", "longer than the limit"}},
+        BadCase{"LongScalar", Mutated("name: a", "name: " + std::string(5000, 'a')),
+                {"bad.yaml:6:", "robots[0].name", "5000 bytes", "limit of 4096 bytes"}},
+        BadCase{"Function", Mutated("psi: 2*pi/3", "psi: sin(1)"), {"bad.yaml:16:", "psi", "'sin(1)'", "pi, + - * / ^"}},
+        BadCase{"Variable", Mutated("psi: 2*pi/3", "psi: x*pi"), {"bad.yaml:16:", "psi", "'x'"}},
+        BadCase{"Comparison", Mutated("psi: 2*pi/3", "psi: 1<2"), {"bad.yaml:16:", "psi", "'<'"}},
+        BadCase{"NumberJustTooLong", Mutated("psi: 2*pi/3", "psi: " + std::string(300, '1')),
+                {"bad.yaml:16:", "psi", "a number of 300 characters is longer than the limit of 256"}},
+        BadCase{"DivisionByZero", Mutated("psi: 2*pi/3", "psi: pi/0"), {"bad.yaml:16:", "finite number", "'pi/0'"}},
+        BadCase{"TimeStepTiny", Mutated("time_step: 0.001", "time_step: 1e-9"), {"bad.yaml:2:", "time_step", "[1e-06, 0.1]", "1e-09"}},
+        BadCase{"TimeStepDenormal", Mutated("time_step: 0.001", "time_step: 5e-324"), {"bad.yaml:2:", "time_step", "[1e-06, 0.1]"}},
+        BadCase{"TimeStepHuge", Mutated("time_step: 0.001", "time_step: 1e300"), {"bad.yaml:2:", "time_step", "[1e-06, 0.1]"}},
+        BadCase{"TimeStepFarBelowRange", Mutated("time_step: 0.001", "time_step: 1e-300"), {"bad.yaml:2:", "time_step", "1e-300"}},
+        BadCase{"NumberBeyondDouble", Mutated("duration: 5", "duration: 1e400"), {"bad.yaml:3:", "duration", "beyond the range of a double"}},
+        BadCase{"LogRateAboveSteps", Mutated("seed: 3", "seed: 3\nlog_rate: 1e9"), {"bad.yaml:5:", "log_rate", "[0.001, 1000000]"}},
+        BadCase{"LogRateFasterThanSteps", Mutated("seed: 3", "seed: 3\nlog_rate: 5000"),
+                {"bad.yaml:5:", "log_rate", "5000 Hz is faster than the engine steps", "1000 Hz"}},
+        BadCase{"ControlRateFasterThanSteps", Mutated("seed: 3", "seed: 3\ncontrol_rate: 2000"),
+                {"bad.yaml:5:", "control_rate", "faster than the engine steps"}},
+        BadCase{"SensorRateHuge", Mutated("rate: 50", "rate: 1e300"), {"bad.yaml:12:", "robots[1].sensor.rate", "[0.001, 1000000]"}},
+        BadCase{"SensorRateFasterThanSteps", Mutated("rate: 50", "rate: 1e4"), {"bad.yaml:12:", "sensor.rate", "faster than the engine steps"}},
+        BadCase{"PoseHuge", Mutated("pose: [0, 0, 0]", "pose: [1e308, 0, 0]"), {"bad.yaml:7:", "robots[0].pose[0]", "[-1000000, 1000000]", "1e+308"}},
+        BadCase{"SpeedHuge", Mutated("v: 0.1", "v: 1e308"), {"bad.yaml:8:", "trajectory.v", "[-10000, 10000]"}},
+        BadCase{"VelocityHuge", Mutated("pose: [-0.5, 0.2, 0]", "pose: [-0.5, 0.2, 0]\n    velocity: [1e308, 0]"),
+                {"bad.yaml:11:", "robots[1].velocity[0]", "[-10000, 10000]"}},
+        BadCase{"LatencyHuge", Mutated("rate: 50", "rate: 50, latency: 1e300"), {"bad.yaml:12:", "sensor.latency", "[0, 1000]"}},
+        BadCase{"LatencyBeyondRun", Mutated("rate: 50", "rate: 50, latency: 6"),
+                {"bad.yaml:12:", "sensor.latency", "not below the run's duration (5 s)"}},
+        BadCase{"NoiseHuge", Mutated("noise: {range: 0.01}", "noise: {range: 1e300}"),
+                {"bad.yaml:12:", "sensor.noise.range", "[0, 1000000]"}},
+        BadCase{"NoiseBeyondSensorRange", Mutated("noise: {range: 0.01}", "noise: {range: 3}, range_max: 2"),
+                {"bad.yaml:12:", "sensor.noise.range", "[0, 2]", "got 3"}},
+        BadCase{"WaypointSpeedHuge", Mutated("trajectory: {type: constant, v: 0.1}",
+                                             "trajectory: {type: waypoints, speed: 1e308, points: [{x: 1, y: 0}]}"),
+                {"bad.yaml:8:", "trajectory.speed", "[1e-06, 10000]"}},
+        BadCase{"SinusoidWavelengthDenormal", Mutated("trajectory: {type: constant, v: 0.1}",
+                                                      "trajectory: {type: sinusoid, speed: 1, amplitude: 1, wavelength: 5e-324}"),
+                {"bad.yaml:8:", "trajectory.wavelength", "[0.001, 10000000]"}},
+        BadCase{"DuplicateKey", Mutated("duration: 5\n", "duration: 5\nduration: -1\n"),
+                {"bad.yaml:4:", "duration", "given twice", "lines 3 and 4"}},
+        BadCase{"DuplicateNestedKey", Mutated("noise: {range: 0.01}", "noise: {range: 0.01, range: 0.02}"),
+                {"bad.yaml:12:", "robots[1].sensor.noise.range", "given twice", "lines 12 and 12"}},
+        BadCase{"DuplicateRenderKey", Mutated("seed: 3", "seed: 3\nrender:\n  width: 640\n  width: 320"),
+                {"bad.yaml:7:", "render.width", "lines 6 and 7"}},
+        BadCase{"RenderWidthNotWhole", Mutated("seed: 3", "seed: 3\nrender: {width: 640.5}"),
+                {"bad.yaml:5:", "render.width", "whole number in [16, 8192]", "'640.5'"}},
+        BadCase{"RenderWidthHuge", Mutated("seed: 3", "seed: 3\nrender: {width: 4294967296}"),
+                {"bad.yaml:5:", "render.width", "[16, 8192]", "4294967296"}},
+        BadCase{"SnapshotLong", Mutated("seed: 3", "seed: 3\nrender: {snapshots: [1, " + kLongNumber + "]}"),
+                {"bad.yaml:5:", "render.snapshots", "longer than the limit"}},
+        BadCase{"SeedBeyond64Bits", Mutated("seed: 3", "seed: 18446744073709551616"),
+                {"bad.yaml:4:", "seed", "[0, 18446744073709551615]"}},
+        BadCase{"AliasBomb", "a: &a [x, x, x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
+                             "c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b, *b]\nd: &d [*c, *c, *c, *c, *c, *c, *c, *c, *c, *c]\n"
+                             "e: &e [*d, *d, *d, *d, *d, *d, *d, *d, *d, *d]\nf: &f [*e, *e, *e, *e, *e, *e, *e, *e, *e, *e]\n",
+                {"bad.yaml:6:", "alias '*e'", "anchor '&e' at line 5", "1000000 nodes"}},
+        BadCase{"DeepNesting", "duration: " + std::string(5000, '[') + std::string(5000, ']') + "\n",
+                {"bad.yaml:1:", "nested"}},
+        BadCase{"TooManyRobots", [] {
+                  std::string t = "duration: 1\nrobots:\n";
+                  for (int i = 0; i < 1001; ++i) t += "  - {name: r" + std::to_string(i) + ", pose: [0, 0, 0]}\n";
+                  return t;
+                }(),
+                {"bad.yaml:3:", "robots", "at most 1000 entries, got 1001"}},
+        BadCase{"LargeRun", Mutated("duration: 5", "duration: 100000"),
+                {"bad.yaml:3:", "duration: a large run: 100000000 engine steps", "--allow-large"}}),
+    [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
+
+TEST(WorldFile, ExpressionsAreEvaluatedByAParser) {
+  constexpr double kPi = std::numbers::pi;
+  const WorldSpec w = ParseWorld(Mutated("psi: 2*pi/3", "psi: pi/180*30"), "good.yaml");
+  EXPECT_DOUBLE_EQ(w.links[0].desired(1), kPi / 180 * 30);
+  EXPECT_DOUBLE_EQ(*ParseNumberText("pi*0.5"), kPi * 0.5);
+  EXPECT_DOUBLE_EQ(*ParseNumberText("1/3"), 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(*ParseNumberText("(1 + 2) * pi / 2^2"), 3 * kPi / 4);
+  std::string why;
+  EXPECT_FALSE(ParseNumberText(std::string(257, '1'), &why));
+  EXPECT_NE(why.find("257 characters"), std::string::npos) << why;
+  EXPECT_FALSE(ParseNumberText("a=1", &why));
+  EXPECT_FALSE(ParseNumberText("1,2", &why));
+}
+
+TEST(WorldFile, IntegersAreParsedAsIntegersAndRangeChecked) {
+  const std::string physics = "engine: bullet\nphysics: {solver_iterations: ";
+  for (const char* bad : {"4294967295", "1000000", "2147483648", "0", "-1", "4.5", "1e3"}) {
+    SCOPED_TRACE(bad);
+    const std::string message = ErrorOf(physics + bad + "}\nduration: 1\nrobots: [{name: a, pose: [0, 0, 0], urdf: x}]\n");
+    EXPECT_NE(message.find("bad.yaml:2: physics.solver_iterations: expected a whole number in [1, 1000]"),
+              std::string::npos) << message;
+  }
+  const WorldSpec w = ParseWorld(Mutated("seed: 3", "seed: 18446744073709551615"), "good.yaml");
+  EXPECT_EQ(w.seed, 18446744073709551615u);
+}
+
+TEST(WorldFile, StepsAreCheckedBeforeTheyAreComputed) {
+  WorldSpec w = ParseWorld(kGood, "good.yaml");
+  EXPECT_EQ(RunSteps(w), 5000);
+  // A large run is legal with allow_large, and its work is said.
+  const WorldSpec large = ParseWorld(Mutated("duration: 5", "duration: 100000"), "good.yaml", LoadOptions{true});
+  EXPECT_EQ(RunSteps(large), 100000000);
+  EXPECT_NE(WorkText(large).find("100000000 engine steps"), std::string::npos) << WorkText(large);
+  // --duration is checked as the file's duration is.
+  EXPECT_THROW(SetDuration(w, 1e300, {}), WorldError);
+  EXPECT_THROW(SetDuration(w, 1e5, {}), WorldError);
+  EXPECT_NO_THROW(SetDuration(w, 1e5, LoadOptions{true}));
+  EXPECT_EQ(RunSteps(w), 100000000);
+}
+
 TEST(WorldFile, MissingFileIsAClearError) {
   try {
     LoadWorldFile("/nonexistent/world.yaml");

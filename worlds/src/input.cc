@@ -159,10 +159,10 @@ class StrictYamlChecker : public YAML::EventHandler {
     Frame& f = frames_.back();
     const auto [it, inserted] = f.keys.emplace(key, LineOf(mark));
     f.key = key;
+    f.at_key = false;
     if (!inserted)
       Fail(mark, Path(), "the key is given twice in one map (lines " + std::to_string(it->second) + " and " +
                              std::to_string(LineOf(mark)) + "); keep one");
-    f.at_key = false;
   }
 
   void ValueDone() {
@@ -377,9 +377,15 @@ std::optional<double> ParseNumberText(const std::string& text, std::string* why)
   }
 }
 
+
+std::string PlainNumberText(double v) {
+  if (v == std::floor(v) && std::abs(v) < 1e16) return std::to_string(static_cast<long long>(v));
+  return FormatNumber(v);
+}
+
 std::string Range::Text() const {
   std::string s = zero ? "0 or [" : "[";
-  s.append(FormatNumber(lo)).append(", ").append(FormatNumber(hi)).append("]");
+  s.append(PlainNumberText(lo)).append(", ").append(PlainNumberText(hi)).append("]");
   return s;
 }
 

@@ -448,8 +448,8 @@ std::int64_t RunSteps(const WorldSpec& world) {
 std::string WorkText(const WorldSpec& world) {
   const std::int64_t steps = RunSteps(world);
   const std::size_t bodies = world.robots.size();
-  return std::to_string(steps) + " engine steps (" + FormatNumber(world.duration) + " s at " +
-         FormatNumber(world.time_step) + " s) x " + std::to_string(bodies) + " bodies = " +
+  return std::to_string(steps) + " engine steps (" + PlainNumberText(world.duration) + " s at " +
+         PlainNumberText(world.time_step) + " s) x " + std::to_string(bodies) + " bodies = " +
          std::to_string(steps * static_cast<std::int64_t>(bodies)) + " body-steps";
 }
 

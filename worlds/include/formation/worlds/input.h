@@ -53,6 +53,8 @@ std::optional<double> ParseNumberText(const std::string& text, std::string* why 
 
 // The text of a value for a message: as written, cut to 40 characters.
 std::string Excerpt(const std::string& text);
+// A number for a message: whole numbers in digits (100000, not 1e+05), others shortest.
+std::string PlainNumberText(double v);
 
 // The valid values of a numeric key: [lo, hi], and 0 too when `zero` is set
 // (keys where 0 means "off" or "every step").

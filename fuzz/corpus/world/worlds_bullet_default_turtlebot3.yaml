@@ -1,0 +1,51 @@
+# The default three-robot formation (worlds/default.yaml) on the Bullet
+# engine: TurtleBot3 burgers from their URDF, wheel motors with the
+# Dynamixel's stall torque, real wheel contact. A low-friction patch
+# (mu = 0.1) lies across the path at x in [1.5, 2.5]; slip is logged per
+# wheel (R.wheelK.slip_ratio, R.wheelK.lateral_slip). Physics at 1 kHz,
+# control at 100 Hz.
+engine: bullet
+time_step: 0.001
+control_rate: 100
+duration: 40
+log_rate: 50
+seed: 7
+
+ground:
+  friction: 1.0
+  patches:
+    - {name: wet, x_min: 1.5, y_min: -2, x_max: 2.5, y_max: 2, friction: 0.1}
+
+robots:
+  - name: r1
+    urdf: turtlebot3_burger
+    pose: [0, 0, 0]
+    limits: {preset: turtlebot3_burger}
+    trajectory: {type: circle, v: 0.1, radius: 3.0}
+  - name: r2
+    urdf: turtlebot3_burger
+    pose: [-0.6, 0.3, 0]
+    d: 0.05
+    limits: {preset: turtlebot3_burger, a_max: 1.0, alpha_max: 5.0}
+    sensor: &lidar
+      rate: 30
+      latency: 0.02
+      noise: {range: 0.005, bearing: 0.005, heading: 0.01}
+      dropout: 0.02
+      range_max: 3.5
+  - name: r3
+    urdf: turtlebot3_burger
+    pose: [-0.5, -0.6, 0]
+    d: 0.05
+    limits: {preset: turtlebot3_burger, a_max: 1.0, alpha_max: 5.0}
+    sensor: *lidar
+
+formation:
+  - follower: r2
+    leader: r1
+    desired: {l: 0.5, psi: 2*pi/3}
+    controller: {type: first_order, variant: lyapunov, lambda: [1, 1]}
+  - follower: r3
+    leaders: [r1, r2]
+    desired: {l13: 0.5, l23: 0.866}
+    controller: {type: first_order, variant: lyapunov, lambda: [1, 1]}

@@ -1,0 +1,42 @@
+# The paper's simulation 1 (section 4.1, figures 6-7): first-order robust
+# adaptive law (17)-(18), leader-follower (l-psi), in the paper's own units
+# (distances "m", angles rad), on the ideal kinematic engine.
+#
+# Stated by the paper: q_d = (l12, psi12) = (200, 2 pi/3), Lambda = diag(10, 10).
+# Claimed: errors -> 0 in < 1 s without overshoot; gamma_bar converges in ~20 s.
+#
+# Not stated by the paper, chosen here:
+# - d = 10: the sensor point sits 10 units ahead of the follower's axle
+#   (5 % of l12, the ratio of a TurtleBot3 with d = 0.05 m at l = 1 m).
+# - The leader drives a straight line at 10 units/s (a constant leader motion,
+#   the case the adaptive law's Lyapunov argument covers).
+# - The follower starts at l = 150, psi = pi/2 (an error of (-50, -pi/6)),
+#   heading along the leader, at rest; gamma_bar(0) = (0, 0).
+# - No speed limits (the paper's units need non-physical speeds for
+#   sub-second settling at these distances), an ideal sensor at 1 kHz.
+# - 30 s at a 1 ms step, logged at 100 Hz.
+engine: kinematic
+time_step: 0.001
+duration: 30
+log_rate: 100
+seed: 1
+
+robots:
+  - name: leader
+    pose: [0, 0, 0]
+    trajectory: {type: constant, v: 10, w: 0}
+  - name: follower
+    # C = P_1 + 150 (cos pi/2, sin pi/2) = (0, 150); P = C - d (1, 0).
+    pose: [-10, 150, 0]
+    d: 10
+    sensor: {}
+
+formation:
+  - follower: follower
+    leader: leader
+    desired: {l: 200, psi: 2*pi/3}
+    controller:
+      type: first_order
+      variant: published
+      lambda: [10, 10]
+      gamma_bar0: [0, 0]

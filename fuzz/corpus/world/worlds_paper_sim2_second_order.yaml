@@ -1,0 +1,57 @@
+# The paper's simulation 2 (section 4.2, figures 8-9): second-order robust
+# adaptive law (22)-(28), leader-follower (l-psi), with the leader on a
+# sinusoidal path, in the paper's own units on the ideal kinematic engine.
+#
+# Stated by the paper: q_d = (l12, psi12) = (400, 2 pi/3), K = diag(1, 2),
+# k_eps = 1, gamma = 4, theta_hat(0) = (1, 2, 3), eps(0) = 1, Lambda_r = I
+# (r = e' + e). Claimed: errors -> 0; the sinusoidal path is tracked.
+#
+# Not stated by the paper, chosen here:
+# - d = 20 (5 % of l12, as in simulation 1).
+# - The leader's path: y = 100 sin(2 pi x / 2000), travelled at 20 units/s
+#   along its axis (one period in 100 s; the shape of figure 9).
+# - The follower starts 10 units short of the desired distance and 0.05 rad
+#   off the desired bearing (l = 390, psi = 2 pi/3 - 0.05), heading along the
+#   leader's initial heading and moving at the leader's speed. The paper's
+#   regressor s = (1, |e|, |e|^2) makes rho grow with the square of the error
+#   in its own units: from much larger initial errors theta_hat runs away
+#   (`formation reproduce` shows where).
+# - A 0.1 ms step: V_R acts like a relay of height rho, and at 1 ms its
+#   discrete-time chatter already feeds theta_hat's growth from a 10-unit
+#   error (`formation reproduce` also runs 1 ms).
+# - variant mapped: u = G^-1 (K r + V_R). The printed form (u fed straight to
+#   the accelerations) diverges at psi_d = 2 pi/3; `formation reproduce` runs
+#   both and reports when it diverges.
+# - An ideal sensor sampling at every step; its rate estimates are differences of its
+#   successive samples. No limits. 60 s, logged at 100 Hz.
+engine: kinematic
+time_step: 0.0001
+duration: 60
+log_rate: 100
+seed: 1
+
+robots:
+  - name: leader
+    # Heading atan(2 pi 100 / 2000) = 0.3044 rad: tangent to the path at x = 0.
+    pose: [0, 0, 0.30443]
+    velocity: [20.96, 0]
+    trajectory: {type: sinusoid, speed: 20, amplitude: 100, wavelength: 2000}
+  - name: follower
+    place: {relative_to: leader, l: 390, psi: 2*pi/3 - 0.05}
+    velocity: [20.96, 0]
+    d: 20
+    sensor: {}
+
+formation:
+  - follower: follower
+    leader: leader
+    desired: {l: 400, psi: 2*pi/3}
+    controller:
+      type: second_order
+      variant: mapped
+      k: [1, 2]
+      lambda_r: [1, 1]
+      k_eps: 1
+      gamma: 4
+      theta_hat0: [1, 2, 3]
+      eps0: 1
