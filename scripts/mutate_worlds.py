@@ -177,7 +177,8 @@ def classify(proc_rc, out, timed_out):
 
 def limit_memory(mib):
     def apply():
-        resource.setrlimit(resource.RLIMIT_AS, (mib << 20, mib << 20))
+        if mib > 0:
+            resource.setrlimit(resource.RLIMIT_AS, (mib << 20, mib << 20))
     return apply
 
 
@@ -198,7 +199,7 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--formation", default=os.path.join(ROOT, "build", "cli", "formation"))
     ap.add_argument("--timeout", type=float, default=10.0)
-    ap.add_argument("--memory", type=int, default=4096, help="address-space limit per check, MiB")
+    ap.add_argument("--memory", type=int, default=4096, help="address-space limit per check, MiB (0: none)")
     ap.add_argument("--keep", default=None, help="folder for the bad cases")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--quiet", action="store_true")

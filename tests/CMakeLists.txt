@@ -56,3 +56,16 @@ add_dependencies(sweeps_test formation)
 formation_test(bullet_world_test
   SOURCES worlds/bullet_world_test.cc
   LIBS formation::worlds_bullet)
+
+# A bounded mutation test of the world and sweep parsers through the program:
+# 200 mutated files (scripts/mutate_worlds.py), no crash, hang or memory failure.
+# No address-space limit under the sanitizers (their shadow memory needs more).
+if(FORMATION_SANITIZE)
+  set(FORMATION_MUTATE_MEMORY 0)
+else()
+  set(FORMATION_MUTATE_MEMORY 4096)
+endif()
+add_test(NAME MutatedInputs.NoCrashHangOrMemoryFailure
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/mutate_worlds.py --count 200 --seed 7 --jobs 1 --timeout 30
+                 --memory ${FORMATION_MUTATE_MEMORY} --formation $<TARGET_FILE:formation>)
+set_tests_properties(MutatedInputs.NoCrashHangOrMemoryFailure PROPERTIES TIMEOUT 900)

@@ -10,10 +10,33 @@
 
 namespace formation {
 
-// A user-facing error: the message says where and what ("file:line: key: ...").
+// A user-facing error: the message says where and what ("file:line: key: ..."),
+// on one line: control characters a file put into it (a name or value with a
+// newline, say) are written as escapes (\n, \xHH).
 class WorldError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit WorldError(const std::string& what) : std::runtime_error(OneLine(what)) {}
+
+  static std::string OneLine(const std::string& text) {
+    std::string out;
+    out.reserve(text.size());
+    for (const char ch : text) {
+      const auto c = static_cast<unsigned char>(ch);
+      if (c == '\n') {
+        out += "\\n";
+      } else if (c == '\r') {
+        out += "\\r";
+      } else if ((c < 0x20 && c != '\t') || c == 0x7f) {
+        static const char* kHex = "0123456789abcdef";
+        out += "\\x";
+        out.push_back(kHex[c >> 4]);
+        out.push_back(kHex[c & 15]);
+      } else {
+        out.push_back(ch);
+      }
+    }
+    return out;
+  }
 };
 
 // A run of more than this many engine steps (2.8 h at 1 ms) is "large":
