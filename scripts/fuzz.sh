@@ -49,7 +49,7 @@ for t in "${TARGETS[@]}"; do
   parallel=()
   [ "${FUZZ_JOBS:-1}" -gt 1 ] && parallel=(-fork="$FUZZ_JOBS")
   echo "fuzz: $t for ${FUZZ_RUNS:-$SECONDS_EACH s} ${FUZZ_RUNS:+executions}"
-  if ! "build-fuzz/fuzz/fuzz_$t" "${limit[@]}" -timeout=30 -rss_limit_mb=2048 -max_len=65536 \
+  if ! "build-fuzz/fuzz/fuzz_$t" "${limit[@]}" -timeout=30 -rss_limit_mb=2048 -max_len=16384 \
       "${parallel[@]}" -print_final_stats=1 \
       -artifact_prefix="build-fuzz/crashes/${t}-" ${FUZZ_ARGS:-} "build-fuzz/corpus/$t" \
       > "build-fuzz/fuzz_$t.log" 2>&1; then

@@ -369,7 +369,11 @@ std::string ResolveResource(const std::string& uri, const std::string& urdf_dir,
 
 std::shared_ptr<const RobotModel> ParseRobotModel(std::string_view urdf_xml, const std::string& base_dir,
                                                   const UrdfOptions& options, const std::string& source) {
-  const std::string xml(urdf_xml);
+  // TinyXML steps over a UTF-8 lead byte by its sequence's length, past the
+  // terminator when the text ends inside a sequence; NULs after the text keep
+  // that read inside the buffer (both parsers stop at the first NUL).
+  std::string xml(urdf_xml);
+  xml.append(8, '\0');
   const XmlIndex index = IndexXml(xml, source);
   urdf::ModelInterfaceSharedPtr model;
   std::string message;
