@@ -29,7 +29,9 @@ void NoteLargeRun(const std::string& world_path, const formation::WorldSpec& wor
 
 int RunCommand(const std::string& world_path, const std::string& out_dir, std::optional<std::uint64_t> seed,
                std::optional<double> duration, bool quiet, bool render, const formation::LoadOptions& load) {
-  formation::WorldSpec world = formation::LoadWorldFile(world_path, load);
+  formation::LoadOptions file_load = load;
+  if (duration) file_load.allow_large = true;  // the run's length is --duration's, checked below
+  formation::WorldSpec world = formation::LoadWorldFile(world_path, file_load);
   if (seed) world.seed = *seed;
   if (duration) formation::SetDuration(world, *duration, load);
   NoteLargeRun(world_path, world);

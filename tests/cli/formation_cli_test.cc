@@ -180,7 +180,8 @@ TEST_F(HostileInput, LargeRunsAndSweepsNeedAllowLargeAndSayTheirWork) {
   EXPECT_EQ(allowed.exit_code, 0) << allowed.output;
   EXPECT_NE(allowed.output.find("note: " + world + ": a large run (--allow-large): 100000000 engine steps"),
             std::string::npos) << allowed.output;
-  // --duration is held to the same limit.
+  // --duration is held to the same limit, and a shorter one makes a long world's run small.
+  EXPECT_EQ(Within("run " + world + " --duration 0.5 --quiet --out " + (dir_ / "short").string()).exit_code, 0);
   ExpectOneLineError(Within("run " + World("default.yaml") + " --duration 100000 --out " + (dir_ / "o").string()),
                      "--duration: a large run");
   ExpectOneLineError(Within("run " + World("default.yaml") + " --duration 1e300 --out " + (dir_ / "o").string()),
