@@ -855,7 +855,10 @@ std::shared_ptr<const RobotModel> ParseRobotModel(std::string_view urdf_xml, con
     CaptureLog capture;
     console_bridge::useOutputHandler(&capture);
     try {
-      model = urdf::parseURDF(xml);
+      // TinyXML steps over a UTF-8 lead byte by its sequence's length, past
+      // the terminator when the text ends inside a sequence; NULs after the
+      // text keep that read inside the buffer (the parser stops at the first).
+      model = urdf::parseURDF(xml + std::string(8, '\0'));
     } catch (const std::exception& e) {
       errors.push_back(e.what());
     }

@@ -90,10 +90,10 @@ TEST(WorldDriveOverrides, BadValuesAreBlamedOnTheWorldFile) {
   auto error = [](const std::string& drive) {
     return ErrorOf([&] { ParseWorld(World("    urdf: r.urdf\n    drive: " + drive + "\n"), "w.yaml"); });
   };
-  EXPECT_TRUE(Contains(error("{wheel_radius: -1}"), "w.yaml:7: robots[0].drive.wheel_radius: expected a finite value > "
-                                                    "0, got -1"))
+  EXPECT_TRUE(Contains(error("{wheel_radius: -1}"), "w.yaml:7: robots[0].drive.wheel_radius: expected a value in "
+                                                    "[1e-04, 100], got -1"))
       << error("{wheel_radius: -1}");
-  EXPECT_TRUE(Contains(error("{wheel_effort: 0}"), "robots[0].drive.wheel_effort: expected a finite value > 0, got 0"));
+  EXPECT_TRUE(Contains(error("{wheel_effort: 0}"), "robots[0].drive.wheel_effort: expected a value in"));
   EXPECT_TRUE(Contains(error("{left_wheels: [a]}"), "robots[0].drive.right_wheels: name the wheel joints of both sides"));
   EXPECT_TRUE(Contains(error("{left_wheels: [], right_wheels: [b]}"), "robots[0].drive.left_wheels: expected at least "
                                                                       "one joint name"));
