@@ -4,7 +4,7 @@
 #include <stdexcept>
 
 #include "formation/core/geometry.h"
-#include "formation/controllers/internal/law_support.h"
+#include "formation/controllers/law_api.h"
 
 namespace formation {
 namespace {
@@ -17,14 +17,13 @@ class DesaiLaw final : public Controller {
   FormationKind kind() const override { return kind_; }
   Command::Mode command_mode() const override { return Command::Mode::kVelocity; }
   ControllerState InitialState() const override { return {}; }
-  std::vector<std::string> AdaptiveNames() const override { return {}; }
   bool uses_oracle() const override { return true; }
 
   ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
     ControlOutput out;
-    if (internal::HoldIfNoFreshSample(in, kind_, state, out)) return out;
+    if (HoldIfNoFreshSample(in, kind_, state, out)) return out;
     if (!in.oracle.valid) throw std::logic_error("the Desai baseline needs the leaders' true speeds");
-    const internal::MeasuredModel m = internal::Measure(in.measurement, kind_, d_);
+    const MeasuredModel m = Measure(in.measurement, kind_, d_);
     out.q = m.q;
     state.last_update = in.t;
     if (m.range_min < gains_.min_range) {
@@ -44,7 +43,7 @@ class DesaiLaw final : public Controller {
       const LLGeometry g = LLFromObservations(in.measurement.targets[0], in.measurement.targets[1]);
       leader_term = LLLeaderMatrix(g) * Eigen::Vector2d{leaders[0].v, leaders[1].v};
     }
-    const internal::Inverse inv = internal::InvertG(m, kind_, d_, gains_.singular_sine);
+    const Inverse inv = InvertG(m, kind_, d_, gains_.singular_sine);
     out.status = inv.near_singular ? ControlStatus::kNearSingular : ControlStatus::kOk;
     const Eigen::Vector2d u = inv.G_inv * (-(gains_.lambda.asDiagonal() * q_err) - leader_term);
     out.command = {Command::Mode::kVelocity, u(0), u(1)};
@@ -63,10 +62,26 @@ class DesaiLaw final : public Controller {
 
 std::unique_ptr<Controller> MakeDesaiLaw(FormationKind kind, const DesaiGains& gains,
                                          const Eigen::Vector2d& q_desired, double d) {
-  internal::RequirePositive("lambda[0]", gains.lambda(0));
-  internal::RequirePositive("lambda[1]", gains.lambda(1));
-  internal::RequireLinkGeometry(kind, gains.min_range, gains.singular_sine, q_desired, d);
+  RequirePositive("lambda[0]", gains.lambda(0));
+  RequirePositive("lambda[1]", gains.lambda(1));
+  RequireLinkGeometry(kind, gains.min_range, gains.singular_sine, q_desired, d);
   return std::make_unique<DesaiLaw>(kind, gains, q_desired, d);
+}
+
+std::unique_ptr<Controller> DesaiConfig::Make(const LinkContext& link) const {
+  return MakeDesaiLaw(link.kind, gains, DesiredPair(link), link.d);
+}
+
+LawInfo DesaiLawInfo() {
+  return {"desai", "baseline: Desai, Ostrowski and Kumar's feedback-linearising law, given the leaders' true speeds",
+          [](LawKeys& r) -> std::shared_ptr<const LawConfig> {
+            using namespace law_ranges;
+            DesaiGains g;
+            g.lambda = r.Pair("lambda", g.lambda, kGain);
+            g.min_range = r.Number("min_range", g.min_range, kMinRange);
+            g.singular_sine = r.Number("singular_sine", g.singular_sine, kFraction);
+            return std::make_shared<DesaiConfig>(g);
+          }};
 }
 
 }  // namespace formation

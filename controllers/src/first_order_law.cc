@@ -5,7 +5,7 @@
 #include <string>
 
 #include "formation/core/geometry.h"
-#include "formation/controllers/internal/law_support.h"
+#include "formation/controllers/law_api.h"
 
 namespace formation {
 namespace {
@@ -23,12 +23,11 @@ class FirstOrderLaw final : public Controller {
     s.adaptive.head<2>() = gains_.gamma_bar0;
     return s;
   }
-  std::vector<std::string> AdaptiveNames() const override { return {"gamma_bar0", "gamma_bar1"}; }
 
   ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
     ControlOutput out;
-    if (internal::HoldIfNoFreshSample(in, kind_, state, out)) return out;
-    const internal::MeasuredModel m = internal::Measure(in.measurement, kind_, d_);
+    if (HoldIfNoFreshSample(in, kind_, state, out)) return out;
+    const MeasuredModel m = Measure(in.measurement, kind_, d_);
     out.q = m.q;
     const double dt = std::isnan(state.last_update) ? 0.0 : in.t - state.last_update;
     state.last_update = in.t;
@@ -39,7 +38,7 @@ class FirstOrderLaw final : public Controller {
       state.last_command = out.command;
       return out;
     }
-    const internal::Inverse inv = internal::InvertG(m, kind_, d_, gains_.singular_sine);
+    const Inverse inv = InvertG(m, kind_, d_, gains_.singular_sine);
     out.status = inv.near_singular ? ControlStatus::kNearSingular : ControlStatus::kOk;
 
     Eigen::Vector2d q_err = m.q - q_desired_;
@@ -72,8 +71,6 @@ class FirstOrderLaw final : public Controller {
 std::unique_ptr<Controller> MakeFirstOrderLaw(FormationKind kind, FirstOrderVariant variant,
                                               const FirstOrderGains& gains, const Eigen::Vector2d& q_desired,
                                               double d) {
-  using internal::RequirePositive;
-  using internal::RequireFinite;
   RequirePositive("lambda[0]", gains.lambda(0));
   RequirePositive("lambda[1]", gains.lambda(1));
   RequireFinite("gamma_bar0[0]", gains.gamma_bar0(0));
@@ -81,8 +78,36 @@ std::unique_ptr<Controller> MakeFirstOrderLaw(FormationKind kind, FirstOrderVari
   RequirePositive("adaptation_rate", gains.adaptation_rate);
   if (!(gains.gamma_bar_max > 0.0))
     throw std::invalid_argument("gamma_bar_max = " + FormatNumber(gains.gamma_bar_max) + ": expected a value > 0");
-  internal::RequireLinkGeometry(kind, gains.min_range, gains.singular_sine, q_desired, d);
+  RequireLinkGeometry(kind, gains.min_range, gains.singular_sine, q_desired, d);
   return std::make_unique<FirstOrderLaw>(kind, variant, gains, q_desired, d);
+}
+
+std::string FirstOrderConfig::variant() const {
+  return form == FirstOrderVariant::kPublished ? "published" : "lyapunov";
+}
+
+std::unique_ptr<Controller> FirstOrderConfig::Make(const LinkContext& link) const {
+  return MakeFirstOrderLaw(link.kind, form, gains, DesiredPair(link), link.d);
+}
+
+LawInfo FirstOrderLawInfo() {
+  return {"first_order", "the paper's first-order robust adaptive law, eqs. (17)-(18) (variants published, lyapunov)",
+          [](LawKeys& r) -> std::shared_ptr<const LawConfig> {
+            using namespace law_ranges;
+            const std::string variant = r.String("variant", "lyapunov");
+            FirstOrderVariant v{};
+            if (variant == "published") v = FirstOrderVariant::kPublished;
+            else if (variant == "lyapunov") v = FirstOrderVariant::kLyapunov;
+            else r.Fail("variant", "unknown first_order variant '" + variant + "' (known: published, lyapunov)");
+            FirstOrderGains g;
+            g.lambda = r.Pair("lambda", g.lambda, kGain);
+            g.gamma_bar0 = r.Pair("gamma_bar0", g.gamma_bar0, kSignedGain);
+            g.adaptation_rate = r.Number("adaptation_rate", g.adaptation_rate, kGain);
+            g.min_range = r.Number("min_range", g.min_range, kMinRange);
+            g.singular_sine = r.Number("singular_sine", g.singular_sine, kFraction);
+            g.gamma_bar_max = r.Number("gamma_bar_max", g.gamma_bar_max, kGain);
+            return std::make_shared<FirstOrderConfig>(v, g);
+          }};
 }
 
 }  // namespace formation

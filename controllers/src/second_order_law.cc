@@ -4,7 +4,7 @@
 #include <stdexcept>
 
 #include "formation/core/geometry.h"
-#include "formation/controllers/internal/law_support.h"
+#include "formation/controllers/law_api.h"
 
 namespace formation {
 namespace {
@@ -30,14 +30,11 @@ class SecondOrderLaw final : public Controller {
     s.last_command = {Command::Mode::kAcceleration, 0.0, 0.0};
     return s;
   }
-  std::vector<std::string> AdaptiveNames() const override {
-    return {"theta_hat0", "theta_hat1", "theta_hat2", "eps", "rho_hat"};
-  }
 
   ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
     ControlOutput out;
-    if (internal::HoldIfNoFreshSample(in, kind_, state, out)) return out;
-    const internal::MeasuredModel m = internal::Measure(in.measurement, kind_, d_);
+    if (HoldIfNoFreshSample(in, kind_, state, out)) return out;
+    const MeasuredModel m = Measure(in.measurement, kind_, d_);
     out.q = m.q;
     if (!m.rates_valid) {  // e' needs two samples
       out.status = ControlStatus::kHoldNoSample;
@@ -68,7 +65,7 @@ class SecondOrderLaw final : public Controller {
 
     out.status = ControlStatus::kOk;
     if (variant_ == SecondOrderVariant::kMapped) {
-      const internal::Inverse inv = internal::InvertG(m, kind_, d_, gains_.singular_sine);
+      const Inverse inv = InvertG(m, kind_, d_, gains_.singular_sine);
       if (inv.near_singular) out.status = ControlStatus::kNearSingular;
       u = inv.G_inv * u;
     }
@@ -98,8 +95,6 @@ class SecondOrderLaw final : public Controller {
 std::unique_ptr<Controller> MakeSecondOrderLaw(FormationKind kind, SecondOrderVariant variant,
                                                const SecondOrderGains& g, const Eigen::Vector2d& q_desired,
                                                double d) {
-  using internal::RequireFinite;
-  using internal::RequirePositive;
   RequirePositive("k[0]", g.k(0));
   RequirePositive("k[1]", g.k(1));
   RequirePositive("lambda_r[0]", g.lambda_r(0));
@@ -113,8 +108,42 @@ std::unique_ptr<Controller> MakeSecondOrderLaw(FormationKind kind, SecondOrderVa
   }
   RequireFinite("sigma", g.sigma);
   if (g.sigma < 0.0) throw std::invalid_argument("sigma = " + FormatNumber(g.sigma) + ": expected a value >= 0");
-  internal::RequireLinkGeometry(kind, g.min_range, g.singular_sine, q_desired, d);
+  RequireLinkGeometry(kind, g.min_range, g.singular_sine, q_desired, d);
   return std::make_unique<SecondOrderLaw>(kind, variant, g, q_desired, d);
+}
+
+std::string SecondOrderConfig::variant() const {
+  return form == SecondOrderVariant::kPublished ? "published" : "mapped";
+}
+
+std::unique_ptr<Controller> SecondOrderConfig::Make(const LinkContext& link) const {
+  return MakeSecondOrderLaw(link.kind, form, gains, DesiredPair(link), link.d);
+}
+
+LawInfo SecondOrderLawInfo() {
+  return {"second_order", "the paper's second-order robust adaptive law, eqs. (22)-(28) (variants published, mapped)",
+          [](LawKeys& r) -> std::shared_ptr<const LawConfig> {
+            using namespace law_ranges;
+            const std::string variant = r.String("variant", "mapped");
+            SecondOrderVariant v{};
+            if (variant == "published") v = SecondOrderVariant::kPublished;
+            else if (variant == "mapped") v = SecondOrderVariant::kMapped;
+            else r.Fail("variant", "unknown second_order variant '" + variant + "' (known: published, mapped)");
+            SecondOrderGains g;
+            g.k = r.Pair("k", g.k, kGain);
+            g.lambda_r = r.Pair("lambda_r", g.lambda_r, kGain);
+            g.k_eps = r.Number("k_eps", g.k_eps, kGain);
+            g.eps0 = r.Number("eps0", g.eps0, kGain);
+            g.gamma = r.Number("gamma", g.gamma, kGain);
+            if (r.Has("theta_hat0")) {
+              const std::vector<double> t = r.Numbers("theta_hat0", 3, kNonNegativeGain);
+              g.theta_hat0 = {t[0], t[1], t[2]};
+            }
+            g.sigma = r.Number("sigma", g.sigma, kNonNegativeGain);
+            g.min_range = r.Number("min_range", g.min_range, kMinRange);
+            g.singular_sine = r.Number("singular_sine", g.singular_sine, kFraction);
+            return std::make_shared<SecondOrderConfig>(v, g);
+          }};
 }
 
 }  // namespace formation

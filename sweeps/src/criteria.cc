@@ -18,7 +18,7 @@ std::string Num(double v) {
 CriteriaObserver::CriteriaObserver(const Simulation& sim, const SweepCriteria& criteria) : criteria_(criteria) {
   const auto& links = sim.links();
   for (std::size_t i = 0; i < links.size(); ++i) {
-    for (int k = 0; k < 2; ++k) {
+    for (int k = 0; k < static_cast<int>(links[i].primary.q_names.size()); ++k) {
       Component c;
       c.name = links[i].spec.follower + "." + links[i].primary.q_names[k];
       c.link = static_cast<int>(i);

@@ -515,7 +515,7 @@ SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_nam
                        PointText(sweep, p, point.labels) + " (duration " + NumberText(point.world.duration) + " s)");
     for (const LinkSpec& link : point.world.links) {
       if (link.kind == FormationKind::kLPsi) error_names.insert({"l", "psi"});
-      else error_names.insert({"l13", "l23"});
+      else if (link.kind == FormationKind::kLL) error_names.insert({"l13", "l23"});
     }
     fingerprint = Fnv1a(fingerprint, "point\n" + point.canonical + "\n");
     for (const std::string& label : point.labels) fingerprint = Fnv1a(fingerprint, label + "\n");

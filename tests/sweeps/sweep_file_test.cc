@@ -57,7 +57,7 @@ TEST_F(SweepFile, GridExpandsWithTheFirstAxisSlowest) {
   EXPECT_DOUBLE_EQ(w.robots[1].sensor->latency, 0.05);
   EXPECT_DOUBLE_EQ(w.robots[2].sensor->latency, 0.05);
   EXPECT_FALSE(w.robots[0].sensor);  // the leader has none, and gets none
-  EXPECT_DOUBLE_EQ(std::get<FirstOrderSpec>(w.links[1].controller.law).gains.lambda(1), 1.25);
+  EXPECT_DOUBLE_EQ(w.links[1].controller.As<FirstOrderConfig>()->gains.lambda(1), 1.25);
   EXPECT_EQ(s.sampling, "grid");
   EXPECT_EQ(s.name, "s");
 }
@@ -77,8 +77,8 @@ TEST_F(SweepFile, AxesReachDisturbancesOffsetsVariantsAndGains) {
   EXPECT_DOUBLE_EQ(w.robots[2].body.initial.x, -0.7);
   EXPECT_DOUBLE_EQ(w.robots[2].body.initial.theta, 0.1);
   for (const LinkSpec& link : w.links) EXPECT_EQ(link.controller.variant(), "published");
-  EXPECT_DOUBLE_EQ(std::get<FirstOrderSpec>(w.links[0].controller.law).gains.lambda(0), 1.0);
-  EXPECT_DOUBLE_EQ(std::get<FirstOrderSpec>(w.links[1].controller.law).gains.lambda(1), 3.0);
+  EXPECT_DOUBLE_EQ(w.links[0].controller.As<FirstOrderConfig>()->gains.lambda(0), 1.0);
+  EXPECT_DOUBLE_EQ(w.links[1].controller.As<FirstOrderConfig>()->gains.lambda(1), 3.0);
   EXPECT_DOUBLE_EQ(w.robots[2].sensor->bias.bearing, 0.01);
   EXPECT_EQ(s.points[0].labels[1], "[-0.7, -0.5, 0.1]");
 }
@@ -151,7 +151,7 @@ TEST_F(SweepFile, UnknownLawGetsTheParsersMessageAtTheValuesLine) {
   EXPECT_EQ(m.rfind(where(7) + "axes[0].values[1] (law = {type: first_ordr}): " + SourceFile("worlds/default.yaml") + ":"),
             0u)
       << m;
-  EXPECT_NE(m.find("formation[0].controller.type: unknown controller 'first_ordr' (known: first_order, second_order, desai)"),
+  EXPECT_NE(m.find("formation[0].controller.type: unknown controller 'first_ordr' (known: desai, first_order, second_order)"),
             std::string::npos)
       << m;
 }

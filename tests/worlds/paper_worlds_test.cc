@@ -104,8 +104,9 @@ TEST(DefaultWorld, ThreeRobotFormationConvergesDespiteSensorNoiseAndDropouts) {
 
 void SetSecondOrderVariant(WorldSpec& w, SecondOrderVariant variant) {
   for (LinkSpec& link : w.links) {
-    std::get<SecondOrderSpec>(link.controller.law).variant = variant;
-    if (link.avoid) std::get<SecondOrderSpec>(link.avoid->controller.law).variant = variant;
+    link.controller = SecondOrderControllerSpec(variant, link.controller.As<SecondOrderConfig>()->gains);
+    if (link.avoid)
+      link.avoid->controller = SecondOrderControllerSpec(variant, link.avoid->controller.As<SecondOrderConfig>()->gains);
   }
 }
 

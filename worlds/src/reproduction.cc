@@ -17,6 +17,14 @@
 namespace formation {
 namespace {
 
+// The config of a shipped world's law, which the reproduction knows.
+template <class T>
+const T& Config(const ControllerSpec& spec) {
+  const T* config = spec.As<T>();
+  if (!config) throw std::logic_error("reproduction: unexpected law '" + spec.type() + "'");
+  return *config;
+}
+
 namespace fs = std::filesystem;
 
 // What one run did, sampled at every tick of its first link.
@@ -36,7 +44,7 @@ class Recorder final : public TickObserver {
     s.t = sim.time();
     s.error = link.primary.error_true;
     s.avoiding = link.avoiding();
-    s.avoid_error = link.avoid ? link.avoid->error_true : Eigen::Vector2d::Zero();
+    s.avoid_error = link.avoid ? Eigen::Vector2d(link.avoid->error_true) : Eigen::Vector2d::Zero();
     s.adaptive = link.primary.state.adaptive;
     s.avoid_adaptive = link.avoid ? link.avoid->state.adaptive : s.adaptive;
     s.obstacle_distance = std::numeric_limits<double>::quiet_NaN();
@@ -152,14 +160,15 @@ std::string Reproduce(const ReproductionOptions& options) {
   };
   auto first_order = [](FirstOrderVariant v) {
     return [v](WorldSpec& w) {
-      for (LinkSpec& l : w.links) std::get<FirstOrderSpec>(l.controller.law).variant = v;
+      for (LinkSpec& l : w.links) l.controller = FirstOrderControllerSpec(v, Config<FirstOrderConfig>(l.controller).gains);
     };
   };
   auto second_order = [](SecondOrderVariant v, std::function<void(WorldSpec&)> more = nullptr) {
     return [v, more](WorldSpec& w) {
       for (LinkSpec& l : w.links) {
-        std::get<SecondOrderSpec>(l.controller.law).variant = v;
-        if (l.avoid) std::get<SecondOrderSpec>(l.avoid->controller.law).variant = v;
+        l.controller = SecondOrderControllerSpec(v, Config<SecondOrderConfig>(l.controller).gains);
+        if (l.avoid)
+          l.avoid->controller = SecondOrderControllerSpec(v, Config<SecondOrderConfig>(l.avoid->controller).gains);
       }
       if (more) more(w);
     };

@@ -103,12 +103,9 @@ void CsvLogger::Observe(const Simulation& sim) {
     num(b.w);
   }
   auto mode_cells = [&](const ModeRuntime& mode) {
-    num(mode.q_measured(0));
-    num(mode.q_measured(1));
-    num(mode.error_measured(0));
-    num(mode.error_measured(1));
-    num(mode.error_true(0));
-    num(mode.error_true(1));
+    for (Eigen::Index k = 0; k < mode.q_measured.size(); ++k) num(mode.q_measured(k));
+    for (Eigen::Index k = 0; k < mode.error_measured.size(); ++k) num(mode.error_measured(k));
+    for (Eigen::Index k = 0; k < mode.error_true.size(); ++k) num(mode.error_true(k));
     for (std::size_t k = 0; k < mode.adaptive_names.size(); ++k) num(mode.state.adaptive(static_cast<int>(k)));
   };
   for (const LinkRuntime& link : sim.links()) {
@@ -134,9 +131,11 @@ namespace {
 // The tightest settling band per component: 0.1 % of a desired distance,
 // 1 mrad for a bearing, so that a component that starts (nearly) settled is
 // judged against a meaningful band rather than 2 % of nothing.
-Eigen::Vector2d BandFloor(const ModeRuntime& mode) {
-  return {1e-3 * std::abs(mode.desired(0)),
-          mode.kind == FormationKind::kLPsi ? 1e-3 : 1e-3 * std::abs(mode.desired(1))};
+std::vector<double> BandFloor(const ModeRuntime& mode) {
+  std::vector<double> floor;
+  for (Eigen::Index k = 0; k < mode.desired.size(); ++k)
+    floor.push_back(mode.kind == FormationKind::kLPsi && k == 1 ? 1e-3 : 1e-3 * std::abs(mode.desired(k)));
+  return floor;
 }
 
 }  // namespace
@@ -146,19 +145,23 @@ MetricsObserver::MetricsObserver(const Simulation& sim) : dt_(sim.world().time_s
     Link m;
     m.channels.resize(link.avoid ? 2 : 1);
     m.channels[0].floor = BandFloor(link.primary);
-    if (link.avoid) m.channels[1].floor = BandFloor(*link.avoid);
+    m.channels[0].c_.resize(m.channels[0].floor.size());
+    if (link.avoid) {
+      m.channels[1].floor = BandFloor(*link.avoid);
+      m.channels[1].c_.resize(m.channels[1].floor.size());
+    }
     links_.push_back(std::move(m));
   }
 }
 
-void MetricsObserver::Channel::Add(double t, double dt, const Eigen::Vector2d& error) {
+void MetricsObserver::Channel::Add(double t, double dt, const FormationVector& error) {
   if (samples == 0) first_active = t;
-  for (int k = 0; k < 2; ++k) {
+  for (std::size_t k = 0; k < c_.size(); ++k) {
     Component& c = c_[k];
-    const double e = error(k);
+    const double e = error(static_cast<Eigen::Index>(k));
     if (samples == 0) {
       c.initial = e;
-      c.band = std::max(0.02 * std::abs(e), floor(k));  // 2 % of the initial error
+      c.band = std::max(0.02 * std::abs(e), floor[k]);  // 2 % of the initial error
     }
     if (std::abs(e) > c.band) c.last_outside = t;
     else if (c.entered_band < 0.0) c.entered_band = t;
@@ -174,11 +177,11 @@ void MetricsObserver::Channel::Add(double t, double dt, const Eigen::Vector2d& e
 
 nlohmann::json MetricsObserver::Channel::Json(const std::vector<std::string>& names) const {
   nlohmann::json j = nlohmann::json::object();
-  for (int k = 0; k < 2; ++k) {
+  for (std::size_t k = 0; k < c_.size(); ++k) {
     const Component& c = c_[k];
     const double rms = samples ? std::sqrt(c.sum_sq / static_cast<double>(samples)) : 0.0;
     // Relative to the initial error, or to the band's floor for a start inside it.
-    const double overshoot_pct = 100.0 * c.overshoot / std::max(std::abs(c.initial), floor(k));
+    const double overshoot_pct = 100.0 * c.overshoot / std::max(std::abs(c.initial), floor[k]);
     j[names[k]] = {
         {"initial", c.initial}, {"settling_time", c.last_outside}, {"band", c.band},
         {"entered_band", c.entered_band},
@@ -189,7 +192,11 @@ nlohmann::json MetricsObserver::Channel::Json(const std::vector<std::string>& na
   return j;
 }
 
-double MetricsObserver::Channel::settling_time() const { return std::max(c_[0].last_outside, c_[1].last_outside); }
+double MetricsObserver::Channel::settling_time() const {
+  double t = 0.0;
+  for (const Component& c : c_) t = std::max(t, c.last_outside);
+  return t;
+}
 
 void MetricsObserver::Observe(const Simulation& sim) {
   const double t = sim.time();
@@ -222,11 +229,12 @@ nlohmann::json MetricsObserver::Summary(const Simulation& sim) const {
     nlohmann::json j;
     j["follower"] = rt.spec.follower;
     j["leaders"] = rt.spec.leaders;
-    j["model"] = rt.spec.kind == FormationKind::kLPsi ? "l-psi" : "l-l";
+    j["model"] = rt.spec.kind == FormationKind::kLPsi ? "l-psi" : rt.spec.kind == FormationKind::kLL ? "l-l" : "graph";
     j["controller"] = rt.spec.controller.type();
     j["variant"] = rt.spec.controller.variant();
     j["oracle"] = rt.primary.controller->uses_oracle();
-    j["desired"] = {rt.spec.desired(0), rt.spec.desired(1)};
+    j["desired"] = rt.spec.kind == FormationKind::kGraph ? nlohmann::json(rt.spec.distances)
+                                                         : nlohmann::json({rt.spec.desired(0), rt.spec.desired(1)});
     j["errors"] = m.channels[0].Json(rt.primary.q_names);
     j["settling_time"] = m.channels[0].settling_time();
     j["peak_command"] = {{"u0", m.peak_a}, {"u1", m.peak_b}};

@@ -23,20 +23,36 @@ std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t stream) {
 
 long long StepsFor(double duration, double dt) { return std::llround(duration / dt); }
 
-ModeRuntime MakeMode(FormationKind kind, const Eigen::Vector2d& desired, const ControllerSpec& spec, double d) {
+std::vector<std::string> QNames(const LinkSpec& spec, FormationKind kind) {
+  if (kind == FormationKind::kLPsi) return {"l", "psi"};
+  if (kind == FormationKind::kLL) return {"l13", "l23"};
+  std::vector<std::string> names;
+  for (const std::string& n : spec.leaders) names.push_back("l_" + n);
+  return names;
+}
+
+ModeRuntime MakeMode(const std::string& follower, const LinkContext& context, std::vector<std::string> q_names,
+                     const ControllerSpec& spec) {
   ModeRuntime mode;
-  mode.kind = kind;
-  mode.desired = desired;
-  mode.controller = spec.Make(kind, desired, d);
+  mode.kind = context.kind;
+  mode.desired = context.desired;
+  try {
+    mode.controller = spec.Make(context);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("formation link of '" + follower + "': controller " + spec.type() + ": " + e.what());
+  }
   mode.state = mode.controller->InitialState();
-  mode.adaptive_names = mode.controller->AdaptiveNames();
-  mode.q_names = kind == FormationKind::kLPsi ? std::vector<std::string>{"l", "psi"}
-                                              : std::vector<std::string>{"l13", "l23"};
+  mode.adaptive_names = spec.AdaptiveNames();
+  mode.q_names = std::move(q_names);
+  const int n = static_cast<int>(mode.q_names.size());
+  mode.q_measured = FormationVector::Zero(n);
+  mode.error_measured = FormationVector::Zero(n);
+  mode.error_true = FormationVector::Zero(n);
   return mode;
 }
 
-Eigen::Vector2d FormationError(FormationKind kind, const Eigen::Vector2d& q, const Eigen::Vector2d& desired) {
-  Eigen::Vector2d e = q - desired;
+FormationVector FormationError(FormationKind kind, const FormationVector& q, const FormationVector& desired) {
+  FormationVector e = q - desired;
   if (kind == FormationKind::kLPsi) e(1) = WrapAngle(e(1));
   return e;
 }
@@ -94,13 +110,26 @@ Simulation::Simulation(const WorldSpec& world, std::unique_ptr<Engine> engine)
     LinkRuntime link;
     link.spec = spec;
     link.follower = robot_index(spec.follower);
-    for (std::size_t k = 0; k < spec.leaders.size(); ++k) link.leaders[k] = robot_index(spec.leaders[k]);
+    for (const std::string& leader : spec.leaders) link.leaders.push_back(robot_index(leader));
     const RobotSpec& follower = world_.robots[link.follower];
     link.d = follower.d;
-    link.primary = MakeMode(spec.kind, spec.desired, spec.controller, link.d);
+    LinkContext context;
+    context.kind = spec.kind;
+    context.d = link.d;
+    if (spec.kind == FormationKind::kGraph) {
+      context.desired = Eigen::Map<const Eigen::VectorXd>(spec.distances.data(), static_cast<Eigen::Index>(spec.distances.size()));
+      for (int k : link.leaders) context.neighbour_d.push_back(world_.robots[k].d);
+    } else {
+      context.desired = spec.desired;
+    }
+    link.primary = MakeMode(spec.follower, context, QNames(spec, spec.kind), spec.controller);
     if (spec.avoid) {
       for (const std::string& o : spec.avoid->obstacles) link.obstacles.push_back(robot_index(o));
-      link.avoid = MakeMode(FormationKind::kLL, spec.avoid->desired, spec.avoid->controller, link.d);
+      LinkContext avoid;
+      avoid.kind = FormationKind::kLL;
+      avoid.d = link.d;
+      avoid.desired = spec.avoid->desired;
+      link.avoid = MakeMode(spec.follower, avoid, QNames(spec, FormationKind::kLL), spec.avoid->controller);
     }
     link.sensor = std::make_unique<RelativeSensor>(*follower.sensor, follower.d,
                                                    MixSeed(world_.seed, static_cast<std::uint64_t>(link.follower)));
@@ -125,8 +154,7 @@ void Simulation::Sense() {
   for (LinkRuntime& link : links_) {
     BodyState targets[RelativeMeasurement::kMaxTargets];
     int n = 0;
-    for (int k = 0; k < (link.spec.kind == FormationKind::kLPsi ? 1 : 2); ++k)
-      targets[n++] = engine_->State(link.leaders[k]);
+    for (int k : link.leaders) targets[n++] = engine_->State(k);
     for (int o : link.obstacles) targets[n++] = engine_->State(o);
     link.sensor->Sample(t, engine_->State(link.follower), std::span<const BodyState>(targets, n));
   }
@@ -140,7 +168,7 @@ void Simulation::Control() {
   if (tick_ % control_stride_ != 0) return;
   for (LinkRuntime& link : links_) {
     const RelativeMeasurement seen = link.sensor->Deliver(t);
-    const int num_leaders = link.spec.kind == FormationKind::kLPsi ? 1 : 2;
+    const int num_leaders = static_cast<int>(link.leaders.size());
 
     // Switching decides on fresh samples of the obstacles only.
     if (link.avoid && seen.fresh) {
@@ -160,7 +188,7 @@ void Simulation::Control() {
     in.t = t;
     in.odometry = engine_->ReadOdometry(link.follower);
     in.measurement = seen;
-    int oracle_bodies[2] = {link.leaders[0], link.leaders[1]};
+    int oracle_bodies[2] = {link.leaders[0], num_leaders > 1 ? link.leaders[1] : -1};
     if (link.avoiding()) {
       // l-l with (leader, obstacle as a virtual leader).
       in.measurement.num_targets = 2;
@@ -179,6 +207,11 @@ void Simulation::Control() {
     link.status = out.status;
     if (out.status == ControlStatus::kOk || out.status == ControlStatus::kNearSingular ||
         out.status == ControlStatus::kTooClose) {
+      if (out.q.size() != mode.desired.size())
+        throw std::runtime_error("formation link of '" + link.spec.follower + "': law '" +
+                                 (link.avoiding() ? link.spec.avoid->controller : link.spec.controller).type() +
+                                 "' reported q with " + std::to_string(out.q.size()) + " entries, expected " +
+                                 std::to_string(mode.desired.size()));
       mode.q_measured = out.q;
       mode.error_measured = FormationError(mode.kind, out.q, mode.desired);
     }
@@ -194,13 +227,21 @@ void Simulation::ObserveTruth() {
   for (LinkRuntime& link : links_) {
     const Pose2 f = engine_->State(link.follower).pose;
     const Pose2 leader = engine_->State(link.leaders[0]).pose;
-    Eigen::Vector2d q;
+    FormationVector q;
     if (link.spec.kind == FormationKind::kLPsi) {
       const LPsiGeometry g = LPsiFromPoses(leader, f, link.d);
-      q = {g.l, g.psi};
-    } else {
+      q = Eigen::Vector2d{g.l, g.psi};
+    } else if (link.spec.kind == FormationKind::kLL) {
       const LLGeometry g = LLFromPoses(leader, engine_->State(link.leaders[1]).pose, f, link.d);
-      q = {g.l13, g.l23};
+      q = Eigen::Vector2d{g.l13, g.l23};
+    } else {
+      // Distances between reference points C, as a graph law keeps them.
+      const Pose2 c = ReferencePoint(f, link.d);
+      q.resize(static_cast<Eigen::Index>(link.leaders.size()));
+      for (std::size_t k = 0; k < link.leaders.size(); ++k) {
+        const Pose2 n = ReferencePoint(engine_->State(link.leaders[k]).pose, world_.robots[link.leaders[k]].d);
+        q(static_cast<Eigen::Index>(k)) = std::hypot(n.x - c.x, n.y - c.y);
+      }
     }
     link.primary.error_true = FormationError(link.primary.kind, q, link.primary.desired);
     if (link.avoid) {
@@ -208,7 +249,7 @@ void Simulation::ObserveTruth() {
       if (link.avoiding()) {
         const Pose2 obstacle = engine_->State(link.obstacles[link.switching.obstacle]).pose;
         const LLGeometry g = LLFromPoses(leader, obstacle, f, link.d);
-        link.avoid->error_true = FormationError(FormationKind::kLL, {g.l13, g.l23}, link.avoid->desired);
+        link.avoid->error_true = FormationError(FormationKind::kLL, Eigen::Vector2d{g.l13, g.l23}, link.avoid->desired);
       }
     }
     link.saturated = engine_->Saturated(link.follower);

@@ -326,78 +326,67 @@ RobotSpec ReadRobot(YamlReader& r, const std::vector<RobotSpec>& earlier, bool p
   return robot;
 }
 
-ControllerSpec ReadFirstOrder(YamlReader& r) {
-  const std::string variant = r.String("variant", "lyapunov");
-  FirstOrderVariant v{};
-  if (variant == "published") v = FirstOrderVariant::kPublished;
-  else if (variant == "lyapunov") v = FirstOrderVariant::kLyapunov;
-  else r.Fail("variant", "unknown first_order variant '" + variant + "' (known: published, lyapunov)");
-  FirstOrderGains g;
-  g.lambda = r.Pair("lambda", g.lambda, kGain);
-  g.gamma_bar0 = r.Pair("gamma_bar0", g.gamma_bar0, kSignedGain);
-  g.adaptation_rate = r.Number("adaptation_rate", g.adaptation_rate, kGain);
-  g.min_range = r.Number("min_range", g.min_range, kMinRange);
-  g.singular_sine = r.Number("singular_sine", g.singular_sine, kFraction);
-  g.gamma_bar_max = r.Number("gamma_bar_max", g.gamma_bar_max, kGain);
-  return FirstOrderControllerSpec(v, g);
-}
-
-ControllerSpec ReadSecondOrder(YamlReader& r) {
-  const std::string variant = r.String("variant", "mapped");
-  SecondOrderVariant v{};
-  if (variant == "published") v = SecondOrderVariant::kPublished;
-  else if (variant == "mapped") v = SecondOrderVariant::kMapped;
-  else r.Fail("variant", "unknown second_order variant '" + variant + "' (known: published, mapped)");
-  SecondOrderGains g;
-  g.k = r.Pair("k", g.k, kGain);
-  g.lambda_r = r.Pair("lambda_r", g.lambda_r, kGain);
-  g.k_eps = r.Number("k_eps", g.k_eps, kGain);
-  g.eps0 = r.Number("eps0", g.eps0, kGain);
-  g.gamma = r.Number("gamma", g.gamma, kGain);
-  if (r.Has("theta_hat0")) {
-    const std::vector<double> t = r.Numbers("theta_hat0", {kNonNegativeGain, kNonNegativeGain, kNonNegativeGain});
-    g.theta_hat0 = {t[0], t[1], t[2]};
+// A law's `controller:` keys, read through the strict reader.
+class LawKeysReader final : public LawKeys {
+ public:
+  explicit LawKeysReader(YamlReader& r) : r_(r) {}
+  bool Has(const std::string& key) const override { return r_.Has(key); }
+  double Number(const std::string& key, double fallback, const KeyRange& range) override {
+    return r_.Number(key, fallback, ToRange(range));
   }
-  g.sigma = r.Number("sigma", g.sigma, kNonNegativeGain);
-  g.min_range = r.Number("min_range", g.min_range, kMinRange);
-  g.singular_sine = r.Number("singular_sine", g.singular_sine, kFraction);
-  return SecondOrderControllerSpec(v, g);
-}
+  Eigen::Vector2d Pair(const std::string& key, const Eigen::Vector2d& fallback, const KeyRange& range) override {
+    return r_.Pair(key, fallback, ToRange(range));
+  }
+  std::vector<double> Numbers(const std::string& key, std::size_t count, const KeyRange& range) override {
+    if (count > kMaxListItems) r_.Fail(key, "a law asked for more than " + std::to_string(kMaxListItems) + " numbers");
+    const std::vector<Range> ranges(count, ToRange(range));
+    return r_.Numbers(key, std::span<const Range>(ranges));
+  }
+  std::string String(const std::string& key, const std::string& fallback) override { return r_.String(key, fallback); }
+  bool Bool(const std::string& key, bool fallback) override { return r_.Bool(key, fallback); }
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const override { r_.Fail(key, what); }
 
-ControllerSpec ReadDesai(YamlReader& r) {
-  DesaiGains g;
-  g.lambda = r.Pair("lambda", g.lambda, kGain);
-  g.min_range = r.Number("min_range", g.min_range, kMinRange);
-  g.singular_sine = r.Number("singular_sine", g.singular_sine, kFraction);
-  return DesaiControllerSpec(g);
-}
-
-// Controllers by the name world files use.
-struct ControllerEntry {
-  const char* name;
-  ControllerSpec (*read)(YamlReader&);
-};
-constexpr ControllerEntry kControllers[] = {
-    {"first_order", ReadFirstOrder},
-    {"second_order", ReadSecondOrder},
-    {"desai", ReadDesai},
+ private:
+  static Range ToRange(const KeyRange& k) { return {k.lo, k.hi, k.zero}; }
+  YamlReader& r_;
 };
 
-ControllerSpec ReadController(YamlReader& parent, FormationKind kind) {
+// A placeholder link of the kind, to build a law once while reading it so
+// that bad gains fail with the line of their `controller:` map.
+LinkContext PlaceholderLink(FormationKind kind, int targets) {
+  LinkContext link;
+  link.kind = kind;
+  link.d = 1.0;
+  if (kind == FormationKind::kGraph) {
+    link.desired = FormationVector::Ones(targets);
+    link.neighbour_d.assign(static_cast<std::size_t>(targets), 0.0);
+  } else {
+    link.desired = Eigen::Vector2d{1.0, 1.0};
+  }
+  return link;
+}
+
+ControllerSpec ReadController(YamlReader& parent, FormationKind kind, int targets) {
   YamlReader r = parent.Map("controller");
   const std::string type = r.String("type");
-  const ControllerEntry* entry = nullptr;
-  std::string known;
-  for (const ControllerEntry& e : kControllers) {
-    if (type == e.name) entry = &e;
-    known += (known.empty() ? "" : ", ") + std::string(e.name);
-  }
-  if (!entry) r.Fail("type", "unknown controller '" + type + "' (known: " + known + ")");
-  ControllerSpec spec = entry->read(r);
-  // Build once with placeholder geometry so bad gains fail here, with a line.
+  const LawInfo* law = FindLaw(type);
+  if (!law) r.Fail("type", "unknown controller '" + type + "' (known: " + KnownLaws() + ")");
+  LawKeysReader keys(r);
+  std::shared_ptr<const LawConfig> config;
   try {
-    (void)spec.Make(kind, Eigen::Vector2d{1.0, 1.0}, 1.0);
-  } catch (const std::invalid_argument& e) {
+    config = law->read(keys);
+  } catch (const WorldError&) {
+    throw;
+  } catch (const std::exception& e) {
+    r.Fail("", "law '" + type + "': " + e.what());
+  }
+  if (!config) r.Fail("type", "law '" + type + "' read no configuration");
+  ControllerSpec spec(type, std::move(config));
+  try {
+    (void)spec.Make(PlaceholderLink(kind, targets));
+  } catch (const WorldError&) {
+    throw;
+  } catch (const std::exception& e) {
     r.Fail("", e.what());
   }
   r.Finish();
@@ -420,7 +409,7 @@ AvoidSpec ReadAvoid(YamlReader& link, const ControllerSpec& link_controller) {
   const double l13 = desired.Number("l13", kDistance);
   avoid.desired = {l13, desired.Number("l23", kDistance)};
   desired.Finish();
-  avoid.controller = r.Has("controller") ? ReadController(r, FormationKind::kLL) : link_controller;
+  avoid.controller = r.Has("controller") ? ReadController(r, FormationKind::kLL, 2) : link_controller;
   r.Finish();
   return avoid;
 }
@@ -429,26 +418,38 @@ LinkSpec ReadLink(YamlReader& r) {
   LinkSpec link;
   link.line = r.line();
   link.follower = r.String("follower");
-  const bool one = r.Has("leader"), two = r.Has("leaders");
-  if (one == two) r.Fail("leader", "give exactly one of 'leader' (l-psi) or 'leaders' (l-l, two names)");
-  if (one) {
+  const int given = int(r.Has("leader")) + int(r.Has("leaders")) + int(r.Has("neighbours"));
+  if (given != 1)
+    r.Fail("leader", "give exactly one of 'leader' (l-psi), 'leaders' (l-l, two names) or 'neighbours' (a graph link)");
+  if (r.Has("leader")) {
     link.leaders = {r.String("leader")};
     link.kind = FormationKind::kLPsi;
-  } else {
+  } else if (r.Has("leaders")) {
     link.leaders = r.StringList("leaders", 2);
     if (link.leaders.size() != 2) r.Fail("leaders", "expected exactly two leader names for l-l");
     link.kind = FormationKind::kLL;
+  } else {
+    link.leaders = r.StringList("neighbours", RelativeMeasurement::kMaxTargets);
+    if (link.leaders.empty()) r.Fail("neighbours", "expected at least one neighbour");
+    link.kind = FormationKind::kGraph;
   }
   YamlReader desired = r.Map("desired");
   if (link.kind == FormationKind::kLPsi) {
     const double l = desired.Number("l", kDistance);
     link.desired = {l, desired.Number("psi", kAngle)};
-  } else {
+  } else if (link.kind == FormationKind::kLL) {
     const double l13 = desired.Number("l13", kDistance);
     link.desired = {l13, desired.Number("l23", kDistance)};
+  } else {
+    // One distance per neighbour, or one for all of them.
+    link.distances = desired.NumberList("distances", kDistance, RelativeMeasurement::kMaxTargets);
+    if (link.distances.size() == 1) link.distances.resize(link.leaders.size(), link.distances[0]);
+    if (link.distances.size() != link.leaders.size())
+      desired.Fail("distances", "expected one distance per neighbour (" + std::to_string(link.leaders.size()) +
+                                    "), or one for all, got " + std::to_string(link.distances.size()));
   }
   desired.Finish();
-  link.controller = ReadController(r, link.kind);
+  link.controller = ReadController(r, link.kind, static_cast<int>(link.leaders.size()));
   if (r.Has("avoid")) link.avoid = ReadAvoid(r, link.controller);
   r.Finish();
   return link;

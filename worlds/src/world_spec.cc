@@ -8,30 +8,21 @@
 namespace formation {
 
 ControllerSpec FirstOrderControllerSpec(FirstOrderVariant variant, const FirstOrderGains& gains) {
-  return {FirstOrderSpec{variant, gains}};
+  return {"first_order", std::make_shared<FirstOrderConfig>(variant, gains)};
 }
 ControllerSpec SecondOrderControllerSpec(SecondOrderVariant variant, const SecondOrderGains& gains) {
-  return {SecondOrderSpec{variant, gains}};
+  return {"second_order", std::make_shared<SecondOrderConfig>(variant, gains)};
 }
-ControllerSpec DesaiControllerSpec(const DesaiGains& gains) { return {DesaiSpec{gains}}; }
+ControllerSpec DesaiControllerSpec(const DesaiGains& gains) { return {"desai", std::make_shared<DesaiConfig>(gains)}; }
 
-std::string ControllerSpec::type() const {
-  static const char* kNames[] = {"first_order", "second_order", "desai"};
-  return kNames[law.index()];
-}
-
-std::string ControllerSpec::variant() const {
-  if (auto* f = std::get_if<FirstOrderSpec>(&law))
-    return f->variant == FirstOrderVariant::kPublished ? "published" : "lyapunov";
-  if (auto* s = std::get_if<SecondOrderSpec>(&law))
-    return s->variant == SecondOrderVariant::kPublished ? "published" : "mapped";
-  return "oracle";
-}
-
-std::unique_ptr<Controller> ControllerSpec::Make(FormationKind kind, const Eigen::Vector2d& desired, double d) const {
-  if (auto* f = std::get_if<FirstOrderSpec>(&law)) return MakeFirstOrderLaw(kind, f->variant, f->gains, desired, d);
-  if (auto* s = std::get_if<SecondOrderSpec>(&law)) return MakeSecondOrderLaw(kind, s->variant, s->gains, desired, d);
-  return MakeDesaiLaw(kind, std::get<DesaiSpec>(law).gains, desired, d);
+std::unique_ptr<Controller> ControllerSpec::Make(const LinkContext& link) const {
+  if (!config_) throw std::invalid_argument("no controller given");
+  std::unique_ptr<Controller> controller = config_->Make(link);
+  if (!controller) throw std::invalid_argument("law '" + type_ + "' built no controller");
+  if (config_->AdaptiveNames().size() > static_cast<std::size_t>(ControllerState::kMaxAdaptive))
+    throw std::invalid_argument("law '" + type_ + "' declares more than " +
+                                std::to_string(ControllerState::kMaxAdaptive) + " adaptive parameters");
+  return controller;
 }
 
 void ValidateWorld(const WorldSpec& w) {
@@ -51,7 +42,9 @@ void ValidateWorld(const WorldSpec& w) {
     auto f = index.find(link.follower);
     if (f == index.end()) throw WorldError(at + "unknown follower '" + link.follower + "'");
     const RobotSpec& follower = w.robots[f->second];
-    if (!leaders_of.emplace(link.follower, link.leaders).second)
+    // A graph link's neighbours see each other both ways: not a leader chain.
+    const std::vector<std::string> chain = link.kind == FormationKind::kGraph ? std::vector<std::string>{} : link.leaders;
+    if (!leaders_of.emplace(link.follower, chain).second)
       throw WorldError(at + "the robot already follows another link; a follower keeps one link");
     if (follower.trajectory)
       throw WorldError(at + "the robot has a trajectory and cannot also be a follower");
@@ -59,20 +52,34 @@ void ValidateWorld(const WorldSpec& w) {
       throw WorldError(at + "the follower has no sensor (add a 'sensor:' map to robot '" + link.follower + "')");
     if (!(follower.d > 0.0))
       throw WorldError(at + "the follower needs a sensor offset d > 0 (robot '" + link.follower + "')");
-    const std::size_t expected = link.kind == FormationKind::kLPsi ? 1 : 2;
-    if (link.leaders.size() != expected) throw WorldError(at + "wrong number of leaders");
+    if (link.kind == FormationKind::kGraph) {
+      if (link.leaders.empty() || link.distances.size() != link.leaders.size())
+        throw WorldError(at + "a graph link needs at least one neighbour and one desired distance per neighbour");
+      if (link.leaders.size() > static_cast<std::size_t>(RelativeMeasurement::kMaxTargets))
+        throw WorldError(at + "at most " + std::to_string(RelativeMeasurement::kMaxTargets) + " neighbours");
+      std::set<std::string> seen;
+      for (const std::string& n : link.leaders)
+        if (!seen.insert(n).second) throw WorldError(at + "neighbour '" + n + "' is listed twice");
+    } else {
+      const std::size_t expected = link.kind == FormationKind::kLPsi ? 1 : 2;
+      if (link.leaders.size() != expected) throw WorldError(at + "wrong number of leaders");
+    }
     for (const std::string& leader : link.leaders) {
       if (!index.count(leader)) {
         std::string known;
         for (const auto& [name, i] : index) known += (known.empty() ? "" : ", ") + name;
         throw WorldError(at + "unknown leader '" + leader + "' (robots: " + known + ")");
       }
-      if (leader == link.follower) throw WorldError(at + "a robot cannot follow itself");
+      if (leader == link.follower)
+        throw WorldError(at + (link.kind == FormationKind::kGraph ? "a robot cannot be its own neighbour"
+                                                                   : "a robot cannot follow itself"));
     }
     if (link.kind == FormationKind::kLL && link.leaders[0] == link.leaders[1])
       throw WorldError(at + "the two leaders must be different robots");
     for (const std::string& leader : link.leaders)
-      if (w.robots[index[leader]].obstacle) throw WorldError(at + "'" + leader + "' is an obstacle, not a leader");
+      if (w.robots[index[leader]].obstacle)
+        throw WorldError(at + "'" + leader + "' is an obstacle, not a " +
+                         (link.kind == FormationKind::kGraph ? "neighbour" : "leader"));
     if (link.avoid) {
       if (link.kind != FormationKind::kLPsi)
         throw WorldError(at + "avoid: obstacle switching needs an l-psi link (one leader)");

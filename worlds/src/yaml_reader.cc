@@ -121,6 +121,10 @@ Eigen::Vector2d YamlReader::Pair(const std::string& key, const Eigen::Vector2d& 
 }
 
 std::vector<double> YamlReader::Numbers(const std::string& key, std::initializer_list<Range> ranges) {
+  return Numbers(key, std::span<const Range>(ranges.begin(), ranges.size()));
+}
+
+std::vector<double> YamlReader::Numbers(const std::string& key, std::span<const Range> ranges) {
   YAML::Node value = Required(key);
   const std::size_t n = ranges.size();
   if (!value.IsSequence() || value.size() != n)

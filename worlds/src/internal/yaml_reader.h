@@ -8,6 +8,7 @@
 
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,7 @@ class YamlReader {
   Eigen::Vector2d Pair(const std::string& key, const Eigen::Vector2d& fallback, const Range& range);
   // A list of numbers, one per range (a pose: {position, position, angle}).
   std::vector<double> Numbers(const std::string& key, std::initializer_list<Range> ranges);
+  std::vector<double> Numbers(const std::string& key, std::span<const Range> ranges);
   // A number or a list of at most max_items numbers.
   std::vector<double> NumberList(const std::string& key, const Range& range, std::size_t max_items);
   YamlReader Map(const std::string& key);

@@ -25,7 +25,8 @@ enum class ControlStatus : std::uint8_t {
 std::string_view ToString(ControlStatus status);
 
 // A law's adaptive state, held by the caller so a run can be copied, reset
-// and compared. The layout of `adaptive` is the law's own (AdaptiveNames).
+// and compared. The layout of `adaptive` is the law's own (its LawConfig
+// declares the names, law_registry.h).
 struct ControllerState {
   static constexpr int kMaxAdaptive = 8;
   Eigen::Matrix<double, kMaxAdaptive, 1> adaptive = Eigen::Matrix<double, kMaxAdaptive, 1>::Zero();
@@ -51,7 +52,9 @@ struct ControlInput {
 struct ControlOutput {
   Command command;
   ControlStatus status = ControlStatus::kOk;
-  Eigen::Vector2d q = Eigen::Vector2d::Zero();  // measured formation state used (when status is kOk)
+  // The measured formation state used (when status is kOk): (l, psi),
+  // (l13, l23), or a graph link's distance to each neighbour.
+  FormationVector q;
 };
 
 class Controller {
@@ -60,8 +63,6 @@ class Controller {
   virtual FormationKind kind() const = 0;
   virtual Command::Mode command_mode() const = 0;
   virtual ControllerState InitialState() const = 0;
-  // Names of the adaptive parameters, in the order of ControllerState::adaptive.
-  virtual std::vector<std::string> AdaptiveNames() const = 0;
   // True for a controller that is handed the leaders' true speeds (oracle).
   virtual bool uses_oracle() const { return false; }
   virtual ControlOutput Update(const ControlInput& input, ControllerState& state) const = 0;

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "formation/controllers/controller.h"
+#include "formation/controllers/law_registry.h"
 
 namespace formation {
 
@@ -21,5 +22,16 @@ struct DesaiGains {
 
 std::unique_ptr<Controller> MakeDesaiLaw(FormationKind kind, const DesaiGains& gains,
                                          const Eigen::Vector2d& q_desired, double d);
+
+// `controller: {type: desai, lambda, min_range, singular_sine}`.
+class DesaiConfig final : public LawConfig {
+ public:
+  explicit DesaiConfig(const DesaiGains& gains) : gains(gains) {}
+  std::string variant() const override { return "oracle"; }
+  std::unique_ptr<Controller> Make(const LinkContext& link) const override;
+
+  DesaiGains gains;
+};
+LawInfo DesaiLawInfo();
 
 }  // namespace formation

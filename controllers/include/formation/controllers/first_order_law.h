@@ -15,6 +15,7 @@
 #include <memory>
 
 #include "formation/controllers/controller.h"
+#include "formation/controllers/law_registry.h"
 
 namespace formation {
 
@@ -39,5 +40,19 @@ struct FirstOrderGains {
 std::unique_ptr<Controller> MakeFirstOrderLaw(FormationKind kind, FirstOrderVariant variant,
                                               const FirstOrderGains& gains, const Eigen::Vector2d& q_desired,
                                               double d);
+
+// `controller: {type: first_order, variant, lambda, gamma_bar0, ...}`.
+class FirstOrderConfig final : public LawConfig {
+ public:
+  FirstOrderConfig(FirstOrderVariant form, const FirstOrderGains& gains) : form(form), gains(gains) {}
+  std::string variant() const override;
+  std::vector<std::string> AdaptiveNames() const override { return {"gamma_bar0", "gamma_bar1"}; }
+  std::unique_ptr<Controller> Make(const LinkContext& link) const override;
+
+  FirstOrderVariant form;
+  FirstOrderGains gains;
+};
+// The registry's entry for `first_order` (reads the keys above).
+LawInfo FirstOrderLawInfo();
 
 }  // namespace formation

@@ -10,7 +10,14 @@
 
 namespace formation {
 
-enum class FormationKind { kLPsi, kLL };
+// What a follower keeps: distance and bearing to one leader (l-psi), two
+// distances to two leaders (l-l), or a set of neighbours (graph), each seen
+// by its relative sensor, with a law that uses them all.
+enum class FormationKind { kLPsi, kLL, kGraph };
+
+// A formation state or error: 2 entries for l-psi and l-l, one per neighbour
+// for a graph link. Fixed capacity, no heap.
+using FormationVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, RelativeMeasurement::kMaxTargets, 1>;
 
 // l-psi: q = (l, psi). C_2 = P_1 + l (cos(th_1 + psi), sin(th_1 + psi));
 // gamma1 = th_1 + psi - th_2.

@@ -21,6 +21,7 @@
 #include <memory>
 
 #include "formation/controllers/controller.h"
+#include "formation/controllers/law_registry.h"
 
 namespace formation {
 
@@ -42,5 +43,20 @@ struct SecondOrderGains {
 std::unique_ptr<Controller> MakeSecondOrderLaw(FormationKind kind, SecondOrderVariant variant,
                                                const SecondOrderGains& gains, const Eigen::Vector2d& q_desired,
                                                double d);
+
+// `controller: {type: second_order, variant, k, lambda_r, k_eps, eps0, gamma, theta_hat0, sigma, ...}`.
+class SecondOrderConfig final : public LawConfig {
+ public:
+  SecondOrderConfig(SecondOrderVariant form, const SecondOrderGains& gains) : form(form), gains(gains) {}
+  std::string variant() const override;
+  std::vector<std::string> AdaptiveNames() const override {
+    return {"theta_hat0", "theta_hat1", "theta_hat2", "eps", "rho_hat"};
+  }
+  std::unique_ptr<Controller> Make(const LinkContext& link) const override;
+
+  SecondOrderVariant form;
+  SecondOrderGains gains;
+};
+LawInfo SecondOrderLawInfo();
 
 }  // namespace formation

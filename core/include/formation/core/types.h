@@ -70,11 +70,11 @@ struct TargetObservation {
   bool ok() const { return status == SampleStatus::kOk; }
 };
 
-// A full delivery from one sensor: its targets (the leader or leaders first,
-// then any obstacles it watches), the time the sample was taken and whether
+// A full delivery from one sensor: its targets (the leader or leaders, or a
+// graph link's neighbours, first; then any obstacles it watches), the time the sample was taken and whether
 // it is new since the previous control tick.
 struct RelativeMeasurement {
-  static constexpr int kMaxTargets = 6;
+  static constexpr int kMaxTargets = 16;
   double stamp = 0.0;  // s, time the sample was taken (delivery time minus latency)
   bool fresh = false;  // a new sample was delivered since the last control tick
   int num_targets = 0;

@@ -53,11 +53,11 @@ class MetricsObserver final : public TickObserver {
   // The error metrics of one formation (the link's own, or its avoidance
   // mode's while active).
   struct Channel {
-    Eigen::Vector2d floor;  // smallest band per component
-    Component c_[2];
+    std::vector<double> floor;  // smallest band per component
+    std::vector<Component> c_;
     long long samples = 0;
     double first_active = 0.0;
-    void Add(double t, double dt, const Eigen::Vector2d& error);
+    void Add(double t, double dt, const FormationVector& error);
     nlohmann::json Json(const std::vector<std::string>& names) const;
     double settling_time() const;
   };

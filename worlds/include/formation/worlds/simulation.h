@@ -23,20 +23,20 @@ namespace formation {
 // and what it measured at the current tick.
 struct ModeRuntime {
   FormationKind kind = FormationKind::kLPsi;
-  Eigen::Vector2d desired = Eigen::Vector2d::Zero();
+  FormationVector desired;  // (l, psi), (l13, l23) or one distance per neighbour
   std::unique_ptr<Controller> controller;
   ControllerState state;
-  std::vector<std::string> q_names;  // "l", "psi" or "l13", "l23"
+  std::vector<std::string> q_names;  // "l", "psi"; "l13", "l23"; or "l_NEIGHBOUR" per neighbour
   std::vector<std::string> adaptive_names;
-  Eigen::Vector2d q_measured = Eigen::Vector2d::Zero();      // last q the law used
-  Eigen::Vector2d error_measured = Eigen::Vector2d::Zero();  // q_measured - q_d
-  Eigen::Vector2d error_true = Eigen::Vector2d::Zero();      // ground-truth q - q_d (0 while inactive)
+  FormationVector q_measured;      // last q the law used
+  FormationVector error_measured;  // q_measured - q_d
+  FormationVector error_true;      // ground-truth q - q_d (0 while inactive)
 };
 
 struct LinkRuntime {
   LinkSpec spec;
   int follower = -1;
-  int leaders[2] = {-1, -1};
+  std::vector<int> leaders;    // bodies of the leaders or neighbours, in the link's order
   std::vector<int> obstacles;  // bodies watched for leader-obstacle switching
   double d = 0.0;
   std::unique_ptr<RelativeSensor> sensor;  // targets: leaders, then obstacles

@@ -10,12 +10,14 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
 #include "formation/controllers/controller.h"
 #include "formation/controllers/desai_law.h"
 #include "formation/controllers/first_order_law.h"
+#include "formation/controllers/law_registry.h"
 #include "formation/controllers/second_order_law.h"
 #include "formation/controllers/switching.h"
 #include "formation/engine/bullet_engine.h"
@@ -61,25 +63,27 @@ struct RobotSpec {
   int line = 0;           // where the world file declares it (0: not from a file)
 };
 
-// The law of a link, by type, with its variant and gains.
-struct FirstOrderSpec {
-  FirstOrderVariant variant = FirstOrderVariant::kLyapunov;
-  FirstOrderGains gains;
-};
-struct SecondOrderSpec {
-  SecondOrderVariant variant = SecondOrderVariant::kMapped;
-  SecondOrderGains gains;
-};
-struct DesaiSpec {
-  DesaiGains gains;
-};
+// The law of a link: a registered law's name and the gains its reader took
+// from the world file (law_registry.h).
+class ControllerSpec {
+ public:
+  ControllerSpec() = default;
+  ControllerSpec(std::string type, std::shared_ptr<const LawConfig> config)
+      : type_(std::move(type)), config_(std::move(config)) {}
+  const std::string& type() const { return type_; }  // "first_order", "second_order", "desai", ...
+  std::string variant() const { return config_ ? config_->variant() : ""; }  // "lyapunov", "mapped", "oracle", ...
+  std::vector<std::string> AdaptiveNames() const { return config_ ? config_->AdaptiveNames() : std::vector<std::string>{}; }
+  // Throws std::invalid_argument naming the field on a bad gain or a link the law cannot keep.
+  std::unique_ptr<Controller> Make(const LinkContext& link) const;
+  // The law's own config, when it is of type T (tests, reproductions).
+  template <class T>
+  const T* As() const {
+    return dynamic_cast<const T*>(config_.get());
+  }
 
-struct ControllerSpec {
-  std::variant<FirstOrderSpec, SecondOrderSpec, DesaiSpec> law;
-  std::string type() const;     // "first_order", "second_order", "desai"
-  std::string variant() const;  // "published", "lyapunov", "mapped", "oracle"
-  // Throws std::invalid_argument naming the field on a bad gain.
-  std::unique_ptr<Controller> Make(FormationKind kind, const Eigen::Vector2d& desired, double d) const;
+ private:
+  std::string type_;
+  std::shared_ptr<const LawConfig> config_;
 };
 
 // Leader-obstacle switching for one link (paper section 3.3).
@@ -92,9 +96,12 @@ struct AvoidSpec {
 
 struct LinkSpec {
   std::string follower;
-  std::vector<std::string> leaders;  // one (l-psi) or two (l-l)
+  // One leader (l-psi), two (l-l), or a graph link's neighbours (any number,
+  // each seen by the follower's sensor, in this order).
+  std::vector<std::string> leaders;
   FormationKind kind = FormationKind::kLPsi;
   Eigen::Vector2d desired = Eigen::Vector2d::Zero();  // (l, psi) or (l13, l23)
+  std::vector<double> distances;  // graph links: desired distance C-to-C to each neighbour, m
   ControllerSpec controller;
   std::optional<AvoidSpec> avoid;
   int line = 0;
