@@ -44,9 +44,10 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, std::o
     std::printf("%s: %.1f s simulated in %.3f s of wall time -> %s/log.csv, %s/summary.json\n", world_path.c_str(),
                 world.duration, result.wall_seconds, out_dir.c_str(), out_dir.c_str());
     for (const auto& link : result.summary["links"]) {
-      std::printf("  %s (%s, %s/%s): settling %.3f s", link["follower"].get<std::string>().c_str(),
+      const std::string variant = link["variant"].get<std::string>();
+      std::printf("  %s (%s, %s%s): settling %.3f s", link["follower"].get<std::string>().c_str(),
                   link["model"].get<std::string>().c_str(), link["controller"].get<std::string>().c_str(),
-                  link["variant"].get<std::string>().c_str(), link["settling_time"].get<double>());
+                  variant.empty() ? "" : ("/" + variant).c_str(), link["settling_time"].get<double>());
       for (const auto& [name, e] : link["errors"].items())
         std::printf(", final %s error %.3g", name.c_str(), e["final"].get<double>());
       std::printf("\n");

@@ -4,6 +4,7 @@
 add_library(formation_controllers
   src/controller.cc
   src/desai_law.cc
+  src/distance_gradient_law.cc
   src/first_order_law.cc
   src/formation_model.cc
   src/law_registry.cc

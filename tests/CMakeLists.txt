@@ -14,6 +14,7 @@ endfunction()
 formation_test(controllers_test
   SOURCES controllers/formation_model_test.cc controllers/first_order_law_test.cc
           controllers/second_order_law_test.cc controllers/switching_test.cc controllers/desai_law_test.cc
+          controllers/distance_gradient_law_test.cc
   LIBS formation::controllers)
 
 formation_test(engine_test

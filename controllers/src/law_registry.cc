@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "formation/controllers/desai_law.h"
+#include "formation/controllers/distance_gradient_law.h"
 #include "formation/controllers/first_order_law.h"
 #include "formation/controllers/second_order_law.h"
 
@@ -17,6 +18,7 @@ class ProgramLaws final : public LawRegistry {
     Add(FirstOrderLawInfo());
     Add(SecondOrderLawInfo());
     Add(DesaiLawInfo());
+    Add(DistanceGradientLawInfo());
   }
   void Add(LawInfo law) override {
     if (law.name.empty()) throw std::invalid_argument("a law needs a name");

@@ -100,6 +100,15 @@ LogScene::LogScene(const RunLog& log, const WorldSpec* world, const ReplayOption
       return -1;
     };
     for (const LinkSpec& spec : world->links) {
+      if (spec.kind == FormationKind::kGraph) {
+        // A graph link keeps distances only: no desired position to draw.
+        const int f = index(spec.follower);
+        if (f < 0) throw RenderError(world->source + ": link of " + spec.follower + " names a robot the world lacks");
+        std::string names;
+        for (const std::string& n : spec.leaders) names += (names.empty() ? "" : ", ") + n;
+        robots_[f].role = "distances to " + names + " (" + spec.controller.type() + ")";
+        continue;
+      }
       Link l;
       l.follower = index(spec.follower);
       for (std::size_t k = 0; k < spec.leaders.size() && k < 2; ++k) l.leaders[k] = index(spec.leaders[k]);

@@ -132,5 +132,41 @@ TEST(Simulation, LatencyDelaysTheFirstCommand) {
   EXPECT_EQ(checker.counts[static_cast<int>(ControlStatus::kHold)], 50);
 }
 
+// A graph formation: four robots keep their six distances by the gradient
+// law alone (worlds/formations/distance_square4.yaml) and settle into the square.
+TEST(Simulation, GraphFormationConvergesToItsDistances) {
+  const WorldSpec w = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/formations/distance_square4.yaml");
+  Simulation sim(w);
+  CsvLogger logger(sim);
+  double initial = 0.0, late = 0.0;
+  struct Watch final : TickObserver {
+    double* initial;
+    double* late;
+    double after;
+    void Observe(const Simulation& s) override {
+      for (const LinkRuntime& link : s.links()) {
+        const double e = link.primary.error_true.cwiseAbs().maxCoeff();
+        if (s.tick_index() == 0) *initial = std::max(*initial, e);
+        if (s.time() >= after) *late = std::max(*late, e);
+      }
+    }
+  } watch;
+  watch.initial = &initial;
+  watch.late = &late;
+  watch.after = w.duration - 5.0;
+  sim.Run({&logger, &watch});
+  EXPECT_GT(initial, 0.15);  // it starts well off the square
+  EXPECT_LT(late, 0.01);     // and holds every distance within 1 cm over the last 5 s
+  ASSERT_EQ(sim.links().size(), 4u);
+  EXPECT_EQ(sim.links()[0].primary.q_names, (std::vector<std::string>{"l_b", "l_c", "l_d"}));
+  const std::string header = logger.text().substr(0, logger.text().find('\n'));
+  EXPECT_NE(header.find(",a.l_c,a.l_d,a.l_b_err,"), std::string::npos) << header;
+  // The same world and seed, the same bytes.
+  Simulation again(w);
+  CsvLogger logger2(again);
+  again.Run({&logger2});
+  EXPECT_TRUE(logger.text() == logger2.text());
+}
+
 }  // namespace
 }  // namespace formation

@@ -289,5 +289,51 @@ TEST(WorldFile, NumbersMayBeWrittenWithPi) {
   for (const char* bad : {"", "pie", "2**pi", "1 -", "two"}) EXPECT_FALSE(ParseNumberText(bad)) << bad;
 }
 
+const char* kGraph = R"(duration: 5
+robots:
+  - {name: a, pose: [0, 0, 0], d: 0.05, sensor: {rate: 30}}
+  - {name: b, pose: [1, 0, 0], d: 0.05, sensor: {rate: 30}}
+  - {name: c, pose: [0, 1, 0], d: 0.05, sensor: {rate: 30}}
+formation:
+  - follower: a
+    neighbours: [b, c]
+    desired: {distances: [1, 1]}
+    controller: {type: distance_gradient, k: 0.5}
+  - {follower: b, neighbours: [a, c], desired: {distances: 1}, controller: {type: distance_gradient}}
+)";
+
+std::string GraphWith(const std::string& from, const std::string& to) {
+  std::string text = kGraph;
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+TEST(WorldFile, GraphLinksReadNeighboursAndDistances) {
+  const WorldSpec w = ParseWorld(kGraph, "graph.yaml");
+  ASSERT_EQ(w.links.size(), 2u);
+  EXPECT_EQ(w.links[0].kind, FormationKind::kGraph);
+  EXPECT_EQ(w.links[0].leaders, (std::vector<std::string>{"b", "c"}));
+  EXPECT_EQ(w.links[1].distances, (std::vector<double>{1.0, 1.0}));  // one distance for all neighbours
+  EXPECT_EQ(w.links[0].controller.type(), "distance_gradient");
+}
+
+TEST(WorldFile, BadGraphLinksNameFileLineAndKey) {
+  std::string m = ErrorOf(GraphWith("distances: [1, 1]", "distances: [1, 1, 1]"));
+  EXPECT_NE(m.find("bad.yaml:9:"), std::string::npos) << m;
+  EXPECT_NE(m.find("formation[0].desired.distances"), std::string::npos) << m;
+  m = ErrorOf(GraphWith("neighbours: [b, c]", "neighbours: [b, b]"));
+  EXPECT_NE(m.find("listed twice"), std::string::npos) << m;
+  m = ErrorOf(GraphWith("neighbours: [b, c]", "neighbours: [a, c]"));
+  EXPECT_NE(m.find("its own neighbour"), std::string::npos) << m;
+  m = ErrorOf(GraphWith("{type: distance_gradient, k: 0.5}", "{type: first_order}"));
+  EXPECT_NE(m.find("bad.yaml:10:"), std::string::npos) << m;
+  EXPECT_NE(m.find("not a graph link"), std::string::npos) << m;
+  m = ErrorOf(GraphWith("k: 0.5", "k: 0"));
+  EXPECT_NE(m.find("formation[0].controller.k"), std::string::npos) << m;
+  m = ErrorOf(GraphWith("    neighbours: [b, c]\n", "    neighbours: [b, c]\n    leader: b\n"));
+  EXPECT_NE(m.find("exactly one of"), std::string::npos) << m;
+}
+
 }  // namespace
 }  // namespace formation
