@@ -41,6 +41,7 @@ add_subdirectory(worlds)
 add_subdirectory(render)
 add_subdirectory(sweeps)
 add_subdirectory(cli)
+include(cmake/FormationBuildTree.cmake)
 
 if(FORMATION_BUILD_TESTS)
   enable_testing()

@@ -99,7 +99,9 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
       world_path = summary_world;
     std::optional<WorldSpec> world;
     if (!world_path.empty()) {
-      world = LoadWorldFile(world_path, LoadOptions{.allow_large = true});  // the run is done: its length is no work here
+      // The run is done: its length is no work here, and its laws are not run again (a plugin's
+      // path, relative to the original world file, need not resolve from this copy).
+      world = LoadWorldFile(world_path, LoadOptions{.allow_large = true, .load_plugins = false});
       options = WithWorldSettings(options, world->render);
     } else {
       std::fprintf(stderr,

@@ -71,3 +71,39 @@ add_test(NAME MutatedInputs.NoCrashHangOrMemoryFailure
          COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/mutate_worlds.py --count 200 --seed 7 --jobs 1 --timeout 30
                  --memory ${FORMATION_MUTATE_MEMORY} --formation $<TARGET_FILE:formation>)
 set_tests_properties(MutatedInputs.NoCrashHangOrMemoryFailure PROPERTIES TIMEOUT 900)
+
+# Law plugins for the loader's tests (worlds/plugins_test.cc): shared
+# libraries built beside the tests, as examples/custom_law builds its own.
+foreach(plugin good_law old_abi no_register not_a_plugin)
+  add_library(test_plugin_${plugin} MODULE worlds/plugins/${plugin}.cc)
+  target_link_libraries(test_plugin_${plugin} PRIVATE formation::controllers)
+endforeach()
+formation_test(plugins_test
+  SOURCES worlds/plugins_test.cc
+  LIBS formation::worlds)
+foreach(plugin good_law old_abi no_register not_a_plugin)
+  string(TOUPPER ${plugin} PLUGIN)
+  target_compile_definitions(plugins_test PRIVATE TEST_PLUGIN_${PLUGIN}="$<TARGET_FILE:test_plugin_${plugin}>")
+  add_dependencies(plugins_test test_plugin_${plugin})
+endforeach()
+
+# Under the sanitizers the example is instrumented too (it links the
+# instrumented libformation_controllers.a).
+if(FORMATION_SANITIZE)
+  set(FORMATION_EXAMPLE_FLAGS "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-omit-frame-pointer;-DCMAKE_MODULE_LINKER_FLAGS=-fsanitize=address,undefined")
+else()
+  set(FORMATION_EXAMPLE_FLAGS "")
+endif()
+# examples/custom_law as a user builds it: its own CMake project against this
+# build tree (find_package(formation)), loaded by `formation run` from its world.
+add_test(NAME CustomLawExample.BuildsAgainstTheBuildTreeAndRuns
+         COMMAND ${CMAKE_COMMAND}
+                 -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/custom_law
+                 -DBINARY=${PROJECT_BINARY_DIR}/examples/custom_law
+                 -DPACKAGE=${FORMATION_BUILD_TREE_PACKAGE}
+                 -DFORMATION=$<TARGET_FILE:formation>
+                 -DOUT=${PROJECT_BINARY_DIR}/examples/custom_law_run
+                 "-DTESTBED=$<TARGET_FILE:formation>;$<TARGET_FILE:formation_controllers>"
+                 "-DEXTRA=${FORMATION_EXAMPLE_FLAGS}"
+                 -P ${PROJECT_SOURCE_DIR}/cmake/TestCustomLaw.cmake)
+set_tests_properties(CustomLawExample.BuildsAgainstTheBuildTreeAndRuns PROPERTIES TIMEOUT 600)

@@ -1,6 +1,7 @@
 find_package(muparser REQUIRED)
 add_library(formation_worlds
   src/input.cc
+  src/plugins.cc
   src/reproduction.cc
   src/robot_files.cc
   src/run.cc
@@ -15,7 +16,7 @@ target_include_directories(formation_worlds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(formation_worlds
   PUBLIC formation::engine formation::controllers nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp muparser::muparser)
+  PRIVATE yaml-cpp muparser::muparser ${CMAKE_DL_LIBS})
 target_link_libraries(formation_worlds PUBLIC formation::robots)
 
 # engine: bullet for world files; links Bullet (through formation::engine_bullet).

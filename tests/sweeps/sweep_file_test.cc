@@ -151,7 +151,7 @@ TEST_F(SweepFile, UnknownLawGetsTheParsersMessageAtTheValuesLine) {
   EXPECT_EQ(m.rfind(where(7) + "axes[0].values[1] (law = {type: first_ordr}): " + SourceFile("worlds/default.yaml") + ":"),
             0u)
       << m;
-  EXPECT_NE(m.find("formation[0].controller.type: unknown controller 'first_ordr' (known: desai, distance_gradient, first_order, second_order)"),
+  EXPECT_NE(m.find("formation[0].controller.type: unknown controller 'first_ordr' (known: desai, distance_gradient, first_order, second_order; a law from a plugin needs the plugin under 'plugins:')"),
             std::string::npos)
       << m;
 }

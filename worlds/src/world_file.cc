@@ -2,6 +2,7 @@
 #include "formation/worlds/world_file.h"
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -9,6 +10,7 @@
 
 #include "formation/robots/presets.h"
 #include "formation/worlds/input.h"
+#include "formation/worlds/plugins.h"
 #include "internal/yaml_reader.h"
 
 namespace formation {
@@ -366,11 +368,19 @@ LinkContext PlaceholderLink(FormationKind kind, int targets) {
   return link;
 }
 
-ControllerSpec ReadController(YamlReader& parent, FormationKind kind, int targets) {
+// Whether laws not registered are kept by name (LoadOptions::load_plugins off).
+struct LawContextOptions {
+  bool opaque_unknown = false;
+};
+
+ControllerSpec ReadController(YamlReader& parent, FormationKind kind, int targets, const LawContextOptions& laws) {
   YamlReader r = parent.Map("controller");
   const std::string type = r.String("type");
   const LawInfo* law = FindLaw(type);
-  if (!law) r.Fail("type", "unknown controller '" + type + "' (known: " + KnownLaws() + ")");
+  if (!law && laws.opaque_unknown) return ControllerSpec(type, nullptr);
+  if (!law)
+    r.Fail("type", "unknown controller '" + type + "' (known: " + KnownLaws() +
+                       "; a law from a plugin needs the plugin under 'plugins:')");
   LawKeysReader keys(r);
   std::shared_ptr<const LawConfig> config;
   try {
@@ -393,7 +403,7 @@ ControllerSpec ReadController(YamlReader& parent, FormationKind kind, int target
   return spec;
 }
 
-AvoidSpec ReadAvoid(YamlReader& link, const ControllerSpec& link_controller) {
+AvoidSpec ReadAvoid(YamlReader& link, const ControllerSpec& link_controller, const LawContextOptions& laws) {
   YamlReader r = link.Map("avoid");
   AvoidSpec avoid;
   avoid.obstacles = r.StringList("obstacles", kMaxNames);
@@ -409,12 +419,12 @@ AvoidSpec ReadAvoid(YamlReader& link, const ControllerSpec& link_controller) {
   const double l13 = desired.Number("l13", kDistance);
   avoid.desired = {l13, desired.Number("l23", kDistance)};
   desired.Finish();
-  avoid.controller = r.Has("controller") ? ReadController(r, FormationKind::kLL, 2) : link_controller;
+  avoid.controller = r.Has("controller") ? ReadController(r, FormationKind::kLL, 2, laws) : link_controller;
   r.Finish();
   return avoid;
 }
 
-LinkSpec ReadLink(YamlReader& r) {
+LinkSpec ReadLink(YamlReader& r, const LawContextOptions& laws) {
   LinkSpec link;
   link.line = r.line();
   link.follower = r.String("follower");
@@ -449,8 +459,8 @@ LinkSpec ReadLink(YamlReader& r) {
                                     "), or one for all, got " + std::to_string(link.distances.size()));
   }
   desired.Finish();
-  link.controller = ReadController(r, link.kind, static_cast<int>(link.leaders.size()));
-  if (r.Has("avoid")) link.avoid = ReadAvoid(r, link.controller);
+  link.controller = ReadController(r, link.kind, static_cast<int>(link.leaders.size()), laws);
+  if (r.Has("avoid")) link.avoid = ReadAvoid(r, link.controller, laws);
   r.Finish();
   return link;
 }
@@ -613,8 +623,32 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   if (w.robots.size() > kMaxBodies)
     r.Fail("obstacles", "at most " + std::to_string(kMaxBodies) + " robots and obstacles together, got " +
                             std::to_string(w.robots.size()));
+  if (r.Has("plugins")) {
+    const std::string base = std::filesystem::path(source_name).parent_path().string();
+    for (const std::string& entry : r.StringList("plugins", kMaxNames)) {
+      std::vector<std::string> tried;
+      const std::string path = FindPlugin(entry, base, &tried);
+      if (path.empty()) {
+        if (!options.load_plugins) continue;
+        std::string places;
+        for (const std::string& t : tried) places += (places.empty() ? "" : ", ") + t;
+        r.Fail("plugins", "plugin '" + entry + "' not found (looked at " + places +
+                              "); build it, or give its path relative to the world file's folder, or set " +
+                              kPluginPathVariable);
+      }
+      if (options.load_plugins) {
+        try {
+          LoadPlugin(path);
+        } catch (const std::runtime_error& e) {
+          r.Fail("plugins", e.what());
+        }
+      }
+      w.plugins.push_back(path);
+    }
+  }
+  const LawContextOptions laws{!options.load_plugins};
   if (r.Has("formation"))
-    for (YamlReader& link : r.List("formation", kMaxBodies)) w.links.push_back(ReadLink(link));
+    for (YamlReader& link : r.List("formation", kMaxBodies)) w.links.push_back(ReadLink(link, laws));
   r.Finish();
   ValidateWorld(w);
   const int length_line = r.Has("duration") ? root["duration"].Mark().line + 1 : r.line();

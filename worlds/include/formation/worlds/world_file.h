@@ -45,6 +45,11 @@ inline constexpr std::int64_t kLargeRunSteps = 10'000'000;
 
 struct LoadOptions {
   bool allow_large = false;  // accept a run of more than kLargeRunSteps steps
+  // Load the shared libraries `plugins:` names (their laws register). Off
+  // (re-rendering a finished run, whose world.yaml copy sits elsewhere): a
+  // law type no loaded library registers is kept by name, its keys unread,
+  // and it cannot be simulated.
+  bool load_plugins = true;
 };
 
 // Reads the file (a regular file of at most kMaxInputFileBytes, input.h)

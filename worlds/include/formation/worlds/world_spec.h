@@ -128,6 +128,7 @@ struct WorldSpec {
   double contact_erp = 0.2;
   std::vector<std::string> package_path;  // roots or NAME=DIR, searched for package:// URIs
   std::vector<std::string> allowed_folders;  // further folders URDF resources may be read from
+  std::vector<std::string> plugins;  // law plugins, as found (plugins.h); loaded when the world was read
   double time_step = 1e-3;    // s
   double duration = 10.0;     // s
   double control_rate = 0.0;  // Hz; 0: control at every engine step
