@@ -66,7 +66,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     formation::DocNode doc = DefaultWorld();
     formation::SetPath(doc, path, value);
     (void)formation::ToFlowYaml(doc);
-    (void)formation::ParseWorld(formation::ToLinePreservingYaml(doc), "default.yaml");
+    (void)formation::ParseWorld(formation::ToLinePreservingYaml(doc), "default.yaml",
+                                formation::LoadOptions{.load_plugins = false});  // never dlopen an input's plugins
   } catch (const formation::WorldError&) {
   } catch (const std::invalid_argument&) {
   }

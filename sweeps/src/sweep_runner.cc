@@ -38,7 +38,8 @@ Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 std::string LawOf(const WorldSpec& world) {
   std::vector<std::string> laws;
   for (const LinkSpec& link : world.links) {
-    const std::string law = link.controller.type() + "/" + link.controller.variant();
+    const std::string variant = link.controller.variant();
+    const std::string law = link.controller.type() + (variant.empty() ? "" : "/" + variant);
     if (std::find(laws.begin(), laws.end(), law) == laws.end()) laws.push_back(law);
   }
   if (laws.empty()) return "none";

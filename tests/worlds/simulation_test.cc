@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <sstream>
 
+#include "formation/worlds/engines.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/world_file.h"
 
@@ -166,6 +167,49 @@ TEST(Simulation, GraphFormationConvergesToItsDistances) {
   CsvLogger logger2(again);
   again.Run({&logger2});
   EXPECT_TRUE(logger.text() == logger2.text());
+}
+
+// An engine of one's own registers by name and world files use it: here the
+// kinematic engine again, counting its steps, registered by this test alone.
+TEST(Simulation, ARegisteredEngineIsNamedByWorldFilesAndRuns) {
+  static int steps = 0;
+  class CountingEngine final : public Engine {
+   public:
+    explicit CountingEngine(std::unique_ptr<Engine> inner) : inner_(std::move(inner)) {}
+    int num_bodies() const override { return inner_->num_bodies(); }
+    double time() const override { return inner_->time(); }
+    double time_step() const override { return inner_->time_step(); }
+    void ApplyCommand(int body, const Command& c) override { inner_->ApplyCommand(body, c); }
+    void Step() override {
+      ++steps;
+      inner_->Step();
+    }
+    BodyState State(int body) const override { return inner_->State(body); }
+    Odometry ReadOdometry(int body) const override { return inner_->ReadOdometry(body); }
+    bool Saturated(int body) const override { return inner_->Saturated(body); }
+
+   private:
+    std::unique_ptr<Engine> inner_;
+  };
+  RegisterEngine("counting", [](const WorldSpec& w) -> std::unique_ptr<Engine> {
+    WorldSpec plain = w;
+    plain.engine = "kinematic";
+    return std::make_unique<CountingEngine>(MakeEngine(plain));
+  });
+  std::string text = "engine: counting\nduration: 0.5\nrobots:\n  - {name: a, pose: [0, 0, 0], trajectory: {type: constant, v: 0.1}}\n";
+  const WorldSpec w = ParseWorld(text, "engine.yaml");
+  Simulation sim(w);
+  sim.Run({});
+  EXPECT_EQ(steps, 500);
+  EXPECT_NEAR(sim.engine().State(0).pose.x, 0.05, 1e-12);
+  try {
+    ParseWorld("engine: countng\nduration: 1\nrobots: [{name: a, pose: [0, 0, 0]}]\n", "engine.yaml");
+    ADD_FAILURE() << "accepted an unknown engine";
+  } catch (const WorldError& e) {
+    EXPECT_NE(std::string(e.what()).find("engine.yaml:1: engine: unknown engine 'countng' (known: bullet, counting, kinematic)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 #include <limits>
 #include <stdexcept>
 
@@ -76,6 +77,16 @@ std::map<std::string, EngineFactory>& Engines() {
 }  // namespace
 
 void RegisterEngine(const std::string& name, EngineFactory factory) { Engines()[name] = std::move(factory); }
+
+bool IsKnownEngine(const std::string& name) { return name == "bullet" || Engines().count(name) > 0; }
+
+std::string KnownEngines() {
+  std::set<std::string> names = {"bullet"};
+  for (const auto& [name, factory] : Engines()) names.insert(name);
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
 
 std::unique_ptr<Engine> MakeEngine(const WorldSpec& world) {
   auto it = Engines().find(world.engine);

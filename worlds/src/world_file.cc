@@ -9,6 +9,7 @@
 #include <set>
 
 #include "formation/robots/presets.h"
+#include "formation/worlds/engines.h"
 #include "formation/worlds/input.h"
 #include "formation/worlds/plugins.h"
 #include "internal/yaml_reader.h"
@@ -514,8 +515,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   WorldSpec w;
   w.source = source_name;
   w.engine = r.String("engine", w.engine);
-  if (w.engine != "kinematic" && w.engine != "bullet")
-    r.Fail("engine", "unknown engine '" + w.engine + "' (known: kinematic, bullet)");
+  if (!IsKnownEngine(w.engine)) r.Fail("engine", "unknown engine '" + w.engine + "' (known: " + KnownEngines() + ")");
   const bool physics = w.engine == "bullet";
   RequirePhysicsEngine(r, physics, {"ground", "bumps", "physics", "package_path", "allowed_folders"});
   if (physics) {

@@ -18,6 +18,11 @@ using EngineFactory = std::function<std::unique_ptr<Engine>(const WorldSpec& wor
 // Call before any simulation starts (not thread-safe against MakeEngine).
 void RegisterEngine(const std::string& name, EngineFactory factory);
 
+// Engines a world file may name: the registered ones, and `bullet` (whose
+// keys every program reads, registered or not), as "bullet, kinematic, ...".
+bool IsKnownEngine(const std::string& name);
+std::string KnownEngines();
+
 // Builds the world's engine; throws WorldError naming the engine and the
 // known ones when it is not registered in this program.
 std::unique_ptr<Engine> MakeEngine(const WorldSpec& world);
