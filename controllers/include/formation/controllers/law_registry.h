@@ -99,7 +99,9 @@ std::string KnownLaws();
 // The plugin interface. A shared library that `formation run` loads exports
 //   extern "C" int formation_law_abi_version();            // FORMATION_LAW_ABI_VERSION
 //   extern "C" void formation_register_laws(LawRegistry&);
-// FORMATION_LAW_PLUGIN(function) defines both. The version changes whenever
+// FORMATION_LAW_PLUGIN(function) defines both. A plugin registers through
+// the registry it is handed, not RegisterLaw (it links its own copy of this
+// library, whose Laws() is not the program's). The version changes whenever
 // this header, controller.h, law_api.h, formation_model.h or core/ change
 // in a way a compiled law would notice.
 inline constexpr int kLawAbiVersion = 1;
