@@ -13,6 +13,17 @@ option(FORMATION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(FORMATION_BUILD_TESTS "Build the unit and scenario tests" ON)
 option(FORMATION_BUILD_BENCH "Build the benchmarks" ON)
 option(FORMATION_FUZZ "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
+# Shared, so that the program, the Python module and laws loaded at run time
+# share one copy of each library.
+option(BUILD_SHARED_LIBS "Build the libraries shared" ON)
+
+# The install layout; the program and the libraries find share/formation
+# relative to themselves (cmake/FormationInstall.cmake).
+include(GNUInstallDirs)
+file(RELATIVE_PATH FORMATION_DATA_FROM_LIBDIR ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/formation)
+file(RELATIVE_PATH FORMATION_DATA_FROM_BINDIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/formation)
+file(RELATIVE_PATH _formation_lib_from_bin ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+set(CMAKE_INSTALL_RPATH "$ORIGIN" "$ORIGIN/${_formation_lib_from_bin}")
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(FORMATION_SANITIZE)
@@ -41,6 +52,7 @@ add_subdirectory(worlds)
 add_subdirectory(render)
 add_subdirectory(sweeps)
 add_subdirectory(cli)
+include(cmake/FormationInstall.cmake)
 
 if(FORMATION_BUILD_TESTS)
   enable_testing()

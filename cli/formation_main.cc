@@ -7,10 +7,12 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <new>
 #include <optional>
 
+#include "formation/robots/shipped.h"
 #include "formation/worlds/bullet_world.h"
 #include "formation/worlds/reproduction.h"
 #include "formation/worlds/run.h"
@@ -116,6 +118,9 @@ int main(int argc, char** argv) {
     if (*sweep) return formation::SweepCommand(sweep_options);
     if (*reproduce) {
       repro.progress = !quiet;
+      // The paper's worlds below the working folder, else the installed ones.
+      if (reproduce->count("--worlds") == 0 && !std::filesystem::is_directory(repro.worlds_dir))
+        repro.worlds_dir = (std::filesystem::path(formation::ShippedWorldsDir()) / "paper").string();
       formation::Reproduce(repro);
       std::printf("wrote %s (runs in %s/)\n", repro.report_path.c_str(), repro.out_dir.c_str());
       return 0;

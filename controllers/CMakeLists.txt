@@ -7,5 +7,5 @@ add_library(formation_controllers
   src/second_order_law.cc
   src/switching.cc)
 add_library(formation::controllers ALIAS formation_controllers)
-target_include_directories(formation_controllers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(formation_controllers PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(formation_controllers PUBLIC formation::core Eigen3::Eigen)

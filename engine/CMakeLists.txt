@@ -3,7 +3,7 @@ add_library(formation_engine
   src/relative_sensor.cc
   src/trajectory.cc)
 add_library(formation::engine ALIAS formation_engine)
-target_include_directories(formation_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(formation_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(formation_engine PUBLIC formation::core)
 
 # formation_engine_bullet: the Bullet backend (btMultiBody robots from URDF).
@@ -29,7 +29,7 @@ add_library(formation_engine_bullet
   src/internal/mass_matrix.cc)
 add_library(formation::engine_bullet ALIAS formation_engine_bullet)
 target_include_directories(formation_engine_bullet
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(formation_engine_bullet
   PUBLIC formation::engine formation::robots

@@ -28,11 +28,8 @@ add_library(formation_render
   src/internal/text.cc)
 add_library(formation::render ALIAS formation_render)
 target_include_directories(formation_render
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${FORMATION_OSMESA_INCLUDE_DIR})
 target_link_libraries(formation_render
   PUBLIC formation::worlds Eigen3::Eigen
   PRIVATE PNG::PNG Freetype::Freetype assimp::assimp meshoptimizer::meshoptimizer ${CMAKE_DL_LIBS})
-target_compile_definitions(formation_render PRIVATE
-  FORMATION_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plots/plot_run.py"
-  FORMATION_RENDER_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")

@@ -15,11 +15,16 @@ add_library(formation_robots
   src/presets.cc
   src/robot_model.cc
   src/shipped.cc
+  src/shipped_data.cc
   src/urdf.cc)
 add_library(formation::robots ALIAS formation_robots)
-target_include_directories(formation_robots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(formation_robots PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_definitions(formation_robots PRIVATE FORMATION_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# The shipped data (share/formation) is found relative to the library or the
+# program at run time: only these relative paths are compiled in.
+target_compile_definitions(formation_robots PRIVATE
+  FORMATION_DATA_FROM_LIBDIR="${FORMATION_DATA_FROM_LIBDIR}"
+  FORMATION_DATA_FROM_BINDIR="${FORMATION_DATA_FROM_BINDIR}")
 target_link_libraries(formation_robots
   PUBLIC Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model assimp::assimp meshoptimizer::meshoptimizer)
+  PRIVATE urdfdom::urdfdom_model assimp::assimp meshoptimizer::meshoptimizer ${CMAKE_DL_LIBS})

@@ -11,7 +11,7 @@ add_library(formation_sweeps
   src/sweep_runner.cc
   src/world_document.cc)
 add_library(formation::sweeps ALIAS formation_sweeps)
-target_include_directories(formation_sweeps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(formation_sweeps PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(formation_sweeps
   PUBLIC formation::worlds nlohmann_json::nlohmann_json

@@ -69,3 +69,13 @@ add_test(NAME MutatedInputs.NoCrashHangOrMemoryFailure
          COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/mutate_worlds.py --count 200 --seed 7 --jobs 1 --timeout 30
                  --memory ${FORMATION_MUTATE_MEMORY} --formation $<TARGET_FILE:formation>)
 set_tests_properties(MutatedInputs.NoCrashHangOrMemoryFailure PROPERTIES TIMEOUT 900)
+
+# The installed package: installed into a temporary prefix and moved, run and
+# rendered with the source and build folders hidden, and built against by a
+# project of its own (tests/install/). Alone: ctest -L install.
+if(NOT FORMATION_SANITIZE AND NOT FORMATION_FUZZ)
+  add_test(NAME Install.RelocatedPackageRunsRendersAndBuilds
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/install/install_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(Install.RelocatedPackageRunsRendersAndBuilds PROPERTIES
+                       LABELS install TIMEOUT 900 ENVIRONMENT "CMAKE_COMMAND=${CMAKE_COMMAND}")
+endif()

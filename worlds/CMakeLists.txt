@@ -11,7 +11,7 @@ add_library(formation_worlds
   src/world_spec.cc
   src/yaml_reader.cc)
 add_library(formation::worlds ALIAS formation_worlds)
-target_include_directories(formation_worlds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(formation_worlds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(formation_worlds
   PUBLIC formation::engine formation::controllers nlohmann_json::nlohmann_json

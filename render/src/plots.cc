@@ -7,17 +7,19 @@
 
 #include "formation/render/render_error.h"
 #include "formation/render/video_writer.h"  // FindProgram
+#include "formation/robots/robot_model.h"   // RobotError
+#include "formation/robots/shipped.h"
 #include "internal/process.h"
-
-#ifndef FORMATION_PLOT_SCRIPT
-#define FORMATION_PLOT_SCRIPT ""
-#endif
 
 namespace formation::render {
 
 std::string DefaultPlotScript() {
   if (const char* env = std::getenv("FORMATION_PLOT_SCRIPT"); env && *env) return env;
-  return FORMATION_PLOT_SCRIPT;
+  try {
+    return (std::filesystem::path(ShippedDataDir()) / "plots/plot_run.py").string();
+  } catch (const RobotError&) {
+    return "";
+  }
 }
 
 std::vector<std::string> PlotRun(const std::string& run_dir, const PlotOptions& options) {
@@ -37,7 +39,8 @@ std::vector<std::string> PlotRun(const std::string& run_dir, const PlotOptions& 
                       "' was not found: install the Debian packages python3 and python3-matplotlib");
   const std::string script = options.script.empty() ? DefaultPlotScript() : options.script;
   if (script.empty() || !fs::is_regular_file(script, ec))
-    throw RenderError("plots: the plot script '" + script + "' was not found (set FORMATION_PLOT_SCRIPT)");
+    throw RenderError("plots: the plot script '" + script + "' was not found (reinstall, or set FORMATION_PLOT_SCRIPT "
+                      "or FORMATION_DATA_DIR)");
   const std::string log = options.log.empty() ? (fs::path(run_dir) / "log.csv").string() : options.log;
   if (!fs::is_regular_file(log, ec)) throw RenderError(log + ": no log to plot");
   fs::create_directories(run_dir, ec);

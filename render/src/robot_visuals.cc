@@ -6,10 +6,9 @@
 #include <numbers>
 
 #include "formation/render/render_error.h"
+#include "formation/robots/robot_model.h"  // RobotError
+#include "formation/robots/shipped.h"
 
-#ifndef FORMATION_RENDER_SOURCE_ROOT
-#define FORMATION_RENDER_SOURCE_ROOT ""
-#endif
 
 namespace formation::render {
 namespace {
@@ -31,10 +30,11 @@ Eigen::Isometry3d At(double x, double y, double z) {
 
 std::string FindTurtlebot3Dir() {
   if (const char* env = std::getenv("FORMATION_TURTLEBOT3_DIR"); env && *env && HasBurger(env)) return env;
-  const std::string source = FORMATION_RENDER_SOURCE_ROOT;
-  if (!source.empty() && HasBurger(std::filesystem::path(source) / "robots/turtlebot3"))
-    return (std::filesystem::path(source) / "robots/turtlebot3").string();
-  if (HasBurger("/work/shared/robots/turtlebot3")) return "/work/shared/robots/turtlebot3";
+  try {
+    const std::filesystem::path shipped = std::filesystem::path(ShippedRobotsDir()) / "turtlebot3";
+    if (HasBurger(shipped)) return shipped.string();
+  } catch (const RobotError&) {
+  }
   return "";
 }
 

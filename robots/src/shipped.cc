@@ -2,8 +2,6 @@
 
 namespace formation {
 
-std::string ShippedRobotsDir() { return FORMATION_ROBOTS_DIR; }
-
 std::vector<std::pair<std::string, std::string>> ShippedPackages() {
   return {{"turtlebot3_description", ShippedRobotsDir() + "/turtlebot3"}};
 }

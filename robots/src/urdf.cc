@@ -439,6 +439,16 @@ std::string OwnPackage(const std::string& urdf_dir) {
   return "";
 }
 
+// The shipped packages, or none when the shipped data is not installed (a
+// URDF of one's own still loads).
+std::vector<std::pair<std::string, std::string>> ShippedPackagesIfFound() {
+  try {
+    return ShippedPackages();
+  } catch (const RobotError&) {
+    return {};
+  }
+}
+
 struct EnvEntries {
   std::vector<std::pair<std::string, std::string>> packages;
   std::vector<std::string> roots;
@@ -511,7 +521,7 @@ PackageSearch SearchPackage(const std::string& name, const std::string& rel, con
     }
   }
   if (options.use_shipped_packages)
-    for (const auto& [pkg, dir] : ShippedPackages())
+    for (const auto& [pkg, dir] : ShippedPackagesIfFound())
       if (pkg == name) package(dir);
   return s;
 }
@@ -829,7 +839,7 @@ std::vector<std::string> AllowedResourceFolders(const std::string& urdf_dir, con
   for (const std::string& root : env.roots) add(root);
   for (const std::string& prefix : env.ament_prefixes) add((fs::path(prefix) / "share").string());
   for (const std::string& folder : options.allowed_folders) add(folder);
-  if (options.use_shipped_packages) add(ShippedRobotsDir());
+  if (options.use_shipped_packages && !ShippedPackagesIfFound().empty()) add(ShippedRobotsDir());
   return out;
 }
 

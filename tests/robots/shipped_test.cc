@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
+
+#include "formation/robots/robot_model.h"
 
 namespace formation {
 namespace {
@@ -19,6 +22,33 @@ TEST(Shipped, TurtleBot3FilesAreInTheTreeWithTheirLicence) {
   ASSERT_EQ(ShippedPackages().size(), 1u);
   EXPECT_EQ(ShippedPackages()[0].first, "turtlebot3_description");
   EXPECT_TRUE(fs::is_directory(ShippedPackages()[0].second));
+}
+
+// Found beside the library (the build tree's share/formation, which links to
+// the source folders), with no path compiled in; FORMATION_DATA_DIR overrides.
+TEST(Shipped, DataIsFoundBesideTheLibraryAndTheEnvironmentOverrides) {
+  ASSERT_EQ(std::getenv("FORMATION_DATA_DIR"), nullptr);
+  const fs::path found = ShippedDataDir();
+  EXPECT_EQ(found.filename(), "formation");
+  EXPECT_EQ(found.parent_path().filename(), "share");
+  EXPECT_TRUE(fs::equivalent(found / "worlds", fs::path(FORMATION_SOURCE_DIR) / "worlds"));
+  EXPECT_TRUE(fs::equivalent(ShippedWorldsDir(), fs::path(FORMATION_SOURCE_DIR) / "worlds"));
+
+  const fs::path other = fs::temp_directory_path() / "formation_shipped_test_data";
+  fs::create_directories(other / "robots");
+  setenv("FORMATION_DATA_DIR", other.c_str(), 1);
+  EXPECT_EQ(ShippedRobotsDir(), (other / "robots").string());
+  setenv("FORMATION_DATA_DIR", (other / "missing").c_str(), 1);
+  try {
+    ShippedDataDir();
+    ADD_FAILURE() << "a FORMATION_DATA_DIR without robots/ was accepted";
+  } catch (const RobotError& e) {
+    EXPECT_NE(std::string(e.what()).find("FORMATION_DATA_DIR=" + (other / "missing").string()), std::string::npos)
+        << e.what();
+  }
+  unsetenv("FORMATION_DATA_DIR");
+  EXPECT_EQ(fs::path(ShippedDataDir()), found);
+  fs::remove_all(other);
 }
 
 TEST(Shipped, TurtleBot3OverridesSupplyTheMissingTorque) {

@@ -11,12 +11,13 @@ namespace formation::render {
 
 struct PlotOptions {
   std::string python;  // empty: $FORMATION_PYTHON, then /usr/bin/python3, then python3 on PATH
-  std::string script;  // empty: $FORMATION_PLOT_SCRIPT, then the source tree's render/plots/plot_run.py
+  std::string script;  // empty: DefaultPlotScript()
   std::string title;   // shown above each figure; empty: the folder's name
   std::string log;     // the log to read; empty: DIR/log.csv
 };
 
-// The plot script the library was built with (after $FORMATION_PLOT_SCRIPT).
+// $FORMATION_PLOT_SCRIPT, else the shipped plots/plot_run.py (ShippedDataDir);
+// "" when neither is set or found.
 std::string DefaultPlotScript();
 
 // Runs the script on DIR (plots go to DIR/plots/) and returns the files it

@@ -15,8 +15,8 @@
 namespace formation::render {
 
 // The folder standing in for turtlebot3_description (meshes/bases/..., with
-// its LICENSE): $FORMATION_TURTLEBOT3_DIR, then <source>/robots/turtlebot3,
-// then /work/shared/robots/turtlebot3. "" when none has the burger meshes.
+// its LICENSE): $FORMATION_TURTLEBOT3_DIR, then the shipped
+// robots/turtlebot3 (ShippedRobotsDir). "" when none has the burger meshes.
 std::string FindTurtlebot3Dir();
 
 // The burger's visuals as turtlebot3_burger.urdf places them (base, two

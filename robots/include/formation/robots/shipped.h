@@ -13,8 +13,17 @@
 
 namespace formation {
 
-// Absolute path of the project's robots/ folder.
+// The folder of what the testbed ships (robots/, worlds/, plots/), found at
+// run time, never compiled in: $FORMATION_DATA_DIR when set; else
+// share/formation beside the library holding this code (an installed prefix,
+// or the build tree's share/formation, which links to the source folders);
+// else beside the running program. Throws RobotError naming the folders
+// tried when none holds robots/.
+std::string ShippedDataDir();
+
+// <data>/robots and <data>/worlds.
 std::string ShippedRobotsDir();
+std::string ShippedWorldsDir();
 
 // (package name, folder) of every package shipped in robots/; the URDF
 // loader searches these last (UrdfOptions::use_shipped_packages).
