@@ -13,6 +13,7 @@ option(FORMATION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(FORMATION_BUILD_TESTS "Build the unit and scenario tests" ON)
 option(FORMATION_BUILD_BENCH "Build the benchmarks" ON)
 option(FORMATION_FUZZ "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
+option(FORMATION_PYTHON "Build the Python module (when pybind11 is found)" ON)
 # Shared, so that the program, the Python module and laws loaded at run time
 # share one copy of each library.
 option(BUILD_SHARED_LIBS "Build the libraries shared" ON)
@@ -52,6 +53,21 @@ add_subdirectory(worlds)
 add_subdirectory(render)
 add_subdirectory(sweeps)
 add_subdirectory(cli)
+# Not under the sanitizers: the module would need their runtime preloaded into python3.
+if(FORMATION_PYTHON AND NOT FORMATION_SANITIZE AND NOT FORMATION_FUZZ)
+  # Debian's interpreter, for which python3-pybind11 and python3-numpy are
+  # installed (a python3 earlier on PATH, e.g. pyenv's, may lack them).
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.10 CONFIG QUIET)
+  if(pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "pybind11 not found: no Python module (install pybind11-dev; scripts/setup.sh)")
+  endif()
+endif()
 include(cmake/FormationInstall.cmake)
 
 if(FORMATION_BUILD_TESTS)

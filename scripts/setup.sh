@@ -15,6 +15,8 @@ PACKAGES=(
   ffmpeg python3 python3-matplotlib
   # MuJoCo, for the comparison benchmark (bench/mujoco_bench.cc)
   libmujoco-dev
+  # the Python module (python/) and its tests (tests/python/)
+  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest
 )
 
 missing=()

@@ -79,3 +79,11 @@ if(NOT FORMATION_SANITIZE AND NOT FORMATION_FUZZ)
   set_tests_properties(Install.RelocatedPackageRunsRendersAndBuilds PROPERTIES
                        LABELS install TIMEOUT 900 ENVIRONMENT "CMAKE_COMMAND=${CMAKE_COMMAND}")
 endif()
+
+# The Python module's tests (tests/python/, pytest). Alone: ctest -L python.
+if(TARGET formation_python)
+  add_test(NAME Python.Pytest
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(Python.Pytest PROPERTIES LABELS python TIMEOUT 600
+                       ENVIRONMENT "FORMATION_PYTHON_DIR=${PROJECT_BINARY_DIR}/python")
+endif()

@@ -6,7 +6,8 @@
 # folders hidden (an empty tmpfs over each, in a private mount namespace) when
 # that is allowed, and from an unrelated working folder. Last, a small CMake
 # project finds the package (find_package(formation)), builds against it and
-# runs a world through the installed libraries.
+# runs a world through the installed libraries; the installed Python module,
+# when built, runs a world from the moved prefix too.
 #   install_test.sh SOURCE_DIR BUILD_DIR [DURATION_S]
 set -euo pipefail
 source_dir=$(realpath "$1")
@@ -53,6 +54,15 @@ done
 rm run/snapshot_final.png run/video.mp4
 "$PREFIX/bin/formation" render run --quiet
 test -s run/snapshot_final.png && test -s run/video.mp4 || { echo "install_test: render left no pictures" >&2; exit 1; }
+for module in "$PREFIX"/lib/python3/dist-packages/formation*.so; do
+  [ -e "$module" ] || continue
+  PYTHONPATH="$PREFIX/lib/python3/dist-packages" /usr/bin/python3 -c "
+import formation
+assert formation.data_dir() == \"$PREFIX/share/formation\", formation.data_dir()
+r = formation.run(formation.load_world(formation.data_dir() + \"/worlds/default.yaml\", duration=2))
+assert len(r[\"log\"][\"t\"]) == 101
+"
+done
 '
 hidden=no
 if unshare -m true 2>/dev/null; then

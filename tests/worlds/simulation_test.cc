@@ -27,6 +27,42 @@ std::vector<std::string> Split(const std::string& line) {
   return cells;
 }
 
+// A law that always stops the follower, with one adaptive parameter.
+class StopLaw final : public Controller {
+ public:
+  explicit StopLaw(FormationKind kind) : kind_(kind) {}
+  FormationKind kind() const override { return kind_; }
+  Command::Mode command_mode() const override { return Command::Mode::kVelocity; }
+  ControllerState InitialState() const override { return {}; }
+  std::vector<std::string> AdaptiveNames() const override { return {"stops"}; }
+  ControlOutput Update(const ControlInput&, ControllerState& state) const override {
+    state.adaptive(0) += 1.0;
+    return {};
+  }
+
+ private:
+  FormationKind kind_;
+};
+
+TEST(Simulation, ReplaceControllerPutsAnotherLawInTheTick) {
+  WorldSpec w = DefaultWorld();
+  w.duration = 2.0;
+  Simulation sim(w);
+  EXPECT_THROW(sim.ReplaceController("r3", std::make_unique<StopLaw>(FormationKind::kLPsi)), std::invalid_argument);
+  EXPECT_THROW(sim.ReplaceController("r1", std::make_unique<StopLaw>(FormationKind::kLPsi)), WorldError);
+  EXPECT_THROW(sim.ReplaceController("nobody", std::make_unique<StopLaw>(FormationKind::kLPsi)), WorldError);
+  sim.ReplaceController("r2", std::make_unique<StopLaw>(FormationKind::kLPsi));
+  CsvLogger logger(sim);
+  const Pose2 start = sim.engine().State(sim.robot_index("r2")).pose;
+  sim.Run({&logger});
+  const Pose2 end = sim.engine().State(sim.robot_index("r2")).pose;
+  EXPECT_EQ(start.x, end.x);
+  EXPECT_EQ(start.y, end.y);
+  EXPECT_GT(sim.links()[0].primary.state.adaptive(0), 10.0);  // called at each fresh sample
+  EXPECT_NE(logger.text().find("r2.stops"), std::string::npos);
+  EXPECT_THROW(sim.ReplaceController("r2", std::make_unique<StopLaw>(FormationKind::kLPsi)), std::invalid_argument);
+}
+
 TEST(Simulation, SameSeedGivesIdenticalLogBytes) {
   WorldSpec w = DefaultWorld();
   w.duration = 10.0;

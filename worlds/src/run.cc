@@ -54,6 +54,7 @@ RunResult RunWorld(const WorldSpec& world, const RunOptions& options) {
   namespace fs = std::filesystem;
   const auto start = Clock::now();
   Simulation sim(world);  // validates before anything is written
+  if (options.prepare) options.prepare(sim);
 
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);

@@ -120,6 +120,23 @@ int Simulation::robot_index(const std::string& name) const {
   throw WorldError(world_.source + ": unknown robot '" + name + "'");
 }
 
+void Simulation::ReplaceController(const std::string& follower, std::unique_ptr<Controller> controller) {
+  if (!controller) throw std::invalid_argument("ReplaceController: no controller");
+  if (tick_ != 0) throw std::invalid_argument("ReplaceController: the run has started");
+  const int index = robot_index(follower);
+  for (LinkRuntime& link : links_) {
+    if (link.follower != index) continue;
+    if (controller->kind() != link.primary.kind)
+      throw std::invalid_argument("ReplaceController: '" + follower + "' keeps a formation of another kind");
+    link.primary.controller = std::move(controller);
+    link.primary.state = link.primary.controller->InitialState();
+    link.primary.adaptive_names = link.primary.controller->AdaptiveNames();
+    if (!link.avoiding()) link.command = link.primary.state.last_command;
+    return;
+  }
+  throw WorldError(world_.source + ": robot '" + follower + "' is not a follower");
+}
+
 void Simulation::Sense() {
   const double t = engine_->time();
   for (LinkRuntime& link : links_) {

@@ -4,6 +4,7 @@
 // failed run leaves any earlier outputs whole.
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -12,12 +13,16 @@
 
 namespace formation {
 
+class Simulation;
 class TickObserver;
 
 struct RunOptions {
   std::string out_dir;
   bool progress = true;  // a progress line on stderr for runs longer than ~2 s of wall time
   std::vector<TickObserver*> observers;  // more observers of every tick (after logging and metrics)
+  // Called on the assembled simulation before anything is written (e.g. to
+  // replace a law: Simulation::ReplaceController).
+  std::function<void(Simulation&)> prepare;
 };
 
 struct RunResult {

@@ -85,6 +85,12 @@ class Simulation {
   const std::vector<LinkRuntime>& links() const { return links_; }
   int robot_index(const std::string& name) const;
 
+  // Puts `controller` in place of the law of `follower`'s own formation (not
+  // its avoidance law), with the controller's initial state and adaptive
+  // names. Before the first tick only; the formation kind must be the same.
+  // Throws WorldError for an unknown follower, std::invalid_argument otherwise.
+  void ReplaceController(const std::string& follower, std::unique_ptr<Controller> controller);
+
  private:
   void Sense();
   void Control();

@@ -1,0 +1,152 @@
+#include "python_controller.h"
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "formation/controllers/internal/law_support.h"
+#include "formation/core/geometry.h"
+
+namespace py = pybind11;
+
+namespace formation::python {
+namespace {
+
+class PythonController final : public Controller {
+ public:
+  PythonController(py::object law, FormationKind kind, Command::Mode mode, std::vector<std::string> names,
+                   std::vector<double> initial, const Eigen::Vector2d& desired, double d)
+      : law_(std::move(law)),
+        update_(law_.attr("update")),
+        kind_(kind),
+        mode_(mode),
+        names_(std::move(names)),
+        initial_(std::move(initial)),
+        desired_(desired),
+        d_(d) {}
+
+  ~PythonController() override {
+    py::gil_scoped_acquire gil;
+    update_ = py::object();
+    law_ = py::object();
+  }
+
+  FormationKind kind() const override { return kind_; }
+  Command::Mode command_mode() const override { return mode_; }
+  std::vector<std::string> AdaptiveNames() const override { return names_; }
+  ControllerState InitialState() const override {
+    ControllerState s;
+    s.last_command.mode = mode_;
+    for (std::size_t k = 0; k < initial_.size(); ++k) s.adaptive(static_cast<int>(k)) = initial_[k];
+    return s;
+  }
+
+  ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
+    ControlOutput out;
+    if (internal::HoldIfNoFreshSample(in, kind_, state, out)) return out;
+    const internal::MeasuredModel m = internal::Measure(in.measurement, kind_, d_);
+    out.q = m.q;
+    if (!(m.range_min > 1e-9)) {  // on top of the leader: l-psi undefined
+      out.status = ControlStatus::kTooClose;
+      out.command = {mode_, 0.0, 0.0};
+      state.last_command = out.command;
+      state.last_update = in.t;
+      return out;
+    }
+    const internal::Inverse inv = internal::InvertG(m, kind_, d_, 0.05);
+
+    LawInput li;
+    li.t = in.t;
+    li.dt = std::isnan(state.last_update) ? 0.0 : in.t - state.last_update;
+    li.v = in.odometry.v;
+    li.w = in.odometry.w;
+    li.q = m.q;
+    li.q_rate = m.q_rate;
+    li.rates_valid = m.rates_valid;
+    li.desired = desired_;
+    li.error = m.q - desired_;
+    if (kind_ == FormationKind::kLPsi) li.error(1) = WrapAngle(li.error(1));
+    li.G = m.G;
+    li.G_inv = inv.G_inv;
+    li.d = d_;
+    li.targets.assign(in.measurement.targets, in.measurement.targets + in.measurement.num_targets);
+    state.last_update = in.t;
+
+    double a = 0.0, b = 0.0;
+    {
+      py::gil_scoped_acquire gil;
+      const py::object result = update_(li);
+      const py::tuple r = py::cast<py::tuple>(result);
+      if (r.size() != 2 && r.size() != 3)
+        throw std::invalid_argument(PythonLawName(law_) + ".update must return (a, b) or (a, b, adaptive)");
+      a = r[0].cast<double>();
+      b = r[1].cast<double>();
+      if (r.size() == 3) {
+        const auto adaptive = r[2].cast<std::vector<double>>();
+        if (adaptive.size() != names_.size())
+          throw std::invalid_argument(PythonLawName(law_) + ".update returned " + std::to_string(adaptive.size()) +
+                                      " adaptive values for " + std::to_string(names_.size()) + " adaptive_names");
+        for (std::size_t k = 0; k < adaptive.size(); ++k) state.adaptive(static_cast<int>(k)) = adaptive[k];
+      }
+    }
+    if (!std::isfinite(a) || !std::isfinite(b))
+      throw std::invalid_argument(PythonLawName(law_) + ".update returned a non-finite command at t = " +
+                                  std::to_string(in.t));
+    out.status = inv.near_singular ? ControlStatus::kNearSingular : ControlStatus::kOk;
+    out.command = {mode_, a, b};
+    state.last_command = out.command;
+    return out;
+  }
+
+ private:
+  py::object law_;
+  py::object update_;
+  FormationKind kind_;
+  Command::Mode mode_;
+  std::vector<std::string> names_;
+  std::vector<double> initial_;
+  Eigen::Vector2d desired_;
+  double d_;
+};
+
+}  // namespace
+
+std::string PythonLawName(const py::object& law) {
+  return py::str(py::type::of(law).attr("__name__")).cast<std::string>();
+}
+
+std::unique_ptr<Controller> MakePythonController(py::object law, FormationKind link_kind,
+                                                 const Eigen::Vector2d& desired, double d) {
+  const std::string name = PythonLawName(law);
+  if (!py::hasattr(law, "update") || !PyCallable_Check(law.attr("update").ptr()))
+    throw std::invalid_argument(name + ": a Python law needs a method update(inp)");
+  FormationKind kind = link_kind;
+  if (py::hasattr(law, "kind")) {
+    const std::string k = py::str(law.attr("kind")).cast<std::string>();
+    if (k == "l-psi") kind = FormationKind::kLPsi;
+    else if (k == "l-l") kind = FormationKind::kLL;
+    else throw std::invalid_argument(name + ".kind: '" + k + "' (expected 'l-psi' or 'l-l')");
+  }
+  Command::Mode mode = Command::Mode::kVelocity;
+  if (py::hasattr(law, "command_mode")) {
+    const std::string c = py::str(law.attr("command_mode")).cast<std::string>();
+    if (c == "acceleration") mode = Command::Mode::kAcceleration;
+    else if (c != "velocity")
+      throw std::invalid_argument(name + ".command_mode: '" + c + "' (expected 'velocity' or 'acceleration')");
+  }
+  std::vector<std::string> names;
+  if (py::hasattr(law, "adaptive_names")) names = law.attr("adaptive_names").cast<std::vector<std::string>>();
+  if (names.size() > static_cast<std::size_t>(ControllerState::kMaxAdaptive))
+    throw std::invalid_argument(name + ".adaptive_names: at most " + std::to_string(ControllerState::kMaxAdaptive));
+  std::vector<double> initial;
+  if (py::hasattr(law, "initial_adaptive")) initial = law.attr("initial_adaptive").cast<std::vector<double>>();
+  if (!initial.empty() && initial.size() != names.size())
+    throw std::invalid_argument(name + ".initial_adaptive: " + std::to_string(initial.size()) + " values for " +
+                                std::to_string(names.size()) + " adaptive_names");
+  return std::make_unique<PythonController>(std::move(law), kind, mode, std::move(names), std::move(initial),
+                                            desired, d);
+}
+
+}  // namespace formation::python

@@ -1,0 +1,45 @@
+// A formation law written in Python, called by the C++ tick: an adapter that
+// implements Controller and calls the Python object's update(inp). The
+// adapter holds the last command when there is no fresh, usable sample (as
+// the shipped laws do), so Python is called once per usable sample.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "formation/controllers/controller.h"
+
+namespace formation::python {
+
+// What update(inp) is given: the measured formation state and model, the
+// follower's odometry, and the raw targets.
+struct LawInput {
+  double t = 0.0;   // s
+  double dt = 0.0;  // s since the previous update (0 at the first)
+  double v = 0.0, w = 0.0;  // own odometry
+  Eigen::Vector2d q = Eigen::Vector2d::Zero();       // (l, psi) or (l13, l23), measured
+  Eigen::Vector2d q_rate = Eigen::Vector2d::Zero();  // from the sensor's rate estimates
+  bool rates_valid = false;
+  Eigen::Vector2d desired = Eigen::Vector2d::Zero();
+  Eigen::Vector2d error = Eigen::Vector2d::Zero();  // q - desired, psi wrapped to (-pi, pi]
+  Eigen::Matrix2d G = Eigen::Matrix2d::Identity();  // q' = G u + leader terms
+  Eigen::Matrix2d G_inv = Eigen::Matrix2d::Identity();  // or the damped inverse near the l-l singularity
+  double d = 0.0;
+  std::vector<TargetObservation> targets;
+};
+
+// Reads the law's kind ("l-psi" / "l-l", default: the link's), command_mode
+// ("velocity" / "acceleration", default velocity), adaptive_names (default
+// none) and, if present, initial_adaptive. Throws std::invalid_argument
+// naming the attribute when one is wrong.
+std::unique_ptr<Controller> MakePythonController(pybind11::object law, FormationKind link_kind,
+                                                 const Eigen::Vector2d& desired, double d);
+
+// The name a summary gives the law: its class name.
+std::string PythonLawName(const pybind11::object& law);
+
+}  // namespace formation::python
