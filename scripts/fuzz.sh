@@ -30,7 +30,7 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 scripts/setup.sh
 
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFORMATION_FUZZ=ON \
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFORMATION_FUZZ=ON -DBUILD_SHARED_LIBS=OFF \
   -DFORMATION_BUILD_TESTS=OFF -DFORMATION_BUILD_BENCH=OFF >/dev/null
 cmake --build build-fuzz -j"${JOBS:-2}" --target $(printf 'fuzz_%s ' "${TARGETS[@]}")
 

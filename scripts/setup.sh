@@ -17,6 +17,8 @@ PACKAGES=(
   libmujoco-dev
   # the Python module (python/) and its tests (tests/python/)
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest
+  # the .deb (cpack -G DEB: dpkg-shlibdeps)
+  dpkg-dev
 )
 
 missing=()
