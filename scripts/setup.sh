@@ -8,27 +8,38 @@ PACKAGES=(
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libbullet-dev liburdfdom-dev libtinyxml-dev libconsole-bridge-dev libassimp-dev
-  # render/: OSMesa (loaded at run time), GL headers, PNG, text, mesh simplification, video, plots
-  libosmesa6-dev libgl-dev libpng-dev libfreetype-dev fonts-dejavu-core libmeshoptimizer-dev
-  ffmpeg python3 python3-matplotlib
+  # render/: OSMesa and EGL (both loaded at run time; EGL on Mesa's surfaceless platform), GL headers,
+  # PNG, text, mesh simplification, video, plots, MCAP files (zstd chunks, zlib CRC32)
+  libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev libpng-dev libfreetype-dev fonts-dejavu-core
+  libmeshoptimizer-dev ffmpeg python3 python3-matplotlib libzstd-dev zlib1g-dev
   # MuJoCo, for the comparison benchmark (bench/mujoco_bench.cc)
   libmujoco-dev
 )
+
+# The tests read MCAP files back with node (Debian's nodejs and npm, unless a node is installed already).
+command -v node >/dev/null || PACKAGES+=(nodejs)
+command -v npm >/dev/null || PACKAGES+=(npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "setup: need root (or sudo) to install: ${missing[*]}" >&2; exit 1; }
+    SUDO="sudo"
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "setup: installing ${missing[*]}"
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then
-  command -v sudo >/dev/null || { echo "setup: need root (or sudo) to install: ${missing[*]}" >&2; exit 1; }
-  SUDO="sudo"
+# The independent MCAP reader of the tests (tests/mcap: @mcap/core and the
+# foxglove schemas, versions pinned in package-lock.json).
+mcap_dir="$(dirname "$0")/../tests/mcap"
+if [ ! -d "$mcap_dir/node_modules" ]; then
+  echo "setup: installing the MCAP reader for the tests (npm ci in tests/mcap)"
+  (cd "$mcap_dir" && npm ci --no-audit --no-fund --loglevel=error)
 fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

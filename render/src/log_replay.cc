@@ -213,7 +213,7 @@ LogScene::LogScene(const RunLog& log, const WorldSpec* world, const ReplayOption
     Robot& r = robots_[i];
     r.colour = r.obstacle ? Colour{0.42f, 0.40f, 0.38f, 1.0f} : PaletteColour(static_cast<int>(i));
     if (auto it = options.visuals.find(r.name); it != options.visuals.end() && !r.obstacle) {
-      r.shape = MeshShape{it->second};
+      r.shape = MeshShape{it->second, RoleTint(it->second)};  // the role colour, whatever the URDF says
     } else {
       r.shape = SimpleShape{radius_, 0.5 * radius_};
     }
@@ -238,6 +238,7 @@ LogScene::LogScene(const RunLog& log, const WorldSpec* world, const ReplayOption
       legend_.push_back({LegendEntry::Symbol::kSensor, {0.25f, 0.25f, 0.25f, 1.0f}, "sensor range and field of view"});
       break;
     }
+  length_unit_ = log.Unit(robots_.front().name + ".x", "m");
   title_ = options.title;
   if (title_.empty() && world) title_ = std::filesystem::path(world->source).filename().string();
 }
@@ -361,6 +362,7 @@ RenderScene LogScene::At(double t) const {
   }
   scene.time = t;
   scene.title = title_;
+  scene.length_unit = length_unit_;
   return scene;
 }
 
@@ -390,6 +392,11 @@ ReplayResult ReplayLog(const RunLog& log, const WorldSpec* world, const std::str
       PlotOptions plot = options.plot;
       if (plot.title.empty()) plot.title = scenes.At(scenes.t_begin()).title;
       if (plot.log.empty() && fs::is_regular_file(log.source, ec)) plot.log = log.source;
+      if (world && plot.patches.empty()) {
+        for (const FrictionPatch& p : world->ground.patches)
+          plot.patches.push_back({p.name, p.x_min, p.y_min, p.x_max, p.y_max, p.surface.friction});
+        plot.ground_friction = world->ground.surface.friction;
+      }
       for (std::string& f : PlotRun(out_dir, plot)) result.written.push_back(std::move(f));
     } catch (const RenderError& e) {
       if (options.require_plots) throw;

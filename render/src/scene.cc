@@ -22,6 +22,44 @@ Colour PaletteColour(int index) {
   return kPalette[((index % n) + n) % n];
 }
 
+namespace {
+
+// Surface area of a part's mesh (its origin is a rigid motion).
+double Area(const MeshPart& part) {
+  if (!part.mesh) return 0.0;
+  const std::vector<float>& p = part.mesh->positions;
+  const std::vector<std::uint32_t>& idx = part.mesh->indices;
+  double area = 0.0;
+  for (std::size_t k = 0; k + 2 < idx.size(); k += 3) {
+    const Eigen::Vector3d a(p[3 * idx[k]], p[3 * idx[k] + 1], p[3 * idx[k] + 2]);
+    const Eigen::Vector3d b(p[3 * idx[k + 1]], p[3 * idx[k + 1] + 1], p[3 * idx[k + 1] + 2]);
+    const Eigen::Vector3d c(p[3 * idx[k + 2]], p[3 * idx[k + 2] + 1], p[3 * idx[k + 2] + 2]);
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  return area;
+}
+
+}  // namespace
+
+float RoleTint(const std::vector<MeshPart>& parts) {
+  // Untinted when the parts in the body colour are a fair share of the robot's surface.
+  double body = 0.0, total = 0.0;
+  for (const MeshPart& part : parts) {
+    const double a = Area(part);
+    total += a;
+    if (part.use_body_colour) body += a;
+  }
+  return total > 0.0 && body < 0.25 * total ? kRoleTint : 0.0f;
+}
+
+Colour PartColour(const MeshShape& shape, const MeshPart& part, const Colour& body) {
+  if (part.use_body_colour) return body;
+  const float k = PartTint(shape);
+  if (k <= 0.0f) return part.colour;
+  const Colour& c = part.colour;
+  return {c.r + (body.r - c.r) * k, c.g + (body.g - c.g) * k, c.b + (body.b - c.b) * k, c.a};
+}
+
 namespace internal {
 namespace {
 

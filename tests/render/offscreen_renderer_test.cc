@@ -306,3 +306,54 @@ TEST(RendererSetup, ABadSizeIsRejected) {
 
 }  // namespace
 }  // namespace formation::render
+
+namespace formation::render {
+namespace {
+
+// The same frames through OSMesa and through EGL (surfaceless, llvmpipe):
+// the same pictures, pixel by pixel, within a small tolerance.
+struct Difference {
+  int max = 0;             // largest channel difference
+  double over_2 = 0.0;     // fraction of pixels differing by more than 2 in a channel
+};
+Difference Compare(const Image& a, const Image& b) {
+  Difference d;
+  long long over = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const int k = Distance(a.At(x, y), b.At(x, y));
+      d.max = std::max(d.max, k);
+      over += k > 2;
+    }
+  d.over_2 = static_cast<double>(over) / (static_cast<double>(a.width) * a.height);
+  return d;
+}
+
+TEST(RendererBackends, OsMesaAndEglGiveTheSameFrame) {
+  RendererOptions o;
+  o.width = kW;
+  o.height = kH;
+  o.backend = GlBackend::kOsMesa;
+  OffscreenRenderer osmesa(o);
+  o.backend = GlBackend::kEgl;
+  OffscreenRenderer egl(o);
+  EXPECT_EQ(osmesa.backend(), GlBackend::kOsMesa);
+  EXPECT_EQ(egl.backend(), GlBackend::kEgl);
+  EXPECT_EQ(egl.samples(), osmesa.samples());
+  BodyShape shape = SimpleShape{0.09, 0.05};
+  if (const std::string dir = FindTurtlebot3Dir(); !dir.empty()) shape = MeshShape{Turtlebot3BurgerVisual(dir)};
+  for (double t : {3.0, 11.0}) {
+    const RenderScene scene = ThreeRobotScene(shape, t);
+    for (const Camera& camera : {Camera{TopDownCamera{}}, Camera{ChaseCamera{}}}) {
+      const Image a = osmesa.Render(scene, camera), b = egl.Render(scene, camera);
+      const Difference d = Compare(a, b);
+      std::printf("t = %g, %s: max difference %d, %.4f %% of pixels over 2\n", t,
+                  std::holds_alternative<TopDownCamera>(camera) ? "top-down" : "chase", d.max, 100.0 * d.over_2);
+      EXPECT_LE(d.max, 8);
+      EXPECT_LE(d.over_2, 1e-3);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace formation::render

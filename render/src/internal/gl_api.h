@@ -1,14 +1,17 @@
-// OpenGL and OSMesa entry points, loaded from libOSMesa at run time (dlopen),
-// so the library links without it and its absence is an error a user can act on.
+// The OpenGL 3.3 entry points the renderer uses, as a table of pointers the
+// GL context fills (from libOSMesa or through eglGetProcAddress), so the
+// library links against no GL library and a missing one is an error a user
+// can act on.
 #pragma once
 
 #ifndef GL_GLEXT_PROTOTYPES
 #define GL_GLEXT_PROTOTYPES 1  // declarations only: decltype gives each pointer's type
 #endif
-#include <GL/osmesa.h>  // includes GL/gl.h
+#include <GL/gl.h>
 #include <GL/glext.h>
 
 #include <string>
+#include <vector>
 
 namespace formation::render::internal {
 
@@ -30,19 +33,24 @@ namespace formation::render::internal {
   X(glScissor) X(glFramebufferTexture2D)
 
 struct GlApi {
-  decltype(&::OSMesaCreateContextAttribs) OSMesaCreateContextAttribs = nullptr;
-  decltype(&::OSMesaCreateContextExt) OSMesaCreateContextExt = nullptr;
-  decltype(&::OSMesaMakeCurrent) OSMesaMakeCurrent = nullptr;
-  decltype(&::OSMesaDestroyContext) OSMesaDestroyContext = nullptr;
-  decltype(&::OSMesaGetProcAddress) OSMesaGetProcAddress = nullptr;
 #define FORMATION_GL_MEMBER(name) decltype(&::name) name = nullptr;
   FORMATION_GL_FUNCTIONS(FORMATION_GL_MEMBER)
 #undef FORMATION_GL_MEMBER
-  std::string library;  // what was loaded
 };
 
-// Loads libOSMesa (`library`, or $FORMATION_OSMESA, or the usual sonames)
-// once per process and library; throws RenderError saying what to install.
-const GlApi& LoadGl(const std::string& library);
+// Fills every entry of `api` from `resolve(name)`; returns the names it did not find.
+template <typename Resolve>
+std::vector<std::string> ResolveGl(GlApi& api, Resolve&& resolve) {
+  std::vector<std::string> missing;
+#define FORMATION_GL_RESOLVE(name)                                  \
+  api.name = reinterpret_cast<decltype(api.name)>(resolve(#name)); \
+  if (!api.name) missing.emplace_back(#name);
+  FORMATION_GL_FUNCTIONS(FORMATION_GL_RESOLVE)
+#undef FORMATION_GL_RESOLVE
+  return missing;
+}
+
+// "a, b, c".
+std::string JoinNames(const std::vector<std::string>& names);
 
 }  // namespace formation::render::internal

@@ -13,7 +13,11 @@
 // leader_obstacle), the same with the leader and the nearest obstacle.
 // Bodies declared under `obstacles:` are drawn as obstacles (boxes or
 // cylinders as a physics engine has them); the ground's friction patches are
-// shaded blue where slipperier than the ground, brown where grippier.
+// shaded blue where slipperier than the ground, brown where grippier. A mesh
+// robot whose parts hardly take its body colour (a URDF that colours every
+// link) is tinted towards it (RoleTint), so every robot keeps its role colour.
+// A blank (NaN) pose is left out of trails. The scale bar's unit is the
+// log's (its table schema's unit of R.x), metres without one.
 #pragma once
 
 #include <map>
@@ -45,7 +49,7 @@ struct ReplayOptions {
   // kWhole: top-down, fitted to the whole run; kChase: perspective behind the leader.
   VideoCamera video_camera = VideoCamera::kFollow;
 
-  std::map<std::string, std::vector<MeshPart>> visuals;  // by robot name; the others are discs
+  std::map<std::string, std::vector<MeshPart>> visuals;  // by robot name; the others are discs (tinted: RoleTint)
   double robot_radius = 0.0;   // disc radius; 0: 0.1 x the smallest desired distance
   double trail_seconds = 0.0;  // 0: the whole path so far
   std::string title;           // empty: the world file's name
@@ -128,6 +132,7 @@ class LogScene {
   std::vector<GroundPatch> patches_;  // the ground's friction patches, shaded by their friction
   std::vector<LegendEntry> patch_legend_;
   std::string title_;
+  std::string length_unit_ = "m";  // the log's unit of positions (its table schema's), for the scale bar
   double radius_ = 0.1;
   double follow_span_ = 1.0;
   double trail_seconds_ = 0.0;
