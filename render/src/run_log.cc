@@ -1,10 +1,14 @@
 #include "formation/render/run_log.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
+#include <system_error>
 
 #include "formation/render/render_error.h"
 
@@ -30,7 +34,75 @@ void SplitLine(std::string_view line, std::vector<std::string_view>& cells) {
   }
 }
 
+std::string ReadText(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RenderError(path + ": cannot open the " + what);
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
 }  // namespace
+
+const TableSchema::Field* TableSchema::Find(std::string_view name) const {
+  for (const Field& f : fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+TableSchema ParseTableSchema(std::string_view json, const std::string& source) {
+  TableSchema schema;
+  schema.source = source;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(json);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw RenderError(source + ": not JSON (" + e.what() + ")");
+  }
+  if (!j.is_object() || !j.contains("fields") || !j["fields"].is_array())
+    throw RenderError(source + ": expected a table schema, an object with a list of \"fields\"");
+  for (std::size_t i = 0; i < j["fields"].size(); ++i) {
+    const nlohmann::json& f = j["fields"][i];
+    const std::string where = source + ": fields[" + std::to_string(i) + "]";
+    if (!f.is_object() || !f.contains("name") || !f["name"].is_string())
+      throw RenderError(where + ": expected an object with a \"name\"");
+    TableSchema::Field field;
+    field.name = f["name"].get<std::string>();
+    auto text = [&](const char* key, std::string& out) {
+      if (!f.contains(key)) return;
+      if (!f[key].is_string()) throw RenderError(where + "." + key + ": expected a string");
+      out = f[key].get<std::string>();
+    };
+    text("type", field.type);
+    text("unit", field.unit);
+    text("description", field.description);
+    if (!field.type.empty() && field.type != "number" && field.type != "integer" && field.type != "string")
+      throw RenderError(where + ".type: '" + field.type + "': expected number, integer or string");
+    schema.fields.push_back(std::move(field));
+  }
+  if (j.contains("missingValues")) {
+    if (!j["missingValues"].is_array()) throw RenderError(source + ": missingValues: expected a list of strings");
+    schema.missing_values.clear();
+    for (const nlohmann::json& v : j["missingValues"]) {
+      if (!v.is_string()) throw RenderError(source + ": missingValues: expected a list of strings");
+      schema.missing_values.push_back(v.get<std::string>());
+    }
+  }
+  return schema;
+}
+
+std::string SchemaPathFor(const std::string& csv_path) {
+  std::filesystem::path p(csv_path);
+  if (p.extension() == ".csv") p.replace_extension();
+  return p.string() + ".schema.json";
+}
+
+std::optional<TableSchema> ReadSchemaBeside(const std::string& csv_path) {
+  const std::string path = SchemaPathFor(csv_path);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
+  return ParseTableSchema(ReadText(path, "table schema"), path);
+}
 
 int RunLog::Find(std::string_view name) const {
   for (std::size_t i = 0; i < columns.size(); ++i)
@@ -45,9 +117,20 @@ const std::vector<double>& RunLog::Numbers(std::string_view name) const {
   return columns[i].numbers;
 }
 
-RunLog ParseRunLog(std::string_view text, const std::string& source) {
+std::string RunLog::Unit(std::string_view name, const std::string& fallback) const {
+  const int i = Find(name);
+  return i >= 0 && !columns[i].unit.empty() ? columns[i].unit : fallback;
+}
+
+RunLog ParseRunLog(std::string_view text, const std::string& source, const TableSchema* schema) {
   RunLog log;
   log.source = source;
+  log.has_schema = schema != nullptr;
+  const std::vector<std::string> no_missing = {""};
+  const std::vector<std::string>& missing = schema ? schema->missing_values : no_missing;
+  auto is_missing = [&missing](std::string_view cell) {
+    return std::find(missing.begin(), missing.end(), cell) != missing.end();
+  };
   std::vector<std::string_view> cells;
   std::size_t pos = 0;
   int line_no = 0;
@@ -66,10 +149,17 @@ RunLog ParseRunLog(std::string_view text, const std::string& source) {
       for (std::string_view c : cells) {
         RunLog::Column col;
         col.name = std::string(c);
-        col.is_text = EndsWith(c, ".status") || EndsWith(c, ".mode");
+        const TableSchema::Field* field = schema ? schema->Find(c) : nullptr;
+        if (field && !field->type.empty()) {
+          col.is_text = field->type == "string";
+        } else {
+          col.is_text = EndsWith(c, ".status") || EndsWith(c, ".mode");
+        }
+        if (field) col.unit = field->unit, col.description = field->description;
         log.columns.push_back(std::move(col));
       }
       if (log.Find("t") != 0) throw RenderError(where + "expected a header starting with the time column t");
+      if (log.columns[0].is_text) throw RenderError(where + "the time column t must be numeric");
       header = false;
       continue;
     }
@@ -80,6 +170,10 @@ RunLog ParseRunLog(std::string_view text, const std::string& source) {
       RunLog::Column& col = log.columns[i];
       if (col.is_text) {
         col.text.emplace_back(cells[i]);
+        col.numbers.push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
+      if (i > 0 && is_missing(cells[i])) {  // not measured yet
         col.numbers.push_back(std::numeric_limits<double>::quiet_NaN());
         continue;
       }
@@ -102,11 +196,9 @@ RunLog ParseRunLog(std::string_view text, const std::string& source) {
 }
 
 RunLog ReadRunLog(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RenderError(path + ": cannot open the log");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return ParseRunLog(buffer.str(), path);
+  const std::string text = ReadText(path, "log");
+  const std::optional<TableSchema> schema = ReadSchemaBeside(path);
+  return ParseRunLog(text, path, schema ? &*schema : nullptr);
 }
 
 }  // namespace formation::render
