@@ -4,6 +4,7 @@
 //   formation reproduce [--out DIR] [--report FILE]
 //   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
 //   formation render DIR (see cli/render_command.h)
+//   formation export DIR --mcap (see cli/export_command.h)
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -14,13 +15,15 @@
 #include "formation/worlds/reproduction.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/world_file.h"
+#include "export_command.h"
 #include "render_command.h"
 #include "sweep_command.h"
 
 namespace {
 
 int RunCommand(const std::string& world_path, const std::string& out_dir, std::optional<std::uint64_t> seed,
-               std::optional<double> duration, bool quiet, bool render) {
+               std::optional<double> duration, bool quiet, bool render,
+               formation::RenderOptions render_options, bool mcap) {
   formation::WorldSpec world = formation::LoadWorldFile(world_path);
   if (seed) world.seed = *seed;
   if (duration) {
@@ -45,9 +48,15 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, std::o
   }
   if (render) {
     // Pictures, video and plots of the run just written, from its log.
-    formation::RenderOptions options;
+    render_options.quiet = quiet;
+    if (const int code = formation::RenderCommand(out_dir, render_options); code != 0) return code;
+  }
+  if (mcap) {
+    // The run as an MCAP file for Foxglove, from its log.
+    formation::ExportOptions options;
+    options.mcap = true;
     options.quiet = quiet;
-    return formation::RenderCommand(out_dir, options);
+    return formation::ExportCommand(out_dir, options);
   }
   return 0;
 }
@@ -72,12 +81,22 @@ int main(int argc, char** argv) {
   bool render_after = false;
   run->add_flag("--render", render_after,
                 "Also write snapshots, video.mp4 and plots/ (as `formation render DIR` with its defaults)");
+  formation::RenderOptions run_render_options;
+  formation::AddRunRenderOptions(*run, run_render_options);
+  bool mcap_after = false;
+  run->add_flag("--mcap", mcap_after, "Also write DIR/run.mcap for Foxglove (as `formation export DIR --mcap`)");
 
   std::string render_dir;
   formation::RenderOptions render_options;
   CLI::App* render = app.add_subcommand("render", "Snapshots, video and plots of a finished run, from its log");
   render->add_option("dir", render_dir, "Run folder (holds log.csv and world.yaml)")->required();
   formation::AddRenderOptions(*render, render_options);
+
+  std::string export_dir;
+  formation::ExportOptions export_options;
+  CLI::App* export_run = app.add_subcommand("export", "A finished run as a file other tools open (--mcap: Foxglove)");
+  export_run->add_option("dir", export_dir, "Run folder (holds log.csv and world.yaml)")->required();
+  formation::AddExportOptions(*export_run, export_options);
 
   std::string check_path;
   CLI::App* check = app.add_subcommand("check", "Validate a world file and exit");
@@ -96,8 +115,10 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet, render_after);
+    if (*run)
+      return RunCommand(world_path, out_dir, seed, duration, quiet, render_after, run_render_options, mcap_after);
     if (*render) return formation::RenderCommand(render_dir, render_options);
+    if (*export_run) return formation::ExportCommand(export_dir, export_options);
     if (*sweep) return formation::SweepCommand(sweep_options);
     if (*reproduce) {
       repro.progress = !quiet;

@@ -1,10 +1,5 @@
 #include "render_command.h"
 
-#include <map>
-
-#include "formation/robots/shipped.h"
-#include "formation/robots/urdf.h"
-
 #include <unistd.h>
 
 #include <cmath>
@@ -12,13 +7,17 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 
 #include "formation/render/log_replay.h"
 #include "formation/render/render_error.h"
 #include "formation/render/robot_visuals.h"
 #include "formation/render/run_log.h"
+#include "formation/robots/shipped.h"
+#include "formation/robots/urdf.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
@@ -26,16 +25,39 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The world file that summary.json says the run came from ("" if none).
-std::string SummaryWorld(const fs::path& dir) {
+// summary.json's record of the world file: as given on the command line
+// ("world") and, when the run recorded it, its absolute path ("world_path").
+struct SummaryWorld {
+  std::string as_given, absolute;
+};
+SummaryWorld ReadSummaryWorld(const fs::path& dir) {
   std::ifstream in(dir / "summary.json");
-  if (!in) return "";
+  SummaryWorld w;
+  if (!in) return w;
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
-    if (j.contains("world") && j["world"].is_string()) return j["world"].get<std::string>();
+    if (j.contains("world") && j["world"].is_string()) w.as_given = j["world"].get<std::string>();
+    if (j.contains("world_path") && j["world_path"].is_string()) w.absolute = j["world_path"].get<std::string>();
   } catch (const std::exception&) {
   }
-  return "";
+  return w;
+}
+
+bool IsFile(const std::string& path) {
+  std::error_code ec;
+  return !path.empty() && fs::is_regular_file(path, ec);
+}
+
+std::string Folder(const std::string& file) {
+  const fs::path p = fs::absolute(file).lexically_normal();
+  return p.parent_path().string();
+}
+
+// A world-file path (a URDF, a package_path entry) against the world's folder.
+std::string Against(const std::string& base_dir, const std::string& path) {
+  const fs::path p(path);
+  if (p.is_absolute() || base_dir.empty()) return path;
+  return (fs::path(base_dir) / p).lexically_normal().string();
 }
 
 }  // namespace
@@ -50,7 +72,7 @@ void AddRenderOptions(CLI::App& c, RenderOptions& o) {
   c.add_option("--fps", o.fps, "Video frame rate")->check(CLI::PositiveNumber);
   c.add_option("--speed", o.speed, "Simulated seconds per second of video")->check(CLI::PositiveNumber);
   c.add_flag("!--no-video", o.video, "No video.mp4");
-  c.add_flag("!--no-plots", o.plots, "No plots/*.png");
+  c.add_flag("!--no-plots", o.plots, "No plots/");
   c.add_flag("!--no-snapshots", o.snapshots, "No snapshot_final.png / snapshot_chase_final.png");
   c.add_flag("--require-video", o.require_video, "Fail when ffmpeg is missing instead of skipping the video");
   c.add_option("--snapshot", o.snapshot_times, "Also write snapshot_t<T>.png at simulated time T, s (repeatable)");
@@ -61,7 +83,108 @@ void AddRenderOptions(CLI::App& c, RenderOptions& o) {
   c.add_option("--robot-radius", o.robot_radius, "Disc radius (default: from the formation's size)");
   c.add_option("--trail", o.trail_seconds, "Trail length, s (0: whole paths)");
   c.add_option("--ffmpeg", o.ffmpeg, "The ffmpeg program");
+  AddRunRenderOptions(c, o);
   c.add_flag("--quiet,-q", o.quiet, "Print nothing but errors");
+}
+
+void AddRunRenderOptions(CLI::App& c, RenderOptions& o) {
+  c.add_option("--gl", o.gl, "OpenGL backend: auto (OSMesa if it loads, else EGL), osmesa or egl")
+      ->check(CLI::IsMember({"auto", "osmesa", "egl"}));
+  c.add_option("--plot-format", o.plot_format, "Plot files: png, pdf and/or svg, comma-separated (e.g. png,pdf,svg)");
+  c.add_option("--plot-size", o.plot_size,
+               "Plot size: screen, one-column (3.5 in wide) or two-column (7.16 in wide), for papers")
+      ->check(CLI::IsMember({"screen", "one-column", "two-column"}));
+}
+
+RunWorldFile FindRunWorld(const std::string& log_dir, const std::string& given) {
+  const fs::path dir(log_dir);
+  const SummaryWorld summary = ReadSummaryWorld(dir);
+  RunWorldFile w;
+  // The original file: its absolute path as the run recorded it, else the
+  // name it was given (found when the working directory is the run's).
+  std::string original;
+  if (IsFile(summary.absolute)) original = summary.absolute;
+  else if (IsFile(summary.as_given)) original = summary.as_given;
+  if (!summary.as_given.empty()) w.title = fs::path(summary.as_given).filename().string();
+  if (!given.empty()) {
+    w.path = given;
+    w.base_dir = Folder(given);
+  } else if (IsFile((dir / "world.yaml").string())) {
+    w.path = (dir / "world.yaml").string();
+    w.base_dir = original.empty() ? Folder(w.path) : Folder(original);
+  } else if (!original.empty()) {
+    w.path = original;
+    w.base_dir = Folder(original);
+  }
+  return w;
+}
+
+std::map<std::string, std::vector<render::MeshPart>> RobotLooks(const render::RunLog& log, const WorldSpec* world,
+                                                                const std::string& base_dir,
+                                                                const std::string& robot_model, double robot_radius) {
+  std::map<std::string, std::vector<render::MeshPart>> visuals;
+  if (robot_model == "disc") return visuals;
+  // TurtleBot3 burger meshes when asked; with auto, for the robots a physics
+  // world names turtlebot3_burger, and on the kinematic engine when the
+  // meshes are at hand and the formation is on the burger's scale.
+  const std::string tb3 = render::FindTurtlebot3Dir();
+  render::ReplayOptions scale;
+  scale.robot_radius = robot_radius;
+  const double radius = render::LogScene(log, world, scale).robot_radius();
+  const bool metric = radius >= 0.02 && radius <= 0.5;  // desired distances of 0.2 .. 5 m
+  const bool forced = robot_model == "turtlebot3_burger";
+  if (forced && tb3.empty())
+    throw render::RenderError(
+        "--robot-model turtlebot3_burger: the TurtleBot3 meshes were not found (set FORMATION_TURTLEBOT3_DIR to "
+        "the folder holding meshes/bases/burger_base.stl)");
+  std::vector<std::string> burgers;
+  if (world) {
+    for (const RobotSpec& r : world->robots) {
+      if (r.obstacle) continue;
+      const bool named = r.physical && r.physical->urdf == "turtlebot3_burger";
+      if (forced || named || (!r.physical && metric)) burgers.push_back(r.body.name);
+    }
+  } else if (forced || metric) {
+    for (const render::RunLog::Column& c : log.columns)
+      if (c.name.size() > 2 && c.name.compare(c.name.size() - 2, 2, ".x") == 0)
+        burgers.push_back(c.name.substr(0, c.name.size() - 2));
+  }
+  if (!tb3.empty() && !burgers.empty()) {
+    const std::vector<render::MeshPart> burger = render::Turtlebot3BurgerVisual(tb3);
+    for (const std::string& name : burgers) visuals[name] = burger;
+  }
+  if (!world) return visuals;
+  // Every other robot a physics world names by URDF: drawn from that URDF's
+  // visuals, its meshes found as the run found them (package_path, resolved
+  // against the world file's folder; then FORMATION_PACKAGE_PATH, the URDF's
+  // ancestors and the shipped packages).
+  UrdfOptions load;
+  load.load_collision_meshes = false;
+  for (const std::string& entry : world->package_path) {
+    const auto eq = entry.find('=');
+    if (eq == std::string::npos) load.package_path.roots.push_back(Against(base_dir, entry));
+    else load.package_path.packages.emplace_back(entry.substr(0, eq), Against(base_dir, entry.substr(eq + 1)));
+  }
+  std::map<std::string, std::vector<render::MeshPart>> by_urdf;
+  for (const RobotSpec& r : world->robots) {
+    if (r.obstacle || !r.physical || visuals.count(r.body.name)) continue;
+    const std::string& urdf = r.physical->urdf;
+    try {
+      if (!by_urdf.count(urdf)) {
+        std::string path;
+        if (urdf == "turtlebot3_waffle_pi") path = TurtleBot3UrdfPath(TurtleBot3Model::kWafflePi);
+        else if (urdf == "turtlebot3_burger") path = TurtleBot3UrdfPath(TurtleBot3Model::kBurger);
+        else if (urdf.rfind("package://", 0) == 0) path = ResolveResource(urdf, base_dir, load);
+        else path = Against(base_dir, urdf);  // as the run resolved it
+        const auto model = LoadRobotModel(path, load);
+        by_urdf[urdf] = render::UrdfVisual(*model, FindDrive(*model));
+      }
+      visuals[r.body.name] = by_urdf[urdf];
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "formation: warning: %s drawn as a disc: %s\n", r.body.name.c_str(), e.what());
+    }
+  }
+  return visuals;
 }
 
 namespace {
@@ -81,6 +204,21 @@ RenderOptions WithWorldSettings(RenderOptions o, const RenderSettings& w) {
   return o;
 }
 
+// "png,pdf" -> {"png", "pdf"}; throws on anything else.
+std::vector<std::string> PlotFormats(const std::string& list) {
+  std::vector<std::string> formats;
+  std::stringstream in(list);
+  std::string f;
+  while (std::getline(in, f, ',')) {
+    if (f.empty()) continue;
+    if (f != "png" && f != "pdf" && f != "svg")
+      throw render::RenderError("--plot-format: '" + f + "': expected png, pdf or svg (comma-separated)");
+    if (std::find(formats.begin(), formats.end(), f) == formats.end()) formats.push_back(f);
+  }
+  if (formats.empty()) throw render::RenderError("--plot-format: expected png, pdf or svg (comma-separated)");
+  return formats;
+}
+
 }  // namespace
 
 int RenderCommand(const std::string& log_dir, const RenderOptions& given_options) {
@@ -88,17 +226,10 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
   try {
     const fs::path dir(log_dir);
     const render::RunLog log = render::ReadRunLog((dir / "log.csv").string());
-
-    // The world: given, else the copy in the run folder, else the file the summary names.
-    std::string world_path = options.world;
-    std::error_code ec;
-    if (world_path.empty() && fs::is_regular_file(dir / "world.yaml", ec)) world_path = (dir / "world.yaml").string();
-    const std::string summary_world = SummaryWorld(dir);
-    if (world_path.empty() && !summary_world.empty() && fs::is_regular_file(summary_world, ec))
-      world_path = summary_world;
+    const RunWorldFile found = FindRunWorld(log_dir, options.world);
     std::optional<WorldSpec> world;
-    if (!world_path.empty()) {
-      world = LoadWorldFile(world_path);
+    if (!found.path.empty()) {
+      world = LoadWorldFile(found.path);
       options = WithWorldSettings(options, world->render);
     } else {
       std::fprintf(stderr,
@@ -111,6 +242,7 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
     ro.renderer.width = options.width;
     ro.renderer.height = options.height;
     ro.renderer.samples = options.samples;
+    ro.renderer.backend = render::ParseGlBackend(options.gl);
     ro.fps = options.fps;
     ro.speed = options.speed;
     ro.video = options.video;
@@ -125,62 +257,10 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
     ro.trail_seconds = options.trail_seconds;
     ro.ffmpeg = options.ffmpeg;
     ro.progress = !options.quiet && isatty(2);  // a progress line only on a terminal
-    if (!summary_world.empty()) ro.title = fs::path(summary_world).filename().string();
-
-    // Robot looks: TurtleBot3 burger meshes when asked; with auto, for the
-    // robots a physics world names turtlebot3_burger, and on the kinematic
-    // engine when the meshes are at hand and the formation is on the
-    // burger's scale. Other robots are discs.
-    if (options.robot_model != "disc") {
-      const std::string tb3 = render::FindTurtlebot3Dir();
-      const double radius = render::LogScene(log, world ? &*world : nullptr, ro).robot_radius();
-      const bool metric = radius >= 0.02 && radius <= 0.5;  // desired distances of 0.2 .. 5 m
-      const bool forced = options.robot_model == "turtlebot3_burger";
-      if (forced && tb3.empty())
-        throw render::RenderError(
-            "--robot-model turtlebot3_burger: the TurtleBot3 meshes were not found (set FORMATION_TURTLEBOT3_DIR to "
-            "the folder holding meshes/bases/burger_base.stl)");
-      std::vector<std::string> burgers;
-      if (world) {
-        for (const RobotSpec& r : world->robots) {
-          if (r.obstacle) continue;
-          const bool named = r.physical && r.physical->urdf == "turtlebot3_burger";
-          if (forced || named || (!r.physical && metric)) burgers.push_back(r.body.name);
-        }
-      } else if (forced || metric) {
-        for (const render::RunLog::Column& c : log.columns)
-          if (c.name.size() > 2 && c.name.compare(c.name.size() - 2, 2, ".x") == 0)
-            burgers.push_back(c.name.substr(0, c.name.size() - 2));
-      }
-      if (!tb3.empty() && !burgers.empty()) {
-        const std::vector<render::MeshPart> burger = render::Turtlebot3BurgerVisual(tb3);
-        for (const std::string& name : burgers) ro.visuals[name] = burger;
-      }
-      // Every other robot a physics world names by URDF: drawn from that URDF's visuals.
-      if (world) {
-        std::map<std::string, std::vector<render::MeshPart>> by_urdf;
-        for (const RobotSpec& r : world->robots) {
-          if (r.obstacle || !r.physical || ro.visuals.count(r.body.name)) continue;
-          const std::string& urdf = r.physical->urdf;
-          try {
-            if (!by_urdf.count(urdf)) {
-              std::string path = urdf;
-              if (urdf == "turtlebot3_waffle_pi") path = TurtleBot3UrdfPath(TurtleBot3Model::kWafflePi);
-              else if (urdf == "turtlebot3_burger") path = TurtleBot3UrdfPath(TurtleBot3Model::kBurger);
-              else if (fs::path(urdf).is_relative() && !summary_world.empty())
-                path = (fs::path(summary_world).parent_path() / urdf).string();  // as the run resolved it
-              UrdfOptions load;
-              load.load_collision_meshes = false;
-              const auto model = LoadRobotModel(path, load);
-              by_urdf[urdf] = render::UrdfVisual(*model, FindDrive(*model));
-            }
-            ro.visuals[r.body.name] = by_urdf[urdf];
-          } catch (const std::exception& e) {
-            std::fprintf(stderr, "formation: warning: %s drawn as a disc: %s\n", r.body.name.c_str(), e.what());
-          }
-        }
-      }
-    }
+    ro.plot.formats = PlotFormats(options.plot_format);
+    ro.plot.size = options.plot_size;
+    if (!found.title.empty()) ro.title = found.title;
+    ro.visuals = RobotLooks(log, world ? &*world : nullptr, found.base_dir, options.robot_model, options.robot_radius);
 
     const std::string out = options.out_dir.empty() ? log_dir : options.out_dir;
     const render::ReplayResult result = render::ReplayLog(log, world ? &*world : nullptr, out, ro);

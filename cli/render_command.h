@@ -12,8 +12,13 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <map>
 #include <string>
 #include <vector>
+
+#include "formation/render/run_log.h"
+#include "formation/render/scene.h"
+#include "formation/worlds/world_spec.h"
 
 namespace formation {
 
@@ -35,6 +40,9 @@ struct RenderOptions {
   double robot_radius = 0.0;           // disc radius; 0: from the formation's size
   double trail_seconds = 0.0;          // 0: whole paths
   std::string ffmpeg = "ffmpeg";
+  std::string gl = "auto";             // GL backend: auto | osmesa | egl
+  std::string plot_format = "png";     // comma-separated: png, pdf, svg
+  std::string plot_size = "screen";    // screen | one-column (3.5 in wide) | two-column (7.16 in wide)
   bool quiet = false;
   // The command line these options came from (AddRenderOptions sets it): a
   // flag given there wins over the world file's `render:`; otherwise the
@@ -44,9 +52,32 @@ struct RenderOptions {
 
 // Registers --world, --out, --width, --height, --samples, --fps, --speed,
 // --no-video, --no-plots, --no-snapshots, --require-video, --snapshot T
-// (repeatable), --camera, --robot-model, --robot-radius, --trail, --ffmpeg
-// and --quiet on the subcommand.
+// (repeatable), --camera, --robot-model, --robot-radius, --trail, --ffmpeg,
+// --gl, --plot-format, --plot-size and --quiet on the subcommand.
 void AddRenderOptions(CLI::App& command, RenderOptions& options);
+// The options `formation run --render` passes on: --gl, --plot-format, --plot-size.
+void AddRunRenderOptions(CLI::App& command, RenderOptions& options);
+
+// A finished run's world: the file to read (`given`, else LOG_DIR/world.yaml,
+// else the file summary.json names) and the folder its relative paths (URDFs,
+// package_path) resolve against: the original world file's own folder, as
+// the run resolved them, whatever the working directory now is.
+struct RunWorldFile {
+  std::string path;      // "" when there is none
+  std::string base_dir;  // where relative paths resolve
+  std::string title;     // the original world file's name, for titles ("" when unknown)
+};
+RunWorldFile FindRunWorld(const std::string& log_dir, const std::string& given);
+
+// How each robot looks in pictures and in MCAP files: TurtleBot3 burger
+// meshes or the robot's own URDF visuals (found through the world's
+// package_path and the world's folder), by robot name; the others are discs.
+// `robot_model`: auto, disc or turtlebot3_burger. A robot whose URDF cannot be
+// drawn gets a warning and a disc. Throws when turtlebot3_burger is forced and
+// its meshes are missing.
+std::map<std::string, std::vector<render::MeshPart>> RobotLooks(const render::RunLog& log, const WorldSpec* world,
+                                                                const std::string& base_dir,
+                                                                const std::string& robot_model, double robot_radius);
 
 // Returns 0 when everything asked for was written (a video skipped for lack
 // of ffmpeg is reported on stderr and is not a failure unless

@@ -32,9 +32,12 @@ add_dependencies(cli_test formation)
 formation_test(render_test
   SOURCES render/camera_test.cc render/image_test.cc render/log_replay_test.cc render/mesh_loader_test.cc
           render/offscreen_renderer_test.cc render/plots_test.cc render/run_log_test.cc render/video_writer_test.cc
-          render/render_command_test.cc render/robot_visuals_test.cc ${PROJECT_SOURCE_DIR}/cli/render_command.cc
+          render/render_command_test.cc render/robot_visuals_test.cc render/mcap_writer_test.cc
+          render/mcap_export_test.cc render/robustness_report_test.cc ${PROJECT_SOURCE_DIR}/cli/render_command.cc
+          ${PROJECT_SOURCE_DIR}/cli/export_command.cc
   LIBS formation::render formation::worlds CLI11::CLI11)
 target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+add_dependencies(render_test formation)  # mcap_export_test runs the program
 
 formation_test(robots_test
   SOURCES robots/robot_model_test.cc robots/urdf_test.cc robots/mesh_test.cc robots/drive_test.cc

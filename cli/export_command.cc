@@ -1,0 +1,71 @@
+#include "export_command.h"
+
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <optional>
+
+#include "formation/render/mcap_export.h"
+#include "formation/render/run_log.h"
+#include "formation/worlds/run_outputs.h"
+#include "formation/worlds/world_file.h"
+#include "render_command.h"
+
+namespace formation {
+
+namespace fs = std::filesystem;
+
+void AddExportOptions(CLI::App& c, ExportOptions& o) {
+  c.add_flag("--mcap", o.mcap, "Write DIR/run.mcap (Foxglove, MCAP readers) and DIR/foxglove_layout.json");
+  c.add_option("--world", o.world, "World file of the run (default: DIR/world.yaml)");
+  c.add_option("--out,-o", o.out_dir, "Output folder (default: DIR)");
+  c.add_option("--robot-model", o.robot_model, "Robots drawn as: auto, disc or turtlebot3_burger")
+      ->check(CLI::IsMember({"auto", "disc", "turtlebot3_burger"}));
+  c.add_option("--robot-radius", o.robot_radius, "Disc radius (default: from the formation's size)");
+  c.add_option("--scene-rate", o.scene_rate, "Updates per second of the trails and desired positions")
+      ->check(CLI::PositiveNumber);
+  c.add_flag("--quiet,-q", o.quiet, "Print nothing but errors");
+}
+
+int ExportCommand(const std::string& log_dir, const ExportOptions& options) {
+  if (!options.mcap) {
+    std::fprintf(stderr, "formation: error: export: choose a format (--mcap)\n");
+    return 2;
+  }
+  try {
+    const fs::path dir(log_dir);
+    const render::RunLog log = render::ReadRunLog((dir / "log.csv").string());
+    const RunWorldFile found = FindRunWorld(log_dir, options.world);
+    std::optional<WorldSpec> world;
+    if (!found.path.empty()) {
+      world = LoadWorldFile(found.path);
+    } else {
+      std::fprintf(stderr,
+                   "formation: warning: %s has no world.yaml (and --world was not given): exporting the robots "
+                   "from the log only, without desired positions, sensors or roles\n",
+                   log_dir.c_str());
+    }
+    const WorldSpec* w = world ? &*world : nullptr;
+    render::ReplayOptions looks;
+    looks.robot_radius = options.robot_radius;
+    looks.visuals = RobotLooks(log, w, found.base_dir, options.robot_model, options.robot_radius);
+    render::McapExportOptions mcap;
+    mcap.scene_rate = options.scene_rate;
+    const fs::path out = options.out_dir.empty() ? dir : fs::path(options.out_dir);
+    const std::string path = (out / "run.mcap").string();
+    const render::McapExportResult result = render::ExportMcap(log, w, path, looks, mcap);
+    const std::string layout = (out / "foxglove_layout.json").string();
+    WriteFileAtomically(layout, render::FoxgloveLayout(log, w, looks));
+    if (!options.quiet) {
+      std::printf("%s: %llu messages on %zu topics\n  %s\n", path.c_str(),
+                  static_cast<unsigned long long>(result.messages), result.topics.size(), layout.c_str());
+      std::fflush(stdout);
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "formation: error: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace formation
