@@ -213,7 +213,7 @@ LogScene::LogScene(const RunLog& log, const WorldSpec* world, const ReplayOption
     Robot& r = robots_[i];
     r.colour = r.obstacle ? Colour{0.42f, 0.40f, 0.38f, 1.0f} : PaletteColour(static_cast<int>(i));
     if (auto it = options.visuals.find(r.name); it != options.visuals.end() && !r.obstacle) {
-      r.shape = MeshShape{it->second, RoleTint(it->second)};  // the role colour, whatever the URDF says
+      r.shape = MeshShape{TintParts(it->second, r.colour, RoleTint(it->second))};  // the role colour, whatever the URDF says
     } else {
       r.shape = SimpleShape{radius_, 0.5 * radius_};
     }

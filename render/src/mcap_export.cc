@@ -214,7 +214,6 @@ void MeshPrimitives(const MeshShape& shape, const Colour& body, std::size_t budg
   std::size_t total = 0;
   for (const MeshPart& p : shape.parts)
     if (p.mesh) total += p.mesh->triangle_count();
-  const float tint = PartTint(shape);
   for (const MeshPart& p : shape.parts) {
     if (!p.mesh || p.mesh->indices.empty()) continue;
     std::shared_ptr<const TriangleMesh> mesh = p.mesh;
@@ -230,13 +229,13 @@ void MeshPrimitives(const MeshShape& shape, const Colour& body, std::size_t budg
       points.push_back(Vector(mesh->positions[3 * i], mesh->positions[3 * i + 1], mesh->positions[3 * i + 2]));
       if (coloured) {
         const float* c = &mesh->colours[3 * i];
-        colours.push_back(Rgba({c[0] + (body.r - c[0]) * tint, c[1] + (body.g - c[1]) * tint,
-                                c[2] + (body.b - c[2]) * tint, 1.0f}));
+        colours.push_back(Rgba({c[0], c[1], c[2], 1.0f}));
       }
     }
     for (std::uint32_t k : mesh->indices) indices.push_back(k);
     out["triangles"].push_back(
-        Triangles(Pose(p.origin), std::move(points), PartColour(shape, p, body), std::move(colours), std::move(indices)));
+        Triangles(Pose(p.origin), std::move(points), p.use_body_colour ? body : p.colour, std::move(colours),
+                  std::move(indices)));
   }
 }
 

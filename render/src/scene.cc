@@ -52,12 +52,24 @@ float RoleTint(const std::vector<MeshPart>& parts) {
   return total > 0.0 && body < 0.25 * total ? kRoleTint : 0.0f;
 }
 
-Colour PartColour(const MeshShape& shape, const MeshPart& part, const Colour& body) {
-  if (part.use_body_colour) return body;
-  const float k = PartTint(shape);
-  if (k <= 0.0f) return part.colour;
-  const Colour& c = part.colour;
-  return {c.r + (body.r - c.r) * k, c.g + (body.g - c.g) * k, c.b + (body.b - c.b) * k, c.a};
+std::vector<MeshPart> TintParts(const std::vector<MeshPart>& parts, const Colour& body, float amount) {
+  if (amount <= 0.0f) return parts;
+  auto mix = [&](float c, float b) { return c + (b - c) * amount; };
+  std::vector<MeshPart> out = parts;
+  for (MeshPart& p : out) {
+    if (p.use_body_colour) continue;
+    p.colour = {mix(p.colour.r, body.r), mix(p.colour.g, body.g), mix(p.colour.b, body.b), p.colour.a};
+    if (p.mesh && !p.mesh->colours.empty()) {
+      auto tinted = std::make_shared<TriangleMesh>(*p.mesh);
+      for (std::size_t i = 0; i + 2 < tinted->colours.size(); i += 3) {
+        tinted->colours[i] = mix(tinted->colours[i], body.r);
+        tinted->colours[i + 1] = mix(tinted->colours[i + 1], body.g);
+        tinted->colours[i + 2] = mix(tinted->colours[i + 2], body.b);
+      }
+      p.mesh = std::move(tinted);
+    }
+  }
+  return out;
 }
 
 namespace internal {

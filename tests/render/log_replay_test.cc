@@ -13,6 +13,7 @@
 #include <numbers>
 
 #include "formation/render/image.h"
+#include "formation/render/mesh_loader.h"
 #include "formation/render/render_error.h"
 #include "formation/render/video_writer.h"
 #include "formation/worlds/run.h"
@@ -227,6 +228,49 @@ TEST(LogScene, ALogFromAnotherWorldIsAnError) {
   } catch (const RenderError& e) {
     EXPECT_NE(std::string(e.what()).find("no column r1.x"), std::string::npos) << e.what();
   }
+}
+
+// A robot keeps its role colour whatever its mesh says: one whose parts all
+// carry their own (URDF) colours is tinted towards its body colour; one whose
+// largest part takes the body colour (the burger's base) is not; the legend
+// shows the body colour; blank (NaN) poses are left out of the trail.
+TEST(LogScene, MeshRobotsKeepTheirRoleColourAndTheLegendMatches) {
+  const WorldSpec world = ParseWorld(kWorld, "w.yaml");
+  RunLog log = ParseRunLog(std::string(kLog) + "2,,,,2.5,2.4,-3.1,2.6,1.5,0\n", "log.csv");
+  auto part = [](double size, bool body, bool vertex_colours = false) {
+    MeshPart p;
+    TriangleMesh mesh = BoxMesh(size, size, size);
+    if (vertex_colours) mesh.colours.assign(mesh.positions.size(), 1.0f);
+    p.mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
+    p.colour = {1.0f, 1.0f, 1.0f, 1.0f};
+    p.use_body_colour = body;
+    return p;
+  };
+  ReplayOptions o;
+  o.visuals["r1"] = {part(0.2, false, true), part(0.05, false)};  // a URDF colouring every part
+  o.visuals["r2"] = {part(0.2, true), part(0.05, false)};         // the large part in the body colour
+  o.visuals["r3"] = {part(0.05, true), part(0.2, false)};         // only a small part in the body colour
+  const LogScene scenes(log, &world, o);
+  const RenderScene scene = scenes.At(1.0);
+  ASSERT_EQ(scene.bodies.size(), 3u);
+  const float tints[3] = {kRoleTint, 0.0f, kRoleTint};
+  for (int i = 0; i < 3; ++i) {
+    const Body& b = scene.bodies[i];
+    const auto& parts = std::get<MeshShape>(b.shape).parts;
+    const Colour& drawn = parts[1].colour;  // white in the URDF
+    EXPECT_NEAR(drawn.r, 1.0f + (b.colour.r - 1.0f) * tints[i], 1e-6) << b.name;
+    EXPECT_NEAR(drawn.b, 1.0f + (b.colour.b - 1.0f) * tints[i], 1e-6) << b.name;
+    EXPECT_EQ(scene.legend[i].symbol, LegendEntry::Symbol::kBody);
+    EXPECT_EQ(scene.legend[i].colour.r, b.colour.r);
+    EXPECT_EQ(scene.legend[i].colour.g, b.colour.g);
+  }
+  // Vertex colours are tinted in a copy; the visual given stays as it was.
+  const auto& r1 = std::get<MeshShape>(scene.bodies[0].shape).parts[0];
+  EXPECT_NEAR(r1.mesh->colours[0], 1.0f + (scene.bodies[0].colour.r - 1.0f) * kRoleTint, 1e-6);
+  EXPECT_EQ(o.visuals["r1"][0].mesh->colours[0], 1.0f);
+  // r1's pose is blank at t = 2: its trail ends at the last pose it had.
+  const RenderScene last = scenes.At(2.0);
+  for (const Point2& p : last.trails[0].points) EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y));
 }
 
 TEST(VideoFrameCount, OneFrameAtTheStartThenOnePerIntervalToTheEnd) {

@@ -310,6 +310,34 @@ TEST(RendererSetup, ABadSizeIsRejected) {
 namespace formation::render {
 namespace {
 
+TEST(RendererBackends, AMissingEglIsAClearErrorAndAutoPrefersOsMesa) {
+  RendererOptions o;
+  o.width = 64;
+  o.height = 64;
+  o.backend = GlBackend::kEgl;
+  o.egl_library = "/nonexistent/libEGL.so.1";
+  try {
+    OffscreenRenderer r(o);
+    FAIL() << "expected a RenderError";
+  } catch (const RenderError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("EGL"), std::string::npos) << what;
+    EXPECT_NE(what.find("libegl1"), std::string::npos) << what;
+    EXPECT_NE(what.find("--gl osmesa"), std::string::npos) << what;
+  }
+  o.egl_library.clear();
+  o.backend = GlBackend::kAuto;
+  unsetenv("FORMATION_GL");
+  unsetenv("FORMATION_OSMESA");
+  EXPECT_EQ(OffscreenRenderer(o).backend(), GlBackend::kOsMesa);  // Debian 12: OSMesa is there
+  setenv("FORMATION_GL", "egl", 1);
+  EXPECT_EQ(OffscreenRenderer(o).backend(), GlBackend::kEgl);
+  unsetenv("FORMATION_GL");
+  EXPECT_EQ(ParseGlBackend("egl"), GlBackend::kEgl);
+  EXPECT_STREQ(GlBackendName(GlBackend::kOsMesa), "osmesa");
+  EXPECT_THROW(ParseGlBackend("vulkan"), RenderError);
+}
+
 // The same frames through OSMesa and through EGL (surfaceless, llvmpipe):
 // the same pictures, pixel by pixel, within a small tolerance.
 struct Difference {
@@ -340,6 +368,7 @@ TEST(RendererBackends, OsMesaAndEglGiveTheSameFrame) {
   EXPECT_EQ(osmesa.backend(), GlBackend::kOsMesa);
   EXPECT_EQ(egl.backend(), GlBackend::kEgl);
   EXPECT_EQ(egl.samples(), osmesa.samples());
+  std::printf("OSMesa: %s; EGL: %s\n", osmesa.gl_renderer().c_str(), egl.gl_renderer().c_str());
   BodyShape shape = SimpleShape{0.09, 0.05};
   if (const std::string dir = FindTurtlebot3Dir(); !dir.empty()) shape = MeshShape{Turtlebot3BurgerVisual(dir)};
   for (double t : {3.0, 11.0}) {

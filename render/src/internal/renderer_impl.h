@@ -203,9 +203,7 @@ struct OffscreenRenderer::Impl {
   GLuint MakeVao(GLuint vbo, std::initializer_list<std::pair<int, int>> attributes, int stride_floats);
 
   // Scene drawing (scene_drawing.cc): the ground layer, then bodies and obstacles.
-  // `tint`: vertex colours mixed towards its rgb by its alpha.
-  void UseSurface(const Mat4& model, const Colour& colour, bool lit, bool vertex_colour = false,
-                  const Colour& tint = {0.0f, 0.0f, 0.0f, 0.0f});
+  void UseSurface(const Mat4& model, const Colour& colour, bool lit, bool vertex_colour = false);
   void DrawShape(const Range& r, const Mat4& model, const Colour& colour, bool lit);
   void UseLine(const Mat4& model, const Colour& colour, float width_px);
   void DrawLines(GLuint vao, const Range& r, const Mat4& model, const Colour& colour, float width_px);

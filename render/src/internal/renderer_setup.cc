@@ -36,13 +36,11 @@ in vec3 v_colour;
 uniform vec4 u_colour;
 uniform int u_lit;
 uniform int u_vertex_colour;
-uniform vec4 u_tint;  // vertex colours mixed towards rgb by a (0: none)
 uniform vec3 u_light;
 uniform float u_ambient;
 out vec4 o_colour;
 void main() {
   vec3 base = u_vertex_colour != 0 ? v_colour : u_colour.rgb;
-  if (u_vertex_colour != 0 && u_tint.a > 0.0) base = mix(base, u_tint.rgb, u_tint.a);
   float k = 1.0;
   if (u_lit != 0) {
     vec3 n = normalize(v_normal);
@@ -230,8 +228,8 @@ Program OffscreenRenderer::Impl::Link(const char* vs, const char* fs, const char
 
 void OffscreenRenderer::Impl::CreatePrograms() {
   surface = Link(kSurfaceVs, kSurfaceFs, "surface",
-                 {"u_model", "u_view_proj", "u_normal_matrix", "u_colour", "u_lit", "u_vertex_colour", "u_tint",
-                  "u_light", "u_ambient"});
+                 {"u_model", "u_view_proj", "u_normal_matrix", "u_colour", "u_lit", "u_vertex_colour", "u_light",
+                  "u_ambient"});
   line = Link(kLineVs, kLineFs, "line",
               {"u_model", "u_view_proj", "u_viewport", "u_width", "u_colour", "u_eye", "u_fade", "u_near"});
   overlay = Link(kOverlayVs, kOverlayFs, "overlay", {"u_viewport", "u_tex"});

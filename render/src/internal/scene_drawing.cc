@@ -15,8 +15,7 @@ using internal::HudQuad, internal::kInk, internal::kPi, internal::kSky, internal
 
 // ---- Drawing helpers -----------------------------------------------------
 
-void OffscreenRenderer::Impl::UseSurface(const Mat4& model, const Colour& colour, bool lit, bool vertex_colour,
-                                         const Colour& tint) {
+void OffscreenRenderer::Impl::UseSurface(const Mat4& model, const Colour& colour, bool lit, bool vertex_colour) {
   const GlApi& g = *gl;
   g.glUseProgram(surface.id);
   g.glUniformMatrix4fv(U(surface, "u_model"), 1, GL_FALSE, model.data());
@@ -27,8 +26,6 @@ void OffscreenRenderer::Impl::UseSurface(const Mat4& model, const Colour& colour
   g.glUniform4fv(U(surface, "u_colour"), 1, c);
   g.glUniform1i(U(surface, "u_lit"), lit ? 1 : 0);
   g.glUniform1i(U(surface, "u_vertex_colour"), vertex_colour ? 1 : 0);
-  const float t[4] = {tint.r, tint.g, tint.b, tint.a};
-  g.glUniform4fv(U(surface, "u_tint"), 1, t);
   g.glUniform3fv(U(surface, "u_light"), 1, light.data());
   g.glUniform1f(U(surface, "u_ambient"), 0.42f);
 }
@@ -328,15 +325,13 @@ void OffscreenRenderer::Impl::DrawBodies(const RenderScene& scene) {
       for (const MeshPart& part : parts)
         if (part.mesh && !part.mesh->indices.empty()) full += static_cast<double>(Mesh(part.mesh).triangles(0));
       const double keep = full > 0.0 ? std::min(1.0, budget / full) : 1.0;
-      const MeshShape& shape = std::get<MeshShape>(b.shape);
-      const Colour tint = WithAlpha(b.colour, PartTint(shape));
       for (const MeshPart& part : parts) {
         if (!part.mesh || part.mesh->indices.empty()) continue;
         const MeshGpu& m = Mesh(part.mesh);
         std::size_t lod = m.lods.size() - 1;  // the coarsest that still has the share of the budget
         while (lod > 0 && m.triangles(lod) < keep * m.triangles(0)) --lod;
         const Mat4 model = pose * part.origin.matrix().cast<float>();
-        UseSurface(model, PartColour(shape, part, b.colour), true, m.has_colours && !part.use_body_colour, tint);
+        UseSurface(model, part.use_body_colour ? b.colour : part.colour, true, m.has_colours && !part.use_body_colour);
         g.glBindVertexArray(m.lods[lod].vao);
         g.glDrawElements(GL_TRIANGLES, m.lods[lod].index_count, GL_UNSIGNED_INT, nullptr);
         triangles += m.triangles(lod);

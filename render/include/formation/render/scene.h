@@ -53,7 +53,6 @@ struct SimpleShape {
 };
 struct MeshShape {
   std::vector<MeshPart> parts;
-  float body_tint = 0.0f;  // parts not in the body colour are mixed towards it by this much (0..1)
 };
 using BodyShape = std::variant<SimpleShape, MeshShape>;
 
@@ -139,16 +138,14 @@ struct RenderScene {
 };
 
 // A robot keeps its body (role) colour in every view whatever its mesh
-// says: the log replay tints a mesh robot whose parts in the body colour
-// cover less than a quarter of its surface (a URDF that colours every link,
-// or all but its wheels) towards its body colour by kRoleTint (RoleTint
-// gives the amount for a set of parts). PartColour is
-// the colour a part is drawn in (without vertex colours), PartTint how much
-// its vertex colours are mixed towards the body's.
+// says. RoleTint: how much to tint a mesh robot's own colours towards its
+// body colour, kRoleTint when its parts in the body colour cover less than a
+// quarter of its surface (a URDF that colours every link, or all but its
+// wheels), else 0. TintParts: the parts with their colours (vertex colours
+// too, in copies of the meshes) mixed towards `body` by `amount`.
 inline constexpr float kRoleTint = 0.6f;
 float RoleTint(const std::vector<MeshPart>& parts);
-Colour PartColour(const MeshShape& shape, const MeshPart& part, const Colour& body);
-inline float PartTint(const MeshShape& shape) { return shape.body_tint; }
+std::vector<MeshPart> TintParts(const std::vector<MeshPart>& parts, const Colour& body, float amount);
 
 // The colours the replay gives robots in order (a qualitative palette that
 // stays distinct on the light ground).
