@@ -3,6 +3,7 @@
 
 Usage: robustness_report.py [--runs out/robustness] [--md ROBUSTNESS.md]
                             [--images docs/robustness] [--wall-seconds S]
+                            [--format png,pdf,svg]
 
 Reads RUNS/<sweep>/sweep.json and RUNS/<sweep>/results.csv of the sweeps in
 worlds/sweeps/robustness_bullet/ (run by scripts/robustness.sh) and writes:
@@ -17,6 +18,9 @@ fails, "beyond range" if every value passes. Its slip envelope is the largest
 follower slip (below) among all its runs of the campaign that held the formation.
 A run's follower slip is the largest, over the followers' wheels, of the wheel's
 mean |slip ratio| over the run (results.csv's F.wheelK.slip_ratio.mean_abs).
+Each figure is written in every --format (PNG, which the report links; PDF
+with its fonts embedded; SVG with text as paths), for papers; an axis's unit
+comes from results.schema.json beside results.csv when it gives one.
 Each file is written to NAME.tmp and renamed. Exit codes: 0 done, 2 bad input,
 3 matplotlib missing.
 """
@@ -35,6 +39,12 @@ except ImportError as error:  # pragma: no cover - depends on the machine
     print("robustness_report.py: matplotlib is missing (%s): install the Debian package python3-matplotlib"
           % error, file=sys.stderr)
     sys.exit(3)
+
+matplotlib.rcParams["pdf.fonttype"] = 42  # TrueType, embedded
+matplotlib.rcParams["ps.fonttype"] = 42
+matplotlib.rcParams["svg.fonttype"] = "path"
+matplotlib.rcParams["svg.hashsalt"] = "formation"
+FORMATS = ["png"]  # set from --format
 
 THRESHOLD = 0.8
 # The one-axis sweeps, in report order: (sweep, axis column, what, unit, harsher is).
@@ -73,7 +83,15 @@ def read_sweep(folder):
         fail("%s: %d of %d runs in results.csv: finish the sweep (run it again to resume)"
              % (folder, len(rows), sweep["runs"]))
     labels = {axis["name"]: axis["labels"] for axis in sweep["axes"]}
-    return sweep, rows, labels
+    units = {}
+    schema_path = os.path.join(folder, "results.schema.json")
+    if os.path.isfile(schema_path):
+        try:
+            with open(schema_path) as f:
+                units = {field["name"]: field.get("unit", "") for field in json.load(f)["fields"]}
+        except (OSError, ValueError, KeyError, TypeError) as error:
+            fail("%s: not a table schema (%s)" % (schema_path, error))
+    return sweep, rows, labels, units
 
 
 def tally(rows, keys):
@@ -146,11 +164,16 @@ def envelope(rates):
 
 
 def save(fig, path):
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=100)
+    """PATH (a .png) and the same name in every other --format."""
+    base = path[:-4] if path.endswith(".png") else path
+    for fmt in FORMATS:
+        out = base + "." + fmt
+        tmp = out + ".tmp." + fmt
+        metadata = {"png": {}, "pdf": {"CreationDate": None}, "svg": {"Date": None}}[fmt]
+        fig.savefig(tmp, dpi=100, format=fmt, metadata=metadata)
+        os.replace(tmp, out)
+        print("wrote " + out)
     plt.close(fig)
-    os.replace(tmp, path)
-    print("wrote " + path)
 
 
 def curve_plot(axis, what, unit, values, table, path):
@@ -216,7 +239,12 @@ def main():
     parser.add_argument("--md", default="ROBUSTNESS.md")
     parser.add_argument("--images", default="docs/robustness")
     parser.add_argument("--wall-seconds", type=float, help="the campaign's wall time, for the report")
+    parser.add_argument("--format", default="png", help="figure files: png, pdf and/or svg, comma-separated")
     args = parser.parse_args()
+    formats = [f for f in args.format.split(",") if f]
+    if not formats or any(f not in ("png", "pdf", "svg") for f in formats):
+        fail("--format %s: expected png, pdf and/or svg, comma-separated" % args.format)
+    FORMATS[:] = ["png"] + [f for f in formats if f != "png"]  # the report links the PNGs
     os.makedirs(args.images, exist_ok=True)
     md_dir = os.path.dirname(os.path.abspath(args.md))
 
@@ -227,7 +255,8 @@ def main():
     sections, env_rows, criteria, base, reps = [], {law: [] for law in LAWS}, None, None, set()
     slips = []  # (law, follower slip, passed) of every run
     for sweep_name, axis, what, unit, harsher in CURVES:
-        sweep, rows, labels = read_sweep(os.path.join(args.runs, sweep_name))
+        sweep, rows, labels, units = read_sweep(os.path.join(args.runs, sweep_name))
+        unit = units.get(axis) or unit
         total_runs += len(rows)
         slips += [(row["law"], follower_slip(row, sweep_name), row["pass"] == "true") for row in rows]
         criteria, base = sweep["criteria"], sweep["base"]
@@ -252,7 +281,7 @@ def main():
             lines.append("| %s | " % v + " | ".join(cell(table[(v, law)]) for law in LAWS) + " |")
         sections.append("\n".join(lines))
 
-    sweep, rows, labels = read_sweep(os.path.join(args.runs, HEATMAP[0]))
+    sweep, rows, labels, _ = read_sweep(os.path.join(args.runs, HEATMAP[0]))
     total_runs += len(rows)
     slips += [(row["law"], follower_slip(row, HEATMAP[0]), row["pass"] == "true") for row in rows]
     _, a, b = HEATMAP

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <system_error>
 
@@ -47,6 +48,17 @@ std::vector<std::string> PlotRun(const std::string& run_dir, const PlotOptions& 
   if (!options.title.empty()) {
     argv.push_back("--title");
     argv.push_back(options.title);
+  }
+  std::string formats;
+  for (const std::string& f : options.formats) formats += (formats.empty() ? "" : ",") + f;
+  if (!formats.empty()) argv.insert(argv.end(), {"--format", formats});
+  argv.insert(argv.end(), {"--size", options.size});
+  if (!options.patches.empty()) {
+    nlohmann::json patches = nlohmann::json::array();
+    for (const PlotOptions::Patch& p : options.patches)
+      patches.push_back({{"name", p.name}, {"x_min", p.x_min}, {"y_min", p.y_min}, {"x_max", p.x_max},
+                         {"y_max", p.y_max}, {"friction", p.friction}});
+    argv.insert(argv.end(), {"--patches", patches.dump(), "--ground-friction", std::to_string(options.ground_friction)});
   }
   const internal::Child child = internal::Spawn(argv, /*pipe_stdin=*/false, output);
   const int code = internal::Wait(child.pid);

@@ -5,10 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "formation/render/image.h"
 #include "formation/render/render_error.h"
@@ -98,6 +103,120 @@ TEST_F(Plots, AMissingInterpreterOrBadLogIsAnErrorWithTheReason) {
     EXPECT_NE(what.find("expected a number, found 'zero'"), std::string::npos) << what;
   }
   EXPECT_THROW(PlotRun((dir_ / "nowhere").string(), PlotOptions{}), RenderError);
+}
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs a Python snippet with Debian's interpreter; its exit code.
+int Python(const std::string& code) {
+  const std::string command = "/usr/bin/python3 -c '" + code + "' >/dev/null 2>&1";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+bool HasMatplotlib() { return Python("import matplotlib") == 0; }
+
+TEST_F(Plots, PaperFiguresComeAsPdfAndSvgAtAColumnsWidth) {
+  if (!HasMatplotlib()) GTEST_SKIP() << "python3-matplotlib not installed";
+  PlotOptions o;
+  o.formats = {"png", "pdf", "svg"};
+  o.size = "one-column";
+  const std::vector<std::string> written = PlotRun(dir_.string(), o);
+  EXPECT_EQ(written.size(), 6u * 3u);  // six figures (no wheel slip on the kinematic engine), three formats
+  for (const char* name : {"trajectories", "formation_errors", "formation_state", "adaptive_parameters", "commands",
+                           "speeds"}) {
+    const fs::path base = dir_ / "plots" / name;
+    // PDF: a PDF, its fonts embedded as TrueType (no Type 3 bitmaps).
+    const std::string pdf = Slurp(base.string() + ".pdf");
+    EXPECT_EQ(pdf.substr(0, 5), "%PDF-") << name;
+    EXPECT_NE(pdf.find("/FontFile2"), std::string::npos) << name << ": no embedded TrueType font";
+    EXPECT_EQ(pdf.find("/Type3"), std::string::npos) << name;
+    // SVG: well-formed XML, 3.5 in = 252 pt wide.
+    const std::string svg = base.string() + ".svg";
+    EXPECT_EQ(Python("import xml.etree.ElementTree as E; r = E.parse(\"" + svg +
+                     "\").getroot(); assert r.tag.endswith(\"svg\"); assert r.get(\"width\") == \"252pt\", r.get(\"width\")"),
+              0)
+        << svg;
+    // PNG: the same width at 300 dpi.
+    EXPECT_EQ(ReadPng(base.string() + ".png").width, 1050) << name;
+  }
+  o.size = "two-column";
+  o.formats = {"svg"};
+  PlotRun(dir_.string(), o);
+  EXPECT_EQ(Python("import xml.etree.ElementTree as E; assert E.parse(\"" + (dir_ / "plots" / "speeds.svg").string() +
+                   "\").getroot().get(\"width\") == \"515.52pt\""),
+            0);  // 7.16 in
+  EXPECT_FALSE(fs::exists(dir_ / "plots" / "wheel_slip.png"));
+  o.formats = {"tiff"};
+  EXPECT_THROW(PlotRun(dir_.string(), o), RenderError);
+}
+
+// A Bullet-like log (wheel slip columns) whose robot crosses a friction
+// patch from t = 1 to 2 s: a wheel-slip figure, shaded in the patch's colour
+// only when the patch is given; a blank (not yet measured) cell is no error.
+TEST_F(Plots, AWheelSlipFigureForBulletLogsShadesTheTimeOnAPatch) {
+  if (!HasMatplotlib()) GTEST_SKIP() << "python3-matplotlib not installed";
+  std::ofstream log(dir_ / "log.csv");
+  log << "t,r1.x,r1.y,r1.theta,r1.v,r1.w,r1.wheel0.slip_ratio,r1.wheel0.lateral_slip,r1.wheel1.slip_ratio,"
+         "r1.wheel1.lateral_slip\n";
+  for (int k = 0; k <= 300; ++k) {
+    const double t = 0.01 * k;
+    log << t << "," << t << ",0,0,1,0," << (k == 0 ? "" : std::to_string(0.1 * std::sin(t))) << ",0.01,"
+        << 0.05 * t << ",-0.01\n";
+  }
+  log.close();
+  PlotOptions o;
+  o.patches = {{"wet", 1.0, -1.0, 2.0, 1.0, 0.1}};
+  o.ground_friction = 1.0;
+  const std::vector<std::string> written = PlotRun(dir_.string(), o);
+  const fs::path slip = dir_ / "plots" / "wheel_slip.png";
+  ASSERT_TRUE(fs::exists(slip));
+  // The patch's shade (the renderer's ice tint, 90 % towards it for friction 0.1).
+  const Rgb shade{static_cast<std::uint8_t>(std::lround(255 * (0.94 + (0.50 - 0.94) * 0.9))),
+                  static_cast<std::uint8_t>(std::lround(255 * (0.94 + (0.70 - 0.94) * 0.9))),
+                  static_cast<std::uint8_t>(std::lround(255 * (0.92 + (0.92 - 0.92) * 0.9)))};
+  auto shaded = [&shade](const Image& im) {
+    int n = 0;
+    for (int y = 0; y < im.height; ++y)
+      for (int x = 0; x < im.width; ++x) {
+        const Rgb p = im.At(x, y);
+        n += std::abs(p.r - shade.r) <= 3 && std::abs(p.g - shade.g) <= 3 && std::abs(p.b - shade.b) <= 3;
+      }
+    return n;
+  };
+  const Image with = ReadPng(slip.string());
+  o.patches.clear();
+  PlotRun(dir_.string(), o);
+  const Image without = ReadPng(slip.string());
+  EXPECT_GT(shaded(with), 20000);  // a third of each panel's width, both panels
+  EXPECT_LT(shaded(without), 50);
+}
+
+// Axis units come from log.schema.json when it lies beside the log.
+TEST_F(Plots, UnitsComeFromTheLogsTableSchema) {
+  if (!HasMatplotlib()) GTEST_SKIP() << "python3-matplotlib not installed";
+  PlotOptions o;
+  o.formats = {"svg"};
+  const std::string script = DefaultPlotScript();
+  auto labels = [&] {
+    const std::string command = "/usr/bin/python3 '" + script + "' '" + dir_.string() + "' --format svg --svg-text >/dev/null";
+    EXPECT_EQ(std::system(command.c_str()), 0);
+    return Slurp(dir_ / "plots" / "formation_errors.svg");
+  };
+  const std::string before = labels();
+  EXPECT_NE(before.find("l error (m)"), std::string::npos);
+  std::ofstream(dir_ / "log.schema.json")
+      << R"({"fields": [{"name": "r2.l_err_true", "type": "number", "unit": "mm"},
+                       {"name": "r2.psi_err_true", "type": "number", "unit": "deg"}], "missingValues": [""]})";
+  const std::string after = labels();
+  EXPECT_NE(after.find("l error (mm)"), std::string::npos);
+  EXPECT_NE(after.find("psi error (deg)"), std::string::npos);
+  EXPECT_EQ(after.find("l error (m)"), std::string::npos);
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // The paper-style plots of a run (its figures 6-12: formation errors,
-// gamma_bar / adaptive parameters, commands, trajectories), drawn by
-// render/plots/plot_run.py with Debian's python3-matplotlib from DIR/log.csv
-// into DIR/plots/*.png.
+// gamma_bar / adaptive parameters, commands, trajectories; and wheel slip on
+// Bullet), drawn by render/plots/plot_run.py with Debian's python3-matplotlib
+// from DIR/log.csv (units from log.schema.json beside it, when there is one)
+// into DIR/plots/*.png, .pdf and .svg.
 #pragma once
 
 #include <string>
@@ -14,6 +15,15 @@ struct PlotOptions {
   std::string script;  // empty: $FORMATION_PLOT_SCRIPT, then the source tree's render/plots/plot_run.py
   std::string title;   // shown above each figure; empty: the folder's name
   std::string log;     // the log to read; empty: DIR/log.csv
+  std::vector<std::string> formats = {"png"};  // png, pdf (fonts embedded), svg
+  std::string size = "screen";  // screen, one-column (3.5 in wide) or two-column (7.16 in wide)
+  // The ground's friction patches, shaded in the wheel-slip figure while a robot is on one.
+  struct Patch {
+    std::string name;
+    double x_min = 0.0, y_min = 0.0, x_max = 0.0, y_max = 0.0, friction = 1.0;
+  };
+  std::vector<Patch> patches;
+  double ground_friction = 1.0;
 };
 
 // The plot script the library was built with (after $FORMATION_PLOT_SCRIPT).
