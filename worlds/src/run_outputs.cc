@@ -262,6 +262,9 @@ nlohmann::json MetricsObserver::Summary(const Simulation& sim) const {
   }
   nlohmann::json summary;
   summary["world"] = sim.world().source;
+  // Where the world file is, so its relative paths resolve from any working directory later (formation render).
+  if (std::error_code ec; std::filesystem::is_regular_file(sim.world().source, ec))
+    summary["world_path"] = std::filesystem::absolute(sim.world().source, ec).lexically_normal().string();
   summary["engine"] = sim.world().engine;
   summary["seed"] = sim.world().seed;
   summary["time_step"] = sim.world().time_step;
