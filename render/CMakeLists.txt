@@ -15,9 +15,17 @@ if(NOT FORMATION_ZSTD_INCLUDE_DIR OR NOT FORMATION_ZSTD_LIBRARY)
 endif()
 # The GL backends need only their headers to build (the libraries are opened
 # at run time); a build has at least one. Mesa 25.1 and later ship no OSMesa.
+option(FORMATION_GL_OSMESA "Build the OSMesa backend (when GL/osmesa.h is found)" ON)
+option(FORMATION_GL_EGL "Build the EGL backend (when EGL/egl.h is found)" ON)
 find_path(FORMATION_GLEXT_INCLUDE_DIR GL/glext.h)
 find_path(FORMATION_OSMESA_INCLUDE_DIR GL/osmesa.h)
 find_path(FORMATION_EGL_INCLUDE_DIR EGL/egl.h)
+if(NOT FORMATION_GL_OSMESA)
+  set(FORMATION_OSMESA_INCLUDE_DIR "")  # shadows the cache entry in this folder
+endif()
+if(NOT FORMATION_GL_EGL)
+  set(FORMATION_EGL_INCLUDE_DIR "")
+endif()
 if(NOT FORMATION_GLEXT_INCLUDE_DIR)
   message(FATAL_ERROR "render/: GL/glext.h not found: install libgl-dev (scripts/setup.sh)")
 endif()

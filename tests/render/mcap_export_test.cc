@@ -9,10 +9,12 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -53,43 +55,66 @@ fs::path TestDir() {
 }
 
 // The shipped Bullet world for 3 s: three TurtleBot3s from their URDF, a
-// low-friction patch, sensors with a range, wheel slip in the log.
-class BulletRunMcap : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "formation_mcap_export_test_bullet");
-    fs::remove_all(*dir_);
+// low-friction patch, sensors with a range, wheel slip in the log. Made once
+// per process (CTest runs each test in its own); a failure to make it fails
+// every test that needs it.
+struct BulletRun {
+  fs::path dir;
+  std::optional<RunLog> log;
+  nlohmann::json found;
+  std::string error;  // empty: made
+  ~BulletRun() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+const BulletRun& MadeBulletRun() {
+  static BulletRun run = [] {
+    BulletRun r;
+    r.dir = fs::temp_directory_path() / ("formation_mcap_export_test_bullet_" + std::to_string(getpid()));
+    fs::remove_all(r.dir);
     const std::string world = std::string(FORMATION_SOURCE_DIR) + "/worlds/bullet/default_turtlebot3.yaml";
     std::string output;
-    ASSERT_EQ(RunCli("run " + world + " --duration 3 --quiet --mcap --out " + dir_->string(), &output), 0) << output;
-    log_ = new RunLog(ReadRunLog((*dir_ / "log.csv").string()));
-    const auto run = ReadMcapWithReference(
-        (*dir_ / "run.mcap").string(),
+    if (RunCli("run " + world + " --duration 3 --quiet --mcap --out " + r.dir.string(), &output) != 0) {
+      r.error = "formation run failed: " + output;
+      return r;
+    }
+    r.log = ReadRunLog((r.dir / "log.csv").string());
+    const auto read = ReadMcapWithReference(
+        (r.dir / "run.mcap").string(),
         {"--sample", "/r2/link:l_err_true", "--sample", "/r3/link:l23_err", "--sample", "/r3/link:status",
          "--sample", "/r1/wheels:wheel0.slip_ratio", "--sample", "/r2/wheels:wheel1.lateral_slip", "--sample",
          "/r1/pose:pose.position.x", "--sample", "/r3/state:theta", "--sample", "/tf:child_frame_id", "--sample",
          "/tf:translation.y", "--first", "/scene/static", "--first", "/scene/dynamic"});
-    ASSERT_EQ(run.exit_code, 0) << run.output;
-    found_ = new nlohmann::json(run.found);
+    if (read.exit_code != 0) {
+      r.error = "the reader failed: " + read.output;
+      return r;
+    }
+    r.found = read.found;
+    return r;
+  }();
+  return run;
+}
+
+class BulletRunMcap : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const BulletRun& run = MadeBulletRun();
+    ASSERT_TRUE(run.error.empty()) << run.error;
+    dir_ = &run.dir;
+    log_ = &*run.log;
+    found_ = &run.found;
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-    delete log_;
-    delete found_;
-  }
-  static std::vector<double> Sample(const std::string& spec) {
+  std::vector<double> Sample(const std::string& spec) const {
     std::vector<double> v;
     for (const nlohmann::json& x : (*found_)["samples"][spec]) v.push_back(x.is_null() ? NAN : x.get<double>());
     return v;
   }
-  static fs::path* dir_;
-  static RunLog* log_;
-  static nlohmann::json* found_;
+  const fs::path* dir_ = nullptr;
+  const RunLog* log_ = nullptr;
+  const nlohmann::json* found_ = nullptr;
 };
-fs::path* BulletRunMcap::dir_ = nullptr;
-RunLog* BulletRunMcap::log_ = nullptr;
-nlohmann::json* BulletRunMcap::found_ = nullptr;
 
 TEST_F(BulletRunMcap, TheSummaryIndexesSchemasChannelsAndCompressedChunks) {
   ASSERT_TRUE(found_);
