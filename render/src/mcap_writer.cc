@@ -4,6 +4,7 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <system_error>
@@ -97,7 +98,8 @@ void McapWriter::Fail(const std::string& what) {
 
 void McapWriter::Emit(const std::string& bytes) {
   if (!file_) throw RenderError(path_ + ": the file is closed");
-  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) Fail("write failed");
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
+    Fail(std::string("write failed: ") + std::strerror(errno));
   data_crc_ = Crc32(bytes, data_crc_);
   offset_ += bytes.size();
 }

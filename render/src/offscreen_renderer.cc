@@ -29,6 +29,15 @@ const char* GlBackendName(GlBackend backend) {
   return "auto";
 }
 
+bool GlBackendBuilt(GlBackend backend) {
+  switch (backend) {
+    case GlBackend::kAuto: return internal::OsMesaBuilt() || internal::EglBuilt();
+    case GlBackend::kOsMesa: return internal::OsMesaBuilt();
+    case GlBackend::kEgl: return internal::EglBuilt();
+  }
+  return false;
+}
+
 GlBackend ParseGlBackend(const std::string& name) {
   if (name == "auto") return GlBackend::kAuto;
   if (name == "osmesa") return GlBackend::kOsMesa;

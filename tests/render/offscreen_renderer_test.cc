@@ -311,6 +311,8 @@ namespace formation::render {
 namespace {
 
 TEST(RendererBackends, AMissingEglIsAClearErrorAndAutoPrefersOsMesa) {
+  if (!GlBackendBuilt(GlBackend::kOsMesa) || !GlBackendBuilt(GlBackend::kEgl))
+    GTEST_SKIP() << "this build lacks a GL backend (FORMATION_GL_OSMESA, FORMATION_GL_EGL)";
   RendererOptions o;
   o.width = 64;
   o.height = 64;
@@ -358,6 +360,8 @@ Difference Compare(const Image& a, const Image& b) {
 }
 
 TEST(RendererBackends, OsMesaAndEglGiveTheSameFrame) {
+  if (!GlBackendBuilt(GlBackend::kOsMesa) || !GlBackendBuilt(GlBackend::kEgl))
+    GTEST_SKIP() << "this build lacks a GL backend (FORMATION_GL_OSMESA, FORMATION_GL_EGL)";
   RendererOptions o;
   o.width = kW;
   o.height = kH;
@@ -382,6 +386,27 @@ TEST(RendererBackends, OsMesaAndEglGiveTheSameFrame) {
       EXPECT_LE(d.over_2, 1e-3);
     }
   }
+}
+
+// A build with one backend says so when asked for the other, and auto uses the one it has.
+TEST(RendererBackends, ABuildWithOneBackendUsesIt) {
+  const bool osmesa = GlBackendBuilt(GlBackend::kOsMesa), egl = GlBackendBuilt(GlBackend::kEgl);
+  ASSERT_TRUE(osmesa || egl);
+  EXPECT_TRUE(GlBackendBuilt(GlBackend::kAuto));
+  if (osmesa && egl) GTEST_SKIP() << "both backends are built";
+  RendererOptions o;
+  o.width = 64;
+  o.height = 64;
+  o.backend = osmesa ? GlBackend::kEgl : GlBackend::kOsMesa;
+  try {
+    OffscreenRenderer r(o);
+    FAIL() << "expected a RenderError";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("this build has no"), std::string::npos) << e.what();
+  }
+  unsetenv("FORMATION_GL");
+  o.backend = GlBackend::kAuto;
+  EXPECT_EQ(OffscreenRenderer(o).backend(), osmesa ? GlBackend::kOsMesa : GlBackend::kEgl);
 }
 
 }  // namespace

@@ -27,6 +27,8 @@ enum class GlBackend { kAuto, kOsMesa, kEgl };
 const char* GlBackendName(GlBackend backend);  // "auto", "osmesa", "egl"
 // Throws RenderError listing the names for anything but auto, osmesa and egl.
 GlBackend ParseGlBackend(const std::string& name);
+// Whether this build has the backend (its headers were found when it was built).
+bool GlBackendBuilt(GlBackend backend);
 
 struct RendererOptions {
   int width = 1280;
