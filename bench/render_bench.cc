@@ -128,7 +128,7 @@ void BM_LoadBurgerMeshes(benchmark::State& state) {
 }
 BENCHMARK(BM_LoadBurgerMeshes)->Unit(benchmark::kMillisecond)->Iterations(3);
 
-// One iteration is worlds/default.yaml (three burgers, 40 s) run to a log,
+// One iteration is worlds/default_kinematic.yaml (three burgers, 40 s) run to a log,
 // then its 30 fps video rendered from the log with burger meshes (no plots,
 // no snapshots). Reports the wall time of each part and the share of the
 // whole spent drawing frames (render_share) and on the video overall,
@@ -139,7 +139,7 @@ void BM_RunThenVideo(benchmark::State& state) {
     state.SkipWithError("ffmpeg not found");
     return;
   }
-  const WorldSpec world = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/default.yaml");
+  const WorldSpec world = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/default_kinematic.yaml");
   char tmpl[] = "/tmp/formation_render_bench_XXXXXX";
   const char* made = mkdtemp(tmpl);
   if (!made) {

@@ -4,69 +4,142 @@
 //   formation reproduce [--out DIR] [--report FILE]
 //   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
 //   formation render DIR (see cli/render_command.h)
+//   formation --version
+// Exit codes: cli/exit_codes.h.
 #include <CLI/CLI.hpp>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <iostream>
 #include <optional>
 
+#include "exit_codes.h"
+#include "formation/core/format.h"
+#include "formation/worlds/build_info.h"
 #include "formation/worlds/bullet_world.h"
 #include "formation/worlds/reproduction.h"
 #include "formation/worlds/run.h"
+#include "formation/worlds/run_outputs.h"
 #include "formation/worlds/world_file.h"
 #include "render_command.h"
 #include "sweep_command.h"
 
+namespace formation {
 namespace {
 
-int RunCommand(const std::string& world_path, const std::string& out_dir, std::optional<std::uint64_t> seed,
+std::uint64_t ParseSeed(const std::string& text) {
+  std::uint64_t seed = 0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
+  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size())
+    throw UsageError("--seed " + text + ": expected a whole number from 0 to 18446744073709551615");
+  return seed;
+}
+
+std::string Fixed3(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3f", v);
+  return buffer;
+}
+
+std::string Number3(const nlohmann::json& v) {
+  if (!v.is_number()) return "not finite";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3g", v.get<double>());
+  return buffer;
+}
+
+int RunCommand(const std::string& world_path, const std::string& out_dir, const std::optional<std::string>& seed_text,
                std::optional<double> duration, bool quiet, bool render) {
-  formation::WorldSpec world = formation::LoadWorldFile(world_path);
+  std::optional<std::uint64_t> seed;
+  if (seed_text) seed = ParseSeed(*seed_text);
+  if (duration && !(std::isfinite(*duration) && *duration > 0.0))
+    throw UsageError("--duration " + FormatNumber(*duration) + ": expected a finite value > 0 (s)");
+  WorldSpec world = LoadWorldFile(world_path);
   if (seed) world.seed = *seed;
-  if (duration) {
-    if (!(*duration > 0.0)) throw formation::WorldError("--duration: expected a value > 0");
-    world.duration = *duration;
-  }
-  formation::RunOptions options;
+  if (duration) world.duration = *duration;
+  RunOptions options;
   options.out_dir = out_dir;
   options.progress = !quiet;
-  const formation::RunResult result = formation::RunWorld(world, options);
+  const RunResult result = RunWorld(world, options);
+  const nlohmann::json& summary = result.summary;
+  const std::string status = summary["status"].get<std::string>();
+  const double simulated = summary["duration"].get<double>();
+  const bool stopped = status == "diverged" || status == "tipped_over";
+  std::string ending;  // what went wrong, if anything
+  if (stopped)
+    ending = std::string(status == "diverged" ? "diverged" : "stopped, a robot tipped over") + " at t = " +
+             Fixed3(summary["stopped_at"].get<double>()) + " s: " + summary["detail"].get<std::string>();
+  else if (status == "never_sensed")
+    ending = "never sensed: " + summary["detail"].get<std::string>();
   if (!quiet) {
-    std::printf("%s: %.1f s simulated in %.3f s of wall time -> %s/log.csv, %s/summary.json\n", world_path.c_str(),
-                world.duration, result.wall_seconds, out_dir.c_str(), out_dir.c_str());
-    for (const auto& link : result.summary["links"]) {
-      std::printf("  %s (%s, %s/%s): settling %.3f s", link["follower"].get<std::string>().c_str(),
+    if (!ending.empty()) std::printf("%s: %s\n", world_path.c_str(), ending.c_str());
+    std::printf("%s: %.1f of %.1f s simulated in %.3f s of wall time -> %s/ (log.csv, summary.json, world.yaml)\n",
+                world_path.c_str(), simulated, world.duration, result.wall_seconds, out_dir.c_str());
+    for (const auto& link : summary["links"]) {
+      std::printf("  %s (%s, %s/%s): %s; final errors", link["follower"].get<std::string>().c_str(),
                   link["model"].get<std::string>().c_str(), link["controller"].get<std::string>().c_str(),
-                  link["variant"].get<std::string>().c_str(), link["settling_time"].get<double>());
-      for (const auto& [name, e] : link["errors"].items())
-        std::printf(", final %s error %.3g", name.c_str(), e["final"].get<double>());
+                  link["variant"].get<std::string>().c_str(), SettlingText(link).c_str());
+      const char* sep = " ";
+      for (const auto& [name, e] : link["errors"].items()) {
+        std::printf("%s%s %s", sep, name.c_str(), Number3(e["final"]).c_str());
+        sep = ", ";
+      }
       std::printf("\n");
     }
+    std::fflush(stdout);
   }
+  int code = kExitOk;
+  if (stopped) code = kExitDiverged;
+  else if (status == "never_sensed") code = kExitNeverSensed;
+  if (quiet && code != kExitOk)
+    std::fprintf(stderr, "formation: %s: %s (outputs in %s/)\n", world_path.c_str(), ending.c_str(), out_dir.c_str());
   if (render) {
     // Pictures, video and plots of the run just written, from its log.
-    formation::RenderOptions options;
-    options.quiet = quiet;
-    return formation::RenderCommand(out_dir, options);
+    RenderOptions render_options;
+    render_options.quiet = quiet;
+    const int rendered = RenderCommand(out_dir, render_options);
+    if (rendered != kExitOk) return rendered;
   }
-  return 0;
+  return code;
+}
+
+// "run", "check", ...: the subcommands' names, for the unknown-command message.
+std::string Commands(const CLI::App& app) {
+  std::string names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+  return names;
+}
+
+bool IsCommand(const CLI::App& app, const std::string& name) {
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    if (sub->get_name() == name) return true;
+  return false;
 }
 
 }  // namespace
+}  // namespace formation
 
 int main(int argc, char** argv) {
-  formation::RegisterBulletEngine();
+  using namespace formation;
+  RegisterBulletEngine();
   CLI::App app{"formation: a testbed for leader-follower formation control of differential-drive robots"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", BuildText(), "Print the version, the git commit and the build type, and exit");
+  app.footer("Exit codes: 0 done; 1 failed (bad input file, files not writable, folder busy); 2 usage error; "
+             "3 the run diverged or a robot tipped over; 4 a follower never received a sample; 128+N interrupted "
+             "by signal N.");
 
   std::string world_path, out_dir;
-  std::optional<std::uint64_t> seed;
+  std::optional<std::string> seed;
   std::optional<double> duration;
   bool quiet = false;
-  CLI::App* run = app.add_subcommand("run", "Simulate a world file; write DIR/log.csv and DIR/summary.json");
+  CLI::App* run = app.add_subcommand("run", "Simulate a world file; write DIR/log.csv, DIR/summary.json, DIR/world.yaml");
   run->add_option("world", world_path, "World file (YAML)")->required();
-  run->add_option("--out,-o", out_dir, "Output folder (created if missing)")->required();
-  run->add_option("--seed", seed, "Override the world's random seed");
+  run->add_option("--out,-o", out_dir, "Output folder (replaced as a whole when the run is complete)")->required();
+  run->add_option("--seed", seed, "Override the world's random seed (0 to 18446744073709551615)");
   run->add_option("--duration", duration, "Override the world's duration, s");
   run->add_flag("--quiet,-q", quiet, "No progress line or summary on the terminal");
   bool render_after = false;
@@ -74,16 +147,16 @@ int main(int argc, char** argv) {
                 "Also write snapshots, video.mp4 and plots/ (as `formation render DIR` with its defaults)");
 
   std::string render_dir;
-  formation::RenderOptions render_options;
+  RenderOptions render_options;
   CLI::App* render = app.add_subcommand("render", "Snapshots, video and plots of a finished run, from its log");
   render->add_option("dir", render_dir, "Run folder (holds log.csv and world.yaml)")->required();
-  formation::AddRenderOptions(*render, render_options);
+  AddRenderOptions(*render, render_options);
 
   std::string check_path;
   CLI::App* check = app.add_subcommand("check", "Validate a world file and exit");
   check->add_option("world", check_path, "World file (YAML)")->required();
 
-  formation::ReproductionOptions repro;
+  ReproductionOptions repro;
   CLI::App* reproduce = app.add_subcommand(
       "reproduce", "Run the paper's simulations under every variant; write REPRODUCTION.md and the runs' data");
   reproduce->add_option("--worlds", repro.worlds_dir, "Folder of the paper's world files")->capture_default_str();
@@ -91,29 +164,48 @@ int main(int argc, char** argv) {
   reproduce->add_option("--report", repro.report_path, "Report to write")->capture_default_str();
   reproduce->add_flag("--quiet,-q", quiet, "No progress on the terminal");
 
-  formation::SweepCommandOptions sweep_options;
-  CLI::App* sweep = formation::AddSweepCommand(app, sweep_options);
+  SweepCommandOptions sweep_options;
+  CLI::App* sweep = AddSweepCommand(app, sweep_options);
 
-  CLI11_PARSE(app, argc, argv);
+  // An unknown command gets the list of known ones (the parser would only
+  // say that an argument was not expected).
+  if (argc > 1 && argv[1][0] != '-' && !IsCommand(app, argv[1])) {
+    std::fprintf(stderr, "formation: error: unknown command '%s' (commands: %s); see formation --help\n", argv[1],
+                 Commands(app).c_str());
+    return kExitUsage;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);  // --help, --version
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "formation: error: %s; see formation %s--help\n", e.what(),
+                 argc > 1 && argv[1][0] != '-' ? (std::string(argv[1]) + " ").c_str() : "");
+    return kExitUsage;
+  }
   try {
     if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet, render_after);
-    if (*render) return formation::RenderCommand(render_dir, render_options);
-    if (*sweep) return formation::SweepCommand(sweep_options);
+    if (*render) return RenderCommand(render_dir, render_options);
+    if (*sweep) return SweepCommand(sweep_options);
     if (*reproduce) {
       repro.progress = !quiet;
-      formation::Reproduce(repro);
+      Reproduce(repro);
       std::printf("wrote %s (runs in %s/)\n", repro.report_path.c_str(), repro.out_dir.c_str());
-      return 0;
+      return kExitOk;
     }
     if (*check) {
-      const formation::WorldSpec world = formation::LoadWorldFile(check_path);
+      const WorldSpec world = LoadWorldFile(check_path);
+      for (const std::string& w : WorldWarnings(world)) std::fprintf(stderr, "formation: warning: %s\n", w.c_str());
       std::printf("%s: ok (%zu robots, %zu formation links)\n", check_path.c_str(), world.robots.size(),
                   world.links.size());
-      return 0;
+      return kExitOk;
     }
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "formation: error: %s\n", e.what());
+    return kExitUsage;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "formation: error: %s\n", e.what());
-    return 1;
+    return kExitFailed;
   }
-  return 0;
+  return kExitOk;
 }

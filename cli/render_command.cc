@@ -19,6 +19,7 @@
 #include "formation/render/render_error.h"
 #include "formation/render/robot_visuals.h"
 #include "formation/render/run_log.h"
+#include "formation/worlds/run_folder.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
@@ -87,6 +88,10 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
   RenderOptions options = given_options;
   try {
     const fs::path dir(log_dir);
+    const std::string out = options.out_dir.empty() ? log_dir : options.out_dir;
+    // Each picture is written atomically on its own; the folder's lock keeps
+    // a run from replacing the folder while they are added to it.
+    const RunFolderLock lock(out);
     const render::RunLog log = render::ReadRunLog((dir / "log.csv").string());
 
     // The world: given, else the copy in the run folder, else the file the summary names.
@@ -182,7 +187,6 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
       }
     }
 
-    const std::string out = options.out_dir.empty() ? log_dir : options.out_dir;
     const render::ReplayResult result = render::ReplayLog(log, world ? &*world : nullptr, out, ro);
     if (!options.quiet) {
       std::printf("%s: %zu files in %.1f s (drawing %.1f s, video encoding %.1f s, plots %.1f s)\n", out.c_str(),

@@ -9,6 +9,7 @@
 #include <exception>
 #include <filesystem>
 
+#include "exit_codes.h"
 #include "formation/sweeps/slurm.h"
 #include "formation/sweeps/sweep_file.h"
 #include "formation/sweeps/sweep_results.h"
@@ -52,7 +53,7 @@ class StopSignals {
 int ShardFromEnvironment(int shards) {
   const char* task = std::getenv("SLURM_ARRAY_TASK_ID");
   if (!task || !*task)
-    throw WorldError("--shards " + std::to_string(shards) + ": give --shard I, or run as a Slurm array task "
+    throw UsageError("--shards " + std::to_string(shards) + ": give --shard I, or run as a Slurm array task "
                      "(SLURM_ARRAY_TASK_ID)");
   int shard = -1;
   const std::string text = task;
@@ -72,7 +73,7 @@ void PrintMissing(const SweepResultsReport& r) {
 }
 
 int Merge(const SweepCommandOptions& o) {
-  if (!o.sweep_file.empty()) throw WorldError("give a sweep file or --merge DIR..., not both");
+  if (!o.sweep_file.empty()) throw UsageError("give a sweep file or --merge DIR..., not both");
   const SweepResultsReport r = MergeSweepResults(o.merge, o.out_dir);
   if (!o.quiet)
     std::printf("merged %zu of %zu runs from %zu folders, %zu passed -> %s/results.csv, %s/summary.md\n", r.present,
@@ -91,7 +92,7 @@ int EmitSlurm(const SweepSpec& sweep, const SweepCommandOptions& o) {
   if (s.out_dir.size() > 1 && s.out_dir.back() == '/') s.out_dir.pop_back();
   s.shards = o.shards.value_or(static_cast<int>(std::min<std::size_t>(sweep.num_runs(), 8)));
   if (s.shards < 1 || static_cast<std::size_t>(s.shards) > sweep.num_runs())
-    throw WorldError("--shards " + std::to_string(s.shards) + ": expected 1 to " + std::to_string(sweep.num_runs()) +
+    throw UsageError("--shards " + std::to_string(s.shards) + ": expected 1 to " + std::to_string(sweep.num_runs()) +
                      " (the sweep's runs)");
   s.cpus_per_task = o.cpus_per_task;
   s.time_limit = o.time_limit;
@@ -105,7 +106,7 @@ int EmitSlurm(const SweepSpec& sweep, const SweepCommandOptions& o) {
 }
 
 int Run(const SweepCommandOptions& o) {
-  if (o.sweep_file.empty()) throw WorldError("name a sweep file (or --merge DIR... --out DIR)");
+  if (o.sweep_file.empty()) throw UsageError("name a sweep file (or --merge DIR... --out DIR)");
   const SweepSpec sweep = LoadSweepFile(o.sweep_file);
   if (o.dry_run) {
     std::printf("%s: ok: %zu points x %d repetitions = %zu runs on %s (%s sampling)\n", o.sweep_file.c_str(),
@@ -119,7 +120,7 @@ int Run(const SweepCommandOptions& o) {
     }
     return 0;
   }
-  if (o.out_dir.empty()) throw WorldError("--out DIR is required");
+  if (o.out_dir.empty()) throw UsageError("--out DIR is required");
   if (o.emit_slurm) return EmitSlurm(sweep, o);
 
   SweepRunOptions run;
@@ -128,11 +129,11 @@ int Run(const SweepCommandOptions& o) {
   run.keep_logs = o.keep_logs;
   run.progress = !o.quiet;
   run.shards = o.shards.value_or(1);
-  if (run.shards < 1) throw WorldError("--shards: expected at least 1");
-  if (o.shard && !o.shards) throw WorldError("--shard needs --shards N");
+  if (run.shards < 1) throw UsageError("--shards: expected at least 1");
+  if (o.shard && !o.shards) throw UsageError("--shard needs --shards N");
   run.shard = o.shard ? *o.shard : run.shards > 1 ? ShardFromEnvironment(run.shards) : 0;
   if (run.shard < 0 || run.shard >= run.shards)
-    throw WorldError("shard " + std::to_string(run.shard) + ": expected 0 to " + std::to_string(run.shards - 1));
+    throw UsageError("shard " + std::to_string(run.shard) + ": expected 0 to " + std::to_string(run.shards - 1));
   run.stop = &g_stop;
 
   SweepRunReport report;
@@ -140,6 +141,7 @@ int Run(const SweepCommandOptions& o) {
     StopSignals signals;
     report = RunSweep(sweep, run);
   }
+  for (const std::string& w : report.warnings) std::fprintf(stderr, "formation sweep: warning: %s\n", w.c_str());
   const std::string shard = run.shards > 1 ? " (shard " + std::to_string(run.shard) + " of " +
                                                  std::to_string(run.shards) + ")"
                                            : "";
@@ -164,7 +166,8 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions& o) {
       "sweep", "Run a parameter sweep over a world file in parallel; resumable; Slurm shards (docs/sweeps.md)");
   sweep->add_option("sweep", o.sweep_file, "Sweep file (YAML)");
   sweep->add_option("--out,-o", o.out_dir, "Output folder: runs/, results.csv, summary.md");
-  sweep->add_option("--jobs,-j", o.jobs, "Parallel runs (default: every core this process may use)");
+  sweep->add_option("--jobs,-j", o.jobs, "Parallel runs (default: every core this process may use)")
+      ->check(CLI::NonNegativeNumber);
   sweep->add_option("--shard", o.shard, "Run only the runs whose id % shards == shard (default: SLURM_ARRAY_TASK_ID)");
   sweep->add_option("--shards", o.shards, "Number of shards");
   sweep->add_flag("--keep-logs", o.keep_logs, "Also write each run's log.csv, summary.json and world.yaml");
@@ -172,7 +175,9 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions& o) {
   sweep->add_flag("--dry-run", o.dry_run, "Validate the sweep file, print its points and exit");
   sweep->add_option("--merge", o.merge, "Join these sweep folders (shards) into --out")->expected(1, -1);
   sweep->add_flag("--emit-slurm", o.emit_slurm, "Write DIR/sweep.sbatch (a job array, one shard per task) and DIR/merge.sbatch");
-  sweep->add_option("--cpus-per-task", o.cpus_per_task, "With --emit-slurm: CPUs per array task")->capture_default_str();
+  sweep->add_option("--cpus-per-task", o.cpus_per_task, "With --emit-slurm: CPUs per array task")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   sweep->add_option("--time", o.time_limit, "With --emit-slurm: sbatch --time of each task");
   sweep->add_option("--partition", o.partition, "With --emit-slurm: sbatch --partition");
   return sweep;
@@ -181,13 +186,16 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions& o) {
 int SweepCommand(const SweepCommandOptions& options) {
   try {
     if (!options.merge.empty()) {
-      if (options.out_dir.empty()) throw WorldError("--merge needs --out DIR");
+      if (options.out_dir.empty()) throw UsageError("--merge needs --out DIR");
       return Merge(options);
     }
     return Run(options);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "formation: error: %s\n", e.what());
+    return kExitUsage;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "formation: error: %s\n", e.what());
-    return 1;
+    return kExitFailed;
   }
 }
 

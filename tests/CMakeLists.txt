@@ -22,6 +22,7 @@ formation_test(engine_test
 
 formation_test(worlds_test
   SOURCES worlds/world_file_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc
+          worlds/run_folder_test.cc worlds/run_outputs_test.cc worlds/effective_world_test.cc
   LIBS formation::worlds)
 
 formation_test(cli_test

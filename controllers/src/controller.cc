@@ -9,6 +9,7 @@ std::string_view ToString(ControlStatus status) {
     case ControlStatus::kHoldNoSample: return "hold_no_sample";
     case ControlStatus::kNearSingular: return "near_singular";
     case ControlStatus::kTooClose: return "too_close";
+    case ControlStatus::kNonFinite: return "non_finite";
   }
   return "unknown";
 }

@@ -17,7 +17,7 @@ class DesaiLaw final : public Controller {
   FormationKind kind() const override { return kind_; }
   Command::Mode command_mode() const override { return Command::Mode::kVelocity; }
   ControllerState InitialState() const override { return {}; }
-  std::vector<std::string> AdaptiveNames() const override { return {}; }
+  std::vector<AdaptiveParameter> AdaptiveParameters() const override { return {}; }
   bool uses_oracle() const override { return true; }
 
   ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
@@ -26,6 +26,8 @@ class DesaiLaw final : public Controller {
     if (!in.oracle.valid) throw std::logic_error("the Desai baseline needs the leaders' true speeds");
     const internal::MeasuredModel m = internal::Measure(in.measurement, kind_, d_);
     out.q = m.q;
+    out.q_rate = m.q_rate;
+    out.q_rate_valid = m.rates_valid;
     state.last_update = in.t;
     if (m.range_min < gains_.min_range) {
       out.status = ControlStatus::kTooClose;
@@ -48,6 +50,7 @@ class DesaiLaw final : public Controller {
     out.status = inv.near_singular ? ControlStatus::kNearSingular : ControlStatus::kOk;
     const Eigen::Vector2d u = inv.G_inv * (-(gains_.lambda.asDiagonal() * q_err) - leader_term);
     out.command = {Command::Mode::kVelocity, u(0), u(1)};
+    internal::FlagNonFinite(out);
     state.last_command = out.command;
     return out;
   }

@@ -23,13 +23,18 @@ class FirstOrderLaw final : public Controller {
     s.adaptive.head<2>() = gains_.gamma_bar0;
     return s;
   }
-  std::vector<std::string> AdaptiveNames() const override { return {"gamma_bar0", "gamma_bar1"}; }
+  std::vector<AdaptiveParameter> AdaptiveParameters() const override {
+    return {{"gamma_bar0", "m/s", "gamma_bar[0], the adaptive estimate subtracted from v (eqs. 17, 18)"},
+            {"gamma_bar1", "rad/s", "gamma_bar[1], the adaptive estimate subtracted from w (eqs. 17, 18)"}};
+  }
 
   ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
     ControlOutput out;
     if (internal::HoldIfNoFreshSample(in, kind_, state, out)) return out;
     const internal::MeasuredModel m = internal::Measure(in.measurement, kind_, d_);
     out.q = m.q;
+    out.q_rate = m.q_rate;
+    out.q_rate_valid = m.rates_valid;
     const double dt = std::isnan(state.last_update) ? 0.0 : in.t - state.last_update;
     state.last_update = in.t;
 
@@ -55,6 +60,7 @@ class FirstOrderLaw final : public Controller {
     state.adaptive.head<2>() = gamma_bar;
 
     out.command = {Command::Mode::kVelocity, u(0), u(1)};
+    internal::FlagNonFinite(out);
     state.last_command = out.command;
     return out;
   }

@@ -30,8 +30,12 @@ class SecondOrderLaw final : public Controller {
     s.last_command = {Command::Mode::kAcceleration, 0.0, 0.0};
     return s;
   }
-  std::vector<std::string> AdaptiveNames() const override {
-    return {"theta_hat0", "theta_hat1", "theta_hat2", "eps", "rho_hat"};
+  std::vector<AdaptiveParameter> AdaptiveParameters() const override {
+    return {{"theta_hat0", "mixed", "theta_hat[0], weight of 1 in rho_hat = s theta_hat (eqs. 25, 28)"},
+            {"theta_hat1", "mixed", "theta_hat[1], weight of |e| in rho_hat (eqs. 25, 28)"},
+            {"theta_hat2", "mixed", "theta_hat[2], weight of |e|^2 in rho_hat (eqs. 25, 28)"},
+            {"eps", "mixed", "eps of the robust term V_R, eps' = -k_eps eps (eq. 24)"},
+            {"rho_hat", "mixed", "rho_hat = s theta_hat at the last update (eq. 25)"}};
   }
 
   ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
@@ -39,6 +43,8 @@ class SecondOrderLaw final : public Controller {
     if (internal::HoldIfNoFreshSample(in, kind_, state, out)) return out;
     const internal::MeasuredModel m = internal::Measure(in.measurement, kind_, d_);
     out.q = m.q;
+    out.q_rate = m.q_rate;
+    out.q_rate_valid = m.rates_valid;
     if (!m.rates_valid) {  // e' needs two samples
       out.status = ControlStatus::kHoldNoSample;
       out.command = {Command::Mode::kAcceleration, 0.0, 0.0};
@@ -81,6 +87,7 @@ class SecondOrderLaw final : public Controller {
     state.adaptive(kRho) = rho;
 
     out.command = {Command::Mode::kAcceleration, u(0), u(1)};
+    internal::FlagNonFinite(out);
     state.last_command = out.command;
     return out;
   }

@@ -36,8 +36,8 @@ void ValidateSensorConfig(const SensorConfig& c) {
   Require(std::isfinite(c.bias.heading), "bias.heading", c.bias.heading, "a finite value");
   Require(c.range_max > 0.0, "range_max", c.range_max, "a value > 0");
   Require(c.fov > 0.0 && c.fov <= 2.0 * std::numbers::pi + 1e-12, "fov", c.fov, "a value in (0, 2 pi]");
-  Require(c.dropout_probability >= 0.0 && c.dropout_probability < 1.0, "dropout",
-          c.dropout_probability, "a probability in [0, 1)");
+  Require(c.dropout_probability >= 0.0 && c.dropout_probability <= 1.0, "dropout",
+          c.dropout_probability, "a probability in [0, 1]");
   Require(std::isfinite(c.rate_filter_tau) && c.rate_filter_tau >= 0.0, "rate_filter_tau",
           c.rate_filter_tau, "a finite value >= 0");
 }

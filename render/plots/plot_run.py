@@ -64,7 +64,8 @@ def read_log(path):
                 data[name].append(cell)
             else:
                 try:
-                    data[name].append(float(cell))
+                    # An empty cell has no value (a measured column before the first sample).
+                    data[name].append(float(cell) if cell != "" else math.nan)
                 except ValueError:
                     fail("%s:%d: %s: expected a number, found '%s'" % (path, number, name, cell))
     if not data["t"]:
@@ -87,7 +88,8 @@ def structure(header):
         f = name[: -len(".status")]
         own = [c[len(f) + 1:] for c in header if c.startswith(f + ".") and c[len(f) + 1:] not in ROBOT_FIELDS]
         q = [c for c in own if c + "_err" in own and c + "_err_true" in own]
-        taken = set(q) | {c + "_err" for c in q} | {c + "_err_true" for c in q} | {"u0", "u1", "status", "mode"}
+        taken = set(q) | {c + "_err" for c in q} | {c + "_err_true" for c in q} | {c + "_rate" for c in q} | {
+            "u0", "u1", "status", "mode"}
         adaptive = [c for c in own if c not in taken]
         links.append({"follower": f, "q": q, "adaptive": adaptive, "mode": "mode" in own})
     return robots, links

@@ -83,6 +83,10 @@ RunLog ParseRunLog(std::string_view text, const std::string& source) {
         col.numbers.push_back(std::numeric_limits<double>::quiet_NaN());
         continue;
       }
+      if (cells[i].empty()) {  // no value (a measured column before the first sample)
+        col.numbers.push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
       double v = 0.0;
       const char* b = cells[i].data();
       const char* e = b + cells[i].size();

@@ -4,11 +4,14 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <set>
 
+#include "formation/worlds/build_info.h"
+#include "formation/worlds/table_schema.h"
 #include "formation/worlds/world_file.h"
 #include "internal/files.h"
 
@@ -29,25 +32,16 @@ std::string NumberText(double v) {
 }
 
 std::string Short(double v) {
-  if (std::isinf(v)) return "never";
+  if (std::isinf(v)) return "not settled";
   if (std::isnan(v)) return "–";
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.3g", v);
   return buffer;
 }
 
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"') out.push_back('"');
-    out.push_back(c);
-  }
-  return out + "\"";
-}
-
-std::string Cell(const Json& v, bool null_is_inf = false) {
-  if (v.is_null()) return null_is_inf ? "inf" : "";
+// A cell: empty for null (no value: not settled, passed, ...).
+std::string Cell(const Json& v) {
+  if (v.is_null()) return "";
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   if (v.is_number_unsigned()) return std::to_string(v.get<std::uint64_t>());
   if (v.is_number_integer()) return std::to_string(v.get<std::int64_t>());
@@ -83,7 +77,9 @@ struct Group {
     ++runs;
     if (run.value("pass", false)) ++passed;
     else ++failures[run.value("failure", std::string("?"))];
-    settling.push_back(Value(run, "band_settling_time", kInf));
+    // Not settled (null) counts as later than any settled run.
+    settling.push_back(run.contains("settling_time") ? Value(run, "settling_time", kInf)
+                                                     : Value(run, "band_settling_time", kInf));
     distance.push_back(Value(run, "final_distance_error", std::numeric_limits<double>::quiet_NaN()));
     bearing.push_back(Value(run, "final_bearing_error", std::numeric_limits<double>::quiet_NaN()));
   }
@@ -138,69 +134,140 @@ SweepResultsReport Report(const Json& meta, const std::map<std::size_t, Json>& r
 
 }  // namespace
 
-std::string ResultsCsv(const Json& meta, const std::vector<Json>& runs) {
-  std::vector<std::string> axes;
-  for (const auto& axis : meta["axes"]) axes.push_back(axis["name"].get<std::string>());
-  // Columns that depend on the links, in order of first appearance.
-  std::vector<std::string> max_after, link_columns, channel_columns;
+namespace {
+
+// A column of results.csv: what it is, and its cell in a run's row.
+struct ResultColumn {
+  TableColumn info;
+  std::function<std::string(const Json& run)> cell;
+};
+
+std::string QuantityUnit(const std::string& q) { return q == "psi" ? "rad" : "m"; }
+
+// The columns for these runs: fixed ones, one per axis, then those that depend
+// on the links and the engine, in order of first appearance.
+std::vector<ResultColumn> ResultColumns(const Json& meta, const std::vector<Json>& runs) {
+  std::vector<ResultColumn> c;
+  auto field = [](const char* key) { return [key](const Json& run) { return Cell(run.value(key, Json())); }; };
+  c.push_back({{"id", "integer", "1", "run id: point * repetitions + repetition"}, field("id")});
+  c.push_back({{"point", "integer", "1", "the point of the sweep (grid: the first axis varies slowest)"}, field("point")});
+  c.push_back({{"repetition", "integer", "1", "the repetition of the point"}, field("repetition")});
+  c.push_back({{"seed", "integer", "1", "the run's world seed (docs/sweeps.md: how it derives from the sweep's)"},
+               field("seed")});
+  for (const auto& axis : meta["axes"]) {
+    const std::string name = axis["name"].get<std::string>();
+    c.push_back({{name, "string", "", "axis " + name + ": the label of the run's value"},
+                 [name](const Json& run) { return Cell(run["values"].value(name, Json())); }});
+  }
+  c.push_back({{"controllers", "string", "", "the links' laws, type/variant"}, field("controllers")});
+  c.push_back({{"status", "string", "", "how the run ended: ok, diverged, tipped_over or never_sensed"},
+               field("status")});
+  c.push_back({{"pass", "boolean", "", "whether the run met the sweep's criteria"}, field("pass")});
+  c.push_back({{"failure", "string", "", "the first criterion it failed: diverged, tipped_over, never_sensed, "
+                                         "collision or band (empty: passed)"},
+               field("failure")});
+  c.push_back({{"failure_time", "number", "s", "when the failure happened (empty: passed)"}, field("failure_time")});
+  c.push_back({{"settling_time", "number", "s",
+                "the links' settling time as in summary.json (the latest link's); empty: some link had not settled"},
+               field("settling_time")});
+  c.push_back({{"band_settling_time", "number", "s",
+                "the last time an error named in the criteria's band was outside its bound; empty: still outside "
+                "at the end"},
+               field("band_settling_time")});
+  c.push_back({{"final_distance_error", "number", "m", "the largest |final true error| over the links' distances"},
+               field("final_distance_error")});
+  c.push_back({{"final_bearing_error", "number", "rad", "the largest |final true error| over the links' bearings"},
+               field("final_bearing_error")});
+  c.push_back({{"min_separation", "number", "m", "the smallest distance between two bodies' axle centres"},
+               field("min_separation")});
+
   std::set<std::string> seen;
-  constexpr const char* kChannelStats[] = {"mean_abs", "max_abs"};
+  std::vector<ResultColumn> max_after, links, channels;
   for (const Json& run : runs) {
     for (const auto& [name, v] : run["max_error_after"].items())
-      if (seen.insert("max_after." + name).second) max_after.push_back(name);
+      if (seen.insert("max_after." + name).second) {
+        const std::string q = name.substr(name.rfind('.') + 1);
+        max_after.push_back({{"max_after." + name, "number", QuantityUnit(q),
+                              "max |true error| of " + name + " after the criteria's `after`"},
+                             [name](const Json& r) { return Cell(r["max_error_after"].value(name, Json())); }});
+      }
+    for (const auto& link : run["links"]) {
+      const std::string follower = link["follower"].get<std::string>();
+      const std::string f = follower + ".";
+      auto of_link = [follower](std::function<Json(const Json& link)> get) {
+        return [follower, get](const Json& r) {
+          for (const auto& l : r["links"])
+            if (l["follower"] == follower) return Cell(get(l));
+          return std::string();
+        };
+      };
+      std::vector<ResultColumn> columns;
+      columns.push_back({{f + "settling_time", "number", "s",
+                          follower + "'s settling time (summary.json); empty: not settled"},
+                         of_link([](const Json& l) { return l.value("settling_time", Json()); })});
+      for (const auto& [q, e] : link["errors"].items()) {
+        const std::string unit = QuantityUnit(q);
+        for (auto [m, what] : {std::pair{"final", "final true error"}, std::pair{"rms", "RMS of the true error"},
+                               std::pair{"max_abs", "max |true error|"}})
+          columns.push_back({{f + q + "." + m, "number", unit, follower + ": " + what + " of " + q},
+                             of_link([q = q, m = std::string(m)](const Json& l) {
+                               return l["errors"].contains(q) ? l["errors"][q].value(m, Json()) : Json();
+                             })});
+        columns.push_back({{f + q + ".overshoot_percent", "number", "%",
+                            follower + ": overshoot of " + q + ", in % of its initial error"},
+                           of_link([q = q](const Json& l) {
+                             return l["errors"].contains(q) ? l["errors"][q].value("overshoot_percent", Json()) : Json();
+                           })});
+      }
+      columns.push_back({{f + "control_effort", "number", "mixed",
+                          follower + ": integral of u0^2 + u1^2 over the run (units of the commands squared, times s)"},
+                         of_link([](const Json& l) { return l.value("control_effort", Json()); })});
+      columns.push_back({{f + "saturation_time", "number", "s", follower + ": time its command was clipped by a limit"},
+                         of_link([](const Json& l) { return l.value("saturation_time", Json()); })});
+      for (ResultColumn& col : columns)
+        if (seen.insert(col.info.name).second) links.push_back(std::move(col));
+    }
     if (run.contains("engine_channels"))
       for (const auto& [name, stats] : run["engine_channels"].items())
-        for (const char* m : kChannelStats)
-          if (seen.insert(name + "." + m).second) channel_columns.push_back(name + "." + m);
-    for (const auto& link : run["links"]) {
-      const std::string f = link["follower"].get<std::string>() + ".";
-      std::vector<std::string> columns = {f + "settling_time"};
-      for (const auto& [q, e] : link["errors"].items())
-        for (const char* m : {"final", "rms", "max_abs", "overshoot_percent"}) columns.push_back(f + q + "." + m);
-      columns.push_back(f + "control_effort");
-      columns.push_back(f + "saturation_time");
-      for (const std::string& c : columns)
-        if (seen.insert(c).second) link_columns.push_back(c);
-    }
+        for (auto [m, what] : {std::pair{"mean_abs", "mean |value|"}, std::pair{"max_abs", "largest |value|"}})
+          if (seen.insert(name + "." + m).second)
+            channels.push_back({{name + "." + m, "number", stats.value("unit", std::string()),
+                                 std::string(what) + " of the engine channel " + name + " over the run"},
+                                [name = name, m = std::string(m)](const Json& r) {
+                                  if (!r.contains("engine_channels") || !r["engine_channels"].contains(name))
+                                    return std::string();
+                                  return Cell(r["engine_channels"][name].value(m, Json()));
+                                }});
   }
-  std::string s = "id,point,repetition,seed";
-  for (const std::string& a : axes) s += "," + CsvField(a);
-  s += ",controllers,pass,failure,failure_time,band_settling_time,final_distance_error,final_bearing_error,min_separation";
-  for (const std::string& c : max_after) s += "," + CsvField("max_after." + c);
-  for (const std::string& c : link_columns) s += "," + CsvField(c);
-  for (const std::string& c : channel_columns) s += "," + CsvField(c);
-  s += ",detail\n";
+  for (auto* group : {&max_after, &links, &channels})
+    for (ResultColumn& col : *group) c.push_back(std::move(col));
+  c.push_back({{"detail", "string", "", "what failed, with the numbers"}, field("detail")});
+  return c;
+}
+
+std::vector<TableColumn> Infos(const std::vector<ResultColumn>& columns) {
+  std::vector<TableColumn> infos;
+  for (const ResultColumn& c : columns) infos.push_back(c.info);
+  return infos;
+}
+
+}  // namespace
+
+std::string ResultsCsv(const Json& meta, const std::vector<Json>& runs) {
+  const std::vector<ResultColumn> columns = ResultColumns(meta, runs);
+  std::string s = CsvHeader(Infos(columns));
   for (const Json& run : runs) {
-    s += Cell(run["id"]) + "," + Cell(run["point"]) + "," + Cell(run["repetition"]) + "," + Cell(run["seed"]);
-    for (const std::string& a : axes) s += "," + Cell(run["values"].value(a, Json()));
-    s += "," + Cell(run["controllers"]) + "," + Cell(run["pass"]) + "," + Cell(run["failure"]) + "," +
-         Cell(run["failure_time"]) + "," + Cell(run["band_settling_time"], /*null_is_inf=*/true) + "," +
-         Cell(run["final_distance_error"]) + "," + Cell(run["final_bearing_error"]) + "," +
-         Cell(run["min_separation"]);
-    for (const std::string& c : max_after) s += "," + Cell(run["max_error_after"].value(c, Json()));
-    std::map<std::string, Json> cells;
-    for (const auto& link : run["links"]) {
-      const std::string f = link["follower"].get<std::string>() + ".";
-      cells[f + "settling_time"] = link["settling_time"];
-      for (const auto& [q, e] : link["errors"].items())
-        for (const char* m : {"final", "rms", "max_abs", "overshoot_percent"}) cells[f + q + "." + m] = e[m];
-      cells[f + "control_effort"] = link["control_effort"];
-      cells[f + "saturation_time"] = link["saturation_time"];
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      if (i) s.push_back(',');
+      s += columns[i].cell(run);
     }
-    if (run.contains("engine_channels"))
-      for (const auto& [name, stats] : run["engine_channels"].items())
-        for (const char* m : kChannelStats) cells[name + "." + m] = stats.value(m, Json());
-    for (const std::string& c : link_columns) {
-      auto it = cells.find(c);
-      s += "," + (it == cells.end() ? std::string() : Cell(it->second));
-    }
-    for (const std::string& c : channel_columns) {
-      auto it = cells.find(c);
-      s += "," + (it == cells.end() ? std::string() : Cell(it->second));
-    }
-    s += "," + Cell(run["detail"]) + "\n";
+    s.push_back('\n');
   }
   return s;
+}
+
+std::string ResultsSchema(const Json& meta, const std::vector<Json>& runs) {
+  return TableSchemaJson(Infos(ResultColumns(meta, runs)));
 }
 
 std::string SummaryMarkdown(const Json& meta, const std::vector<Json>& runs) {
@@ -217,8 +284,15 @@ std::string SummaryMarkdown(const Json& meta, const std::vector<Json>& runs) {
   s += std::to_string(runs.size()) + " of " + std::to_string(total) + " runs (" +
        std::to_string(meta.value("points", 0)) + " points x " + std::to_string(meta.value("repetitions", 0)) +
        " repetitions, " + meta.value("sampling", std::string("grid")) + " sampling, sweep seed " +
-       std::to_string(meta.value("seed", std::uint64_t{0})) + "), base world `" +
-       fs::path(meta.value("base", std::string("?"))).filename().string() + "`.\n";
+       (meta["seed"].is_string() ? meta["seed"].get<std::string>() : Cell(meta.value("seed", Json()))) +
+       "), base world `" + fs::path(meta.value("base", std::string("?"))).filename().string() + "`.\n";
+  if (meta.contains("build")) {
+    s += "Made by " + BuildText(BuildFromJson(nlohmann::json::parse(meta["build"].dump())));
+    if (meta.contains("resumed_by"))
+      for (const auto& b : meta["resumed_by"])
+        s += "; resumed by " + BuildText(BuildFromJson(nlohmann::json::parse(b.dump())));
+    s += ".\n";
+  }
   if (runs.size() < total) {
     std::set<std::size_t> present;
     for (const Json& run : runs) present.insert(run["id"].get<std::size_t>());
@@ -248,7 +322,8 @@ std::string SummaryMarkdown(const Json& meta, const std::vector<Json>& runs) {
   std::snprintf(rate, sizeof rate, "%.0f %%", runs.empty() ? 0.0 : 100.0 * passed / static_cast<double>(runs.size()));
   s += "Passed: " + std::to_string(passed) + " of " + std::to_string(runs.size()) + " (" + rate +
        "); failures: " + FailureText(all.failures) + ".\n\n";
-  s += "Settling: the last time a banded error was outside its bound (never: still outside at the end). "
+  s += "Settling: as in each run's summary.json, the last time a link's error was outside its settling band "
+       "(the latest link's); not settled: some link was still outside at the end (counted as later than any). "
        "Final errors: the largest |final true error| over the links, of distances (l, l13, l23) and of bearings "
        "(psi). Medians over the group's runs.\n\n";
 
@@ -308,6 +383,7 @@ SweepResultsReport WriteSweepResults(const std::string& dir) {
   const auto records = internal::ReadRunRecords(dir, meta["fingerprint"].get<std::string>());
   const std::vector<Json> runs = Sorted(records);
   internal::WriteFileAtomic((fs::path(dir) / "results.csv").string(), ResultsCsv(meta, runs));
+  internal::WriteFileAtomic((fs::path(dir) / "results.schema.json").string(), ResultsSchema(meta, runs));
   internal::WriteFileAtomic((fs::path(dir) / "summary.md").string(), SummaryMarkdown(meta, runs));
   return Report(meta, records);
 }

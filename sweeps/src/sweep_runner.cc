@@ -19,6 +19,10 @@
 
 #include "formation/sweeps/criteria.h"
 #include "formation/sweeps/sweep_results.h"
+#include "formation/core/format.h"
+#include "formation/worlds/build_info.h"
+#include "formation/worlds/effective_world.h"
+#include "formation/worlds/run_folder.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/simulation.h"
 #include "formation/worlds/world_file.h"
@@ -68,33 +72,6 @@ void FinalErrors(const Json& links, double& distance, double& bearing) {
   if (distance < 0.0) distance = nan;
   if (bearing < 0.0) bearing = nan;
 }
-
-void SetBlockStyle(YAML::Node node) {
-  if (node.IsMap() || node.IsSequence()) {
-    bool leaves = node.IsSequence();
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      YAML::Node child = node.IsMap() ? it->second : *it;
-      if (!child.IsScalar()) leaves = false;
-      SetBlockStyle(child);
-    }
-    // Short lists of numbers (poses, gains) read best inline.
-    node.SetStyle(leaves && node.size() <= 4 ? YAML::EmitterStyle::Flow : YAML::EmitterStyle::Block);
-  }
-}
-
-// The run's world as a world file: `formation run` on it repeats the run.
-std::string WorldFileText(const SweepSpec& sweep, const SweepPoint& point, std::uint64_t seed) {
-  YAML::Node root = YAML::Load(point.canonical);
-  root["seed"] = std::to_string(seed);
-  SetBlockStyle(root);
-  YAML::Emitter out;
-  out << root;
-  return "# " + sweep.name + ": a run of the sweep " + sweep.source + " on " + sweep.base + "\n" + out.c_str() + "\n";
-}
-
-struct FileCloser {
-  void operator()(std::FILE* f) const { std::fclose(f); }
-};
 
 // Shows done/total, failures and the time left on stderr: a bar redrawn in
 // place on a terminal, a line per tenth of the work (or per half minute)
@@ -193,13 +170,14 @@ Json SweepMetadata(const SweepSpec& sweep) {
   meta["description"] = sweep.description;
   meta["sweep_file"] = absolute(sweep.source);
   meta["base"] = absolute(sweep.base);
-  meta["seed"] = sweep.seed;
+  meta["seed"] = std::to_string(sweep.seed);  // a string: JSON readers that use doubles would lose bits
   meta["sampling"] = sweep.sampling;
   meta["points"] = sweep.points.size();
   meta["repetitions"] = sweep.repetitions;
   meta["runs"] = sweep.num_runs();
   meta["axes"] = axes;
   meta["criteria"] = criteria;
+  meta["build"] = Json::parse(BuildJson().dump());
   return meta;
 }
 
@@ -215,51 +193,62 @@ Json RunOne(const SweepSpec& sweep, std::size_t id, const RunOneOptions& options
   CriteriaObserver criteria(sim, sweep.criteria);
   std::vector<TickObserver*> observers = {&metrics, &criteria};
 
-  std::unique_ptr<std::FILE, FileCloser> log_file;
+  // With logs: the run's folder, written as one unit (nothing of it when stopped).
+  std::unique_ptr<RunFolderWriter> folder;
   std::unique_ptr<CsvLogger> logger;
-  std::string log_tmp;
   if (!options.logs_dir.empty()) {
-    fs::create_directories(options.logs_dir);
-    log_tmp = (fs::path(options.logs_dir) / "log.csv").string() + ".tmp." + std::to_string(::getpid());
-    log_file.reset(std::fopen(log_tmp.c_str(), "wb"));
-    if (!log_file) throw std::runtime_error(log_tmp + ": cannot open for writing");
-    logger = std::make_unique<CsvLogger>(sim, log_file.get());
+    folder = std::make_unique<RunFolderWriter>(options.logs_dir);
+    logger = std::make_unique<CsvLogger>(sim, folder->Open("log.csv"), folder->FinalPath("log.csv"));
     observers.push_back(logger.get());
   }
 
   const long long steps = sim.steps_total();
   for (long long k = 0; k < steps; ++k) {
-    if ((k & 1023) == 0 && options.stop && options.stop->load(std::memory_order_relaxed)) {
-      if (log_file) {
-        log_file.reset();
-        std::error_code ignored;
-        fs::remove(log_tmp, ignored);
-      }
-      return nullptr;
-    }
+    if ((k & 1023) == 0 && options.stop && options.stop->load(std::memory_order_relaxed)) return nullptr;
     sim.Tick(observers);
-    if (criteria.diverged()) break;  // nothing more to learn
+    if (criteria.diverged() || sim.outcome().stopped()) break;  // nothing more to learn
   }
-  if (!criteria.diverged()) sim.Tick(observers, /*last=*/true);
+  if (!criteria.diverged() && !sim.outcome().stopped()) sim.Tick(observers, /*last=*/true);
 
   const nlohmann::json summary = metrics.Summary(sim);
-  const RunVerdict verdict = criteria.Verdict();
+  RunVerdict verdict = criteria.Verdict();
+  const std::string status = summary["status"].get<std::string>();
+  // The run itself stopped (a non-finite state, the world's max_error, a robot
+  // tipped over) or never sensed: a failure, unless the criteria found one first.
+  if (verdict.failure != "diverged" && (status == "diverged" || status == "tipped_over")) {
+    verdict.pass = false;
+    verdict.failure = status;
+    verdict.detail = summary["detail"].get<std::string>() + " at t = " + FormatNumber(sim.outcome().t) + " s";
+    verdict.failure_time = sim.outcome().t;
+  } else if (verdict.pass && status == "never_sensed") {
+    verdict.pass = false;
+    verdict.failure = status;
+    verdict.detail = summary["detail"].get<std::string>();
+  }
   Json record;
   record["sweep"] = sweep.fingerprint;
   record["id"] = id;
   record["point"] = key.point;
   record["repetition"] = key.repetition;
-  record["seed"] = key.seed;
+  record["seed"] = std::to_string(key.seed);  // a string: JSON readers that use doubles would lose bits
   Json values = Json::object();
   for (std::size_t a = 0; a < sweep.axes.size(); ++a) values[sweep.axes[a].name] = point.labels[a];
   record["values"] = values;
   record["controllers"] = LawOf(world);
+  record["status"] = status;
   record["pass"] = verdict.pass;
   record["failure"] = verdict.failure;
   record["detail"] = verdict.detail;
   record["failure_time"] = Number(verdict.failure_time);
-  record["band_settling_time"] = Number(verdict.band_settling_time);  // null: never settled
+  // null: still outside a band at the end (or no band in the criteria)
+  record["band_settling_time"] = Number(verdict.band_settling_time);
   const Json links = Json::parse(summary["links"].dump());
+  // The links' settling, as in summary.json: the latest link's, null when one has not settled.
+  Json settling = 0.0;
+  for (const auto& link : links)
+    if (!link["settling_time"].is_number()) settling = nullptr;
+    else if (settling.is_number()) settling = std::max(settling.get<double>(), link["settling_time"].get<double>());
+  record["settling_time"] = links.empty() ? Json(nullptr) : settling;
   double distance = 0.0, bearing = 0.0;
   FinalErrors(links, distance, bearing);
   record["final_distance_error"] = Number(distance);
@@ -273,16 +262,19 @@ Json RunOne(const SweepSpec& sweep, std::size_t id, const RunOneOptions& options
   if (summary.contains("engine_channels"))  // a physics engine's wheel slip, applied forces, ...
     record["engine_channels"] = Json::parse(summary["engine_channels"].dump());
 
-  if (logger) {
+  if (folder) {
     logger->Flush();
-    if (std::fflush(log_file.get()) != 0) throw std::runtime_error(log_tmp + ": write failed");
-    log_file.reset();
+    folder->Close("log.csv");
+    folder->Write("log.schema.json", TableSchemaJson(LogColumns(sim)));
     nlohmann::json run_summary = summary;
     run_summary["sweep_run"] = nlohmann::json::parse(record.dump());
-    internal::WriteFileAtomic((fs::path(options.logs_dir) / "summary.json").string(), run_summary.dump(2) + "\n");
-    internal::WriteFileAtomic((fs::path(options.logs_dir) / "world.yaml").string(),
-                              WorldFileText(sweep, point, key.seed));
-    fs::rename(log_tmp, fs::path(options.logs_dir) / "log.csv");
+    folder->Write("summary.json", run_summary.dump(2) + "\n");
+    folder->Write("world.yaml", EffectiveWorldText(world, "A run of the sweep " + sweep.source + " on " + sweep.base +
+                                                               " (run " + std::to_string(id) + ", point " +
+                                                               std::to_string(key.point) + ", repetition " +
+                                                               std::to_string(key.repetition) + ").\n" +
+                                                               "`formation run` on this file repeats the run."));
+    folder->Commit();
   }
   record["wall_seconds"] = std::chrono::duration<double>(Clock::now() - start).count();
   return record;
@@ -300,6 +292,7 @@ SweepRunReport RunSweep(const SweepSpec& sweep, const SweepRunOptions& options) 
 
   // The folder's sweep: this one, or refuse.
   const Json meta = SweepMetadata(sweep);
+  std::vector<std::string> warnings;
   if (fs::exists(dir / "sweep.json")) {
     const Json existing = internal::ReadSweepMetadata(options.out_dir);
     if (existing["fingerprint"] != sweep.fingerprint)
@@ -307,11 +300,25 @@ SweepRunReport RunSweep(const SweepSpec& sweep, const SweepRunOptions& options) 
                        existing.value("name", std::string("?")) + ", fingerprint " +
                        existing["fingerprint"].get<std::string>() + "; this sweep: " + sweep.fingerprint +
                        "); choose another --out");
+    // A resume by another build: said on stderr by the caller, and kept in sweep.json.
+    if (!SameBuild(nlohmann::json::parse(existing.value("build", Json()).dump()))) {
+      Json updated = existing;
+      Json& resumed = updated["resumed_by"];
+      if (!resumed.is_array()) resumed = Json::array();
+      const Json build = Json::parse(BuildJson().dump());
+      if (std::find(resumed.begin(), resumed.end(), build) == resumed.end()) resumed.push_back(build);
+      internal::WriteFileAtomic((dir / "sweep.json").string(), updated.dump(2) + "\n");
+      warnings.push_back(options.out_dir + " was started by " +
+                         (existing.contains("build") ? BuildText(BuildFromJson(nlohmann::json::parse(existing["build"].dump())))
+                                                     : std::string("a build that recorded no version")) +
+                         "; it is resumed by " + BuildText() + ": its runs come from more than one build");
+    }
   } else {
     internal::WriteFileAtomic((dir / "sweep.json").string(), meta.dump(2) + "\n");
   }
 
   SweepRunReport report;
+  report.warnings = warnings;
   report.total = sweep.num_runs();
   const auto shards = static_cast<std::size_t>(options.shards), shard = static_cast<std::size_t>(options.shard);
   // Temporary files a killed run of this shard left behind.

@@ -3,13 +3,25 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <signal.h>
+#include <sys/mount.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <memory>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <set>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace {
 
@@ -20,8 +32,10 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
-Result RunCli(const std::string& args) {
-  const std::string command = std::string(FORMATION_CLI) + " " + args + " 2>&1";
+// Runs `formation ARGS` in the working directory `cwd` (empty: this one).
+Result RunCliIn(const std::string& cwd, const std::string& args) {
+  const std::string command =
+      (cwd.empty() ? std::string() : "cd '" + cwd + "' && ") + std::string(FORMATION_CLI) + " " + args + " 2>&1";
   Result r;
   std::FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
@@ -31,6 +45,8 @@ Result RunCli(const std::string& args) {
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+Result RunCli(const std::string& args) { return RunCliIn("", args); }
 
 std::string Slurp(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -63,12 +79,16 @@ TEST_F(FormationCli, HelpListsCommandsAndOptions) {
 }
 
 TEST_F(FormationCli, RunWritesLogAndSummary) {
-  const Result r = RunCli("run " + World("default.yaml") + " --out " + (dir_ / "out").string() + " --duration 3");
+  const Result r = RunCli("run " + World("default_kinematic.yaml") + " --out " + (dir_ / "out").string() + " --duration 3");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(fs::exists(dir_ / "out" / "log.csv"));
-  EXPECT_FALSE(fs::exists(dir_ / "out" / "log.csv.tmp"));
-  EXPECT_FALSE(fs::exists(dir_ / "out" / "summary.json.tmp"));
-  EXPECT_EQ(Slurp(dir_ / "out" / "world.yaml"), Slurp(World("default.yaml")));
+  // The run folder holds its files and nothing else; nothing temporary is left beside it.
+  std::set<std::string> files, beside;
+  for (const auto& e : fs::directory_iterator(dir_ / "out")) files.insert(e.path().filename().string());
+  EXPECT_EQ(files, (std::set<std::string>{"log.csv", "log.schema.json", "summary.json", "world.yaml"}));
+  for (const auto& e : fs::directory_iterator(dir_)) beside.insert(e.path().filename().string());
+  EXPECT_EQ(beside, (std::set<std::string>{"out", ".out.lock"}));
+  // world.yaml is the world as it ran: with --duration 3.
+  EXPECT_NE(Slurp(dir_ / "out" / "world.yaml").find("\nduration: 3\n"), std::string::npos);
   const nlohmann::json summary = nlohmann::json::parse(Slurp(dir_ / "out" / "summary.json"));
   EXPECT_DOUBLE_EQ(summary["duration"].get<double>(), 3.0);
   ASSERT_EQ(summary["links"].size(), 2u);
@@ -84,7 +104,7 @@ TEST_F(FormationCli, RunWritesLogAndSummary) {
 }
 
 TEST_F(FormationCli, SameSeedSameBytesOtherSeedOtherBytes) {
-  const std::string base = "run " + World("default.yaml") + " --quiet --duration 4 --out ";
+  const std::string base = "run " + World("default_kinematic.yaml") + " --quiet --duration 4 --out ";
   ASSERT_EQ(RunCli(base + (dir_ / "a").string()).exit_code, 0);
   ASSERT_EQ(RunCli(base + (dir_ / "b").string()).exit_code, 0);
   ASSERT_EQ(RunCli(base + (dir_ / "c").string() + " --seed 99").exit_code, 0);
@@ -95,7 +115,7 @@ TEST_F(FormationCli, SameSeedSameBytesOtherSeedOtherBytes) {
 
 TEST_F(FormationCli, BadWorldFailsWithOneLineAndKeepsEarlierOutputs) {
   const fs::path out = dir_ / "out";
-  ASSERT_EQ(RunCli("run " + World("default.yaml") + " --quiet --duration 1 --out " + out.string()).exit_code, 0);
+  ASSERT_EQ(RunCli("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --out " + out.string()).exit_code, 0);
   const std::string log_before = Slurp(out / "log.csv");
   const std::string summary_before = Slurp(out / "summary.json");
 
@@ -115,8 +135,8 @@ TEST_F(FormationCli, MissingWorldAndBadOptionsAreErrors) {
   EXPECT_NE(missing.exit_code, 0);
   EXPECT_NE(missing.output.find("nope.yaml"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir_ / "o" / "log.csv"));
-  EXPECT_NE(RunCli("run " + World("default.yaml") + " --out " + (dir_ / "o").string() + " --duration -1").exit_code, 0);
-  EXPECT_NE(RunCli("run " + World("default.yaml")).exit_code, 0);  // --out is required
+  EXPECT_NE(RunCli("run " + World("default_kinematic.yaml") + " --out " + (dir_ / "o").string() + " --duration -1").exit_code, 0);
+  EXPECT_NE(RunCli("run " + World("default_kinematic.yaml")).exit_code, 0);  // --out is required
   EXPECT_NE(RunCli("fly").exit_code, 0);
 }
 
@@ -153,7 +173,7 @@ namespace {
 
 TEST_F(FormationCli, RunWithRenderLeavesPicturesVideoAndPlots) {
   const fs::path out = dir_ / "out";
-  const Result r = RunCli("run " + World("default.yaml") + " --quiet --duration 1 --render --out " + out.string());
+  const Result r = RunCli("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --render --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* file : {"snapshot_final.png", "snapshot_chase_final.png", "video.mp4", "plots/formation_errors.png"})
     EXPECT_GT(fs::exists(out / file) ? fs::file_size(out / file) : 0u, 1000u) << file;
@@ -165,7 +185,7 @@ namespace {
 
 TEST_F(FormationCli, TheWorldFilesRenderSettingsApplyUnderTheFlags) {
   const fs::path world = dir_ / "world.yaml";
-  std::ofstream(world) << Slurp(World("default.yaml"))
+  std::ofstream(world) << Slurp(World("default_kinematic.yaml"))
                        << "render: {width: 320, height: 240, video: false, plots: false, snapshots: [1]}\n";
   const fs::path out = dir_ / "out";
   ASSERT_EQ(RunCli("run " + world.string() + " --quiet --duration 2 --render --out " + out.string()).exit_code, 0);
@@ -187,10 +207,509 @@ TEST_F(FormationCli, TheWorldFilesRenderSettingsApplyUnderTheFlags) {
   ASSERT_EQ(RunCli("render " + out.string() + " --quiet --width 400 --no-video --no-plots").exit_code, 0);
   EXPECT_EQ(size_of(out / "snapshot_final.png"), (std::pair{400u, 240u}));
   // A bad value is rejected where it is written.
-  std::ofstream(world) << Slurp(World("default.yaml")) << "render: {camera: drone}\n";
+  std::ofstream(world) << Slurp(World("default_kinematic.yaml")) << "render: {camera: drone}\n";
   const Result bad = RunCli("check " + world.string());
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("render.camera"), std::string::npos) << bad.output;
+}
+
+}  // namespace
+
+// What a user can trust: settling, divergence, sensing, the effective world,
+// provenance, exit codes, seeds and names.
+namespace {
+
+// A CSV's rows, each split at commas (the log never quotes), empty cells kept.
+std::vector<std::vector<std::string>> CsvRows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::stringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    for (std::size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1)
+      cells.push_back(line.substr(start, comma - start));
+    cells.push_back(line.substr(start));
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+std::size_t Column(const std::vector<std::string>& header, const std::string& name) {
+  return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+}
+
+// The paper's second-order law as printed, 390 units behind a leader at 20
+// units/s, desired (400, pi), d = 20, 1 ms step: it diverges to infinity.
+constexpr const char* kDiverging = R"(engine: kinematic
+time_step: 0.001
+duration: 60
+robots:
+  - name: leader
+    pose: [0, 0, 0]
+    trajectory: {type: constant, v: 20}
+  - name: f
+    place: {relative_to: leader, l: 390, psi: pi}
+    d: 20
+    sensor: {}
+formation:
+  - follower: f
+    leader: leader
+    desired: {l: 400, psi: pi}
+    controller: {type: second_order, variant: published}
+)";
+
+// Two robots, the follower's sensor configured by `sensor`.
+std::string TwoRobots(const std::string& sensor, double duration = 2.0) {
+  return "duration: " + std::to_string(duration) +
+         "\nrobots:\n  - name: r1\n    pose: [0, 0, 0]\n    trajectory: {type: constant, v: 0.1}\n"
+         "  - name: r2\n    pose: [-0.5, 0, 0]\n    d: 0.05\n    sensor: " +
+         sensor +
+         "\nformation:\n  - follower: r2\n    leader: r1\n    desired: {l: 0.5, psi: pi}\n"
+         "    controller: {type: first_order}\n";
+}
+
+TEST_F(FormationCli, DefaultRunIsOnBulletAndItsLinksSettleAboveTheSensorsNoise) {
+  const fs::path out = dir_ / "out";
+  const Result r = RunCli("run " + World("default.yaml") + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(out / "summary.json"));
+  EXPECT_EQ(summary["engine"], "bullet");
+  EXPECT_EQ(summary["status"], "ok");
+  EXPECT_NE(r.output.find("r2 (l-psi, first_order/lyapunov): settled at "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("r3 (l-l, first_order/lyapunov): settled at "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("not settled"), std::string::npos) << r.output;
+  for (const auto& link : summary["links"]) {
+    ASSERT_TRUE(link["settling_time"].is_number()) << link.dump();
+    EXPECT_LT(link["settling_time"].get<double>(), 40.0);
+    // The default tolerance is the sensor's resolution: 3 x 5 mm of range
+    // noise; 3 x |(5, 10) mrad| of bearing and heading noise for psi.
+    for (const auto& [q, e] : link["errors"].items())
+      EXPECT_NEAR(e["tolerance"].get<double>(), q == "psi" ? 3 * std::hypot(0.005, 0.01) : 0.015, 1e-12) << q;
+  }
+}
+
+TEST_F(FormationCli, ALinkThatHasNotSettledIsNullAndSaysSo) {
+  const fs::path out = dir_ / "out";
+  const Result r = RunCli("run " + World("default_kinematic.yaml") + " --duration 1 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(out / "summary.json"));
+  const auto& link = summary["links"][0];
+  EXPECT_TRUE(link["settling_time"].is_null()) << link.dump();
+  EXPECT_FALSE(link["settled"].get<bool>());
+  bool outside = false;
+  for (const auto& [q, e] : link["errors"].items())
+    if (e["settling_time"].is_null()) {
+      outside = true;
+      EXPECT_GT(std::abs(e["final"].get<double>()), e["band"].get<double>()) << q;
+    }
+  EXPECT_TRUE(outside);
+  EXPECT_NE(r.output.find("r2 (l-psi, first_order/lyapunov): not settled (error "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" at the end, outside the "), std::string::npos) << r.output;
+}
+
+TEST_F(FormationCli, ADivergingRunStopsWithItsStatusAndExitCode) {
+  const fs::path world = dir_ / "diverging.yaml", out = dir_ / "out";
+  std::ofstream(world) << kDiverging;
+  const Result r = RunCli("run " + world.string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find(world.string() + ": diverged at t = "), std::string::npos) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(out / "summary.json"));
+  EXPECT_EQ(summary["status"], "diverged");
+  EXPECT_LT(summary["stopped_at"].get<double>(), 60.0);
+  EXPECT_NE(summary["detail"].get<std::string>().find("f: "), std::string::npos);
+  EXPECT_TRUE(summary["links"][0]["settling_time"].is_null());
+  // The last row is the tick that stopped the run; no row holds a
+  // non-finite number without a status beside it that says so.
+  const auto rows = CsvRows(Slurp(out / "log.csv"));
+  const std::size_t status = Column(rows[0], "f.status");
+  ASSERT_LT(status, rows[0].size());
+  EXPECT_DOUBLE_EQ(std::stod(rows.back()[0]), summary["stopped_at"].get<double>());
+  EXPECT_EQ(rows.back()[status], "non_finite");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    bool non_finite = false;
+    for (const std::string& cell : rows[i]) non_finite |= cell == "nan" || cell == "inf" || cell == "-inf";
+    if (non_finite) {
+      EXPECT_EQ(rows[i][status], "non_finite") << "row " << i;
+    }
+  }
+  // Quiet, the line goes to stderr, and the exit code stays.
+  const Result quiet = RunCli("run " + world.string() + " --quiet --out " + (dir_ / "q").string());
+  EXPECT_EQ(quiet.exit_code, 3);
+  EXPECT_NE(quiet.output.find("diverged at t = "), std::string::npos) << quiet.output;
+}
+
+TEST_F(FormationCli, ASensorThatNeverDeliversEndsAsNeverSensed) {
+  // Latency longer than the run, every sample lost, the leader out of range throughout.
+  for (const char* sensor : {"{latency: 5}", "{dropout: 1}", "{range_max: 0.2}"}) {
+    SCOPED_TRACE(sensor);
+    const fs::path world = dir_ / "blind.yaml", out = dir_ / "out";
+    std::ofstream(world) << TwoRobots(sensor);
+    const Result check = RunCli("check " + world.string());
+    EXPECT_EQ(check.exit_code, 0) << check.output;
+    EXPECT_NE(check.output.find("formation: warning: " + world.string() + ":"), std::string::npos) << check.output;
+    EXPECT_NE(check.output.find("never_sensed"), std::string::npos) << check.output;
+    const Result r = RunCli("run " + world.string() + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 4) << r.output;
+    const nlohmann::json summary = nlohmann::json::parse(Slurp(out / "summary.json"));
+    EXPECT_EQ(summary["status"], "never_sensed");
+    EXPECT_FALSE(summary["links"][0]["sensed"].get<bool>());
+    // Every row says there was no sample, and no measured value is made up.
+    const auto rows = CsvRows(Slurp(out / "log.csv"));
+    ASSERT_EQ(rows.size(), 202u);  // header + 0, 0.01, ..., 2
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      EXPECT_EQ(rows[i][Column(rows[0], "r2.status")], "hold_no_sample") << i;
+      for (const char* measured : {"r2.l", "r2.psi", "r2.l_err", "r2.psi_err", "r2.l_rate", "r2.psi_rate"})
+        EXPECT_EQ(rows[i][Column(rows[0], measured)], "") << measured << " row " << i;
+      EXPECT_NE(rows[i][Column(rows[0], "r2.l_err_true")], "");
+    }
+  }
+}
+
+TEST_F(FormationCli, TheRunsWorldFileRepeatsTheRunFromAnotherFolder) {
+  // From the source folder with a relative path, with overrides.
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  const Result first = RunCliIn(FORMATION_SOURCE_DIR, "run worlds/default_kinematic.yaml --quiet --seed 3 --duration 5 "
+                                                      "--out " + a.string());
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const std::string world = Slurp(a / "world.yaml");
+  EXPECT_NE(world.find("\nseed: 3\n"), std::string::npos) << world;
+  EXPECT_NE(world.find("\nduration: 5\n"), std::string::npos) << world;
+  const Result again = RunCliIn(dir_.string(), "run a/world.yaml --quiet --out " + b.string());
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(Slurp(a / "log.csv"), Slurp(b / "log.csv"));
+}
+
+TEST_F(FormationCli, ABulletWorldWithRelativePathsRepeatsFromAnotherFolder) {
+  // A URDF beside the world, its meshes' package found through a relative package_path.
+  const fs::path w = dir_ / "w";
+  fs::create_directories(w / "robots");
+  fs::copy_file(fs::path(FORMATION_SOURCE_DIR) / "robots/turtlebot3/urdf/turtlebot3_burger.urdf",
+                w / "robots" / "burger.urdf");
+  fs::create_directory_symlink(fs::path(FORMATION_SOURCE_DIR) / "robots/turtlebot3", w / "tb3");
+  std::ofstream(w / "world.yaml") << "engine: bullet\ncontrol_rate: 100\nduration: 2\nlog_rate: 50\n"
+                                     "package_path: [turtlebot3_description=tb3]\n"
+                                     "robots:\n"
+                                     "  - {name: r1, urdf: robots/burger.urdf, drive: {wheel_effort: 1.4}, pose: [0, 0, 0],\n"
+                                     "     trajectory: {type: constant, v: 0.1}}\n"
+                                     "  - {name: r2, urdf: robots/burger.urdf, drive: {wheel_effort: 1.4}, pose: [-0.6, 0.1, 0],\n"
+                                     "     d: 0.05, sensor: {rate: 30, noise: {range: 0.005}}}\n"
+                                     "formation:\n"
+                                     "  - {follower: r2, leader: r1, desired: {l: 0.5, psi: pi}, controller: {type: first_order}}\n";
+  const Result first = RunCliIn(w.string(), "run world.yaml --quiet --out " + (dir_ / "a").string());
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const std::string effective = Slurp(dir_ / "a" / "world.yaml");
+  EXPECT_NE(effective.find("urdf: " + (w / "robots" / "burger.urdf").string()), std::string::npos) << effective;
+  EXPECT_NE(effective.find("turtlebot3_description=" + (w / "tb3").string()), std::string::npos) << effective;
+  const Result again = RunCliIn("/", "run " + (dir_ / "a" / "world.yaml").string() + " --quiet --out " +
+                                         (dir_ / "b").string());
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(Slurp(dir_ / "a" / "log.csv"), Slurp(dir_ / "b" / "log.csv"));
+}
+
+TEST_F(FormationCli, VersionAndSummaryNameTheBuild) {
+  const Result v = RunCli("--version");
+  ASSERT_EQ(v.exit_code, 0) << v.output;
+  EXPECT_EQ(v.output.rfind("formation 0.1.0 (commit ", 0), 0u) << v.output;
+  ASSERT_EQ(RunCli("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --out " + (dir_ / "o").string())
+                .exit_code,
+            0);
+  const nlohmann::json build = nlohmann::json::parse(Slurp(dir_ / "o" / "summary.json"))["build"];
+  EXPECT_EQ(build["version"], "0.1.0");
+  EXPECT_FALSE(build["build_type"].get<std::string>().empty());
+  EXPECT_TRUE(build["dirty"].is_boolean());
+  EXPECT_NE(v.output.find(build["commit"].get<std::string>()), std::string::npos);
+  // The commit is the source tree's, where it is a git checkout.
+  std::string head;
+  if (std::FILE* git = popen(("git -C '" + std::string(FORMATION_SOURCE_DIR) + "' rev-parse HEAD 2>/dev/null").c_str(), "r")) {
+    char buffer[128];
+    while (std::fgets(buffer, sizeof buffer, git)) head += buffer;
+    pclose(git);
+  }
+  if (!head.empty() && head.back() == '\n') head.pop_back();
+  if (head.size() == 40) {
+    EXPECT_EQ(build["commit"], head);
+  }
+}
+
+TEST_F(FormationCli, EveryCommandFollowsOneExitCodeTable) {
+  const fs::path bad = dir_ / "bad.yaml", diverging = dir_ / "diverging.yaml", blind = dir_ / "blind.yaml";
+  std::ofstream(bad) << "duration: 1\nrobots: 3\n";
+  std::ofstream(diverging) << kDiverging;
+  std::ofstream(blind) << TwoRobots("{latency: 5}");
+  const std::string out = " --quiet --out " + (dir_ / "o").string();
+  const std::string ok = World("default_kinematic.yaml");
+  struct Case {
+    std::string args;
+    int code;
+    std::string said;
+  };
+  const std::vector<Case> cases = {
+      {"run " + ok + " --duration 1" + out, 0, ""},
+      {"check " + ok, 0, "ok"},
+      {"", 2, "formation: error: "},
+      {"fly", 2, "formation: error: unknown command 'fly' (commands: run, render, check, reproduce, sweep)"},
+      {"run " + ok, 2, "formation: error: --out is required"},
+      {"run" + out, 2, "formation: error: world is required"},
+      {"run " + ok + " --bogus" + out, 2, "formation: error: "},
+      {"run " + ok + " --seed -1" + out, 2, "--seed -1: expected a whole number from 0 to 18446744073709551615"},
+      {"run " + ok + " --seed 18446744073709551616" + out, 2, "--seed 18446744073709551616: expected a whole number"},
+      {"run " + ok + " --seed 1e3" + out, 2, "--seed 1e3: expected a whole number"},
+      {"run " + ok + " --duration -1" + out, 2, "--duration -1: expected a finite value > 0"},
+      {"run " + ok + " --duration abc" + out, 2, "formation: error: "},
+      {"render " + (dir_ / "o").string() + " --width 5", 2, "formation: error: "},
+      {"sweep x.yaml --jobs -1 --out o", 2, "formation: error: "},
+      {"sweep --out o", 2, "formation: error: name a sweep file"},
+      {"run " + bad.string() + out, 1, "formation: error: " + bad.string() + ":2: robots: expected a list"},
+      {"run " + (dir_ / "nope.yaml").string() + out, 1, "nope.yaml: cannot open the world file"},
+      {"check " + bad.string(), 1, "formation: error: " + bad.string() + ":2:"},
+      {"render " + (dir_ / "empty").string(), 1, "formation: error: "},
+      {"run " + diverging.string() + out, 3, "diverged at t = "},
+      {"run " + blind.string() + out, 4, "never sensed: no usable sample of the leaders ever reached the law of r2"},
+  };
+  for (const Case& c : cases) {
+    const Result r = RunCli(c.args);
+    EXPECT_EQ(r.exit_code, c.code) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.said), std::string::npos) << c.args << "\n" << r.output;
+    if (c.code == 1 || c.code == 2) {
+      EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    }
+  }
+}
+
+TEST_F(FormationCli, SeedsSurviveEveryJsonReader) {
+  // 2^64 - 1 is not a double: as a JSON number, jq or JavaScript would read 18446744073709551616.
+  const Result r = RunCli("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --seed 18446744073709551615 "
+                          "--out " + (dir_ / "o").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(dir_ / "o" / "summary.json"));
+  ASSERT_TRUE(summary["seed"].is_string());
+  EXPECT_EQ(summary["seed"], "18446744073709551615");
+  EXPECT_NE(Slurp(dir_ / "o" / "world.yaml").find("\nseed: 18446744073709551615\n"), std::string::npos);
+}
+
+TEST_F(FormationCli, RobotNamesAreCheckedWhereTheyAreWritten) {
+  const fs::path world = dir_ / "names.yaml";
+  std::ofstream(world) << "duration: 1\nrobots:\n  - name: r1\n    pose: [0, 0, 0]\n  - name: r,1\n    pose: [1, 0, 0]\n";
+  const Result r = RunCli("check " + world.string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(world.string() + ":5: robot name 'r,1' is not a valid name: use 1 to 64 letters, digits, "
+                                           "'_' or '-'"),
+            std::string::npos)
+      << r.output;
+  for (const char* name : {"r.1", "r 1", "\"\\u00e9\""}) {
+    std::ofstream(world) << "duration: 1\nrobots:\n  - name: " << name << "\n    pose: [0, 0, 0]\n";
+    EXPECT_EQ(RunCli("check " + world.string()).exit_code, 1) << name;
+  }
+  std::ofstream(world) << "duration: 1\nrobots:\n  - name: Robot_2-b\n    pose: [0, 0, 0]\n";
+  EXPECT_EQ(RunCli("check " + world.string()).exit_code, 0);
+}
+
+}  // namespace
+
+// A run's folder under faults: a killed run, two runs at once, a full disk,
+// a read-only folder, an output path that is a file or another folder. Each
+// leaves the complete previous result or the complete new one.
+namespace {
+
+using Files = std::map<std::string, std::string>;
+
+// Every file of a folder, by name (none: the folder is absent).
+Files Snapshot(const fs::path& dir) {
+  Files files;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return files;
+  for (const auto& e : fs::directory_iterator(dir)) files[e.path().filename().string()] = Slurp(e.path());
+  return files;
+}
+
+// What is beside a folder that a writer left behind (temporary or set-aside folders).
+std::vector<std::string> Leftovers(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir.parent_path())) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("." + dir.filename().string() + ".tmp-", 0) == 0 || n.rfind("." + dir.filename().string() + ".old-", 0) == 0)
+      names.push_back(n);
+  }
+  return names;
+}
+
+// Starts `formation ARGS...` with its output into `log`.
+pid_t Start(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::FILE* out = std::freopen(log.c_str(), "w", stdout);
+    if (out) dup2(fileno(out), 2);
+    std::vector<char*> argv = {const_cast<char*>(FORMATION_CLI)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(FORMATION_CLI, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+// A tmpfs mounted for one test, unmounted at its end.
+class Mount {
+ public:
+  Mount(const fs::path& at, const std::string& options) : at_(at) {
+    fs::create_directories(at);
+    ok_ = ::mount("tmpfs", at.c_str(), "tmpfs", 0, options.c_str()) == 0;
+    if (!ok_) error_ = std::strerror(errno);
+  }
+  ~Mount() {
+    if (ok_) ::umount2(at_.c_str(), MNT_DETACH);
+  }
+  bool ok() const { return ok_; }
+  const std::string& error() const { return error_; }
+  bool Remount(const std::string& options) {
+    return ::mount("tmpfs", at_.c_str(), "tmpfs", MS_REMOUNT, options.c_str()) == 0;
+  }
+
+ private:
+  fs::path at_;
+  bool ok_ = false;
+  std::string error_;
+};
+
+class RunFolderFaults : public FormationCli {
+ protected:
+  void SetUp() override {
+    FormationCli::SetUp();
+    // The default twin at a 0.1 ms step: about a second of work, long enough to be caught mid-way.
+    std::string text = Slurp(World("default_kinematic.yaml"));
+    text.replace(text.find("time_step: 0.001"), 16, "time_step: 0.0001");
+    slow_ = (dir_ / "slow.yaml").string();
+    std::ofstream(slow_) << text;
+  }
+  std::vector<std::string> Args(const std::string& seed, const fs::path& out) const {
+    return {"run", slow_, "--quiet", "--seed", seed, "--out", out.string()};
+  }
+  // The complete result of a seed, written elsewhere.
+  Files Reference(const std::string& seed) {
+    const fs::path out = dir_ / ("reference_" + seed);
+    EXPECT_EQ(Wait(Start(Args(seed, out), dir_ / "reference.log")), 0) << Slurp(dir_ / "reference.log");
+    return Snapshot(out);
+  }
+  std::string slow_;
+};
+
+TEST_F(RunFolderFaults, AKilledRunLeavesTheOldResultOrTheNewOneWhole) {
+  const auto start = std::chrono::steady_clock::now();
+  const Files old_result = Reference("1");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const Files new_result = Reference("2");
+  ASSERT_EQ(old_result.size(), 4u);
+  ASSERT_NE(old_result.at("log.csv"), new_result.at("log.csv"));
+  const fs::path out = dir_ / "out";
+  ASSERT_EQ(Wait(Start(Args("1", out), dir_ / "old.log")), 0);
+  int killed = 0;
+  for (double fraction : {0.02, 0.2, 0.4, 0.6, 0.8, 0.9, 0.95, 1.0, 1.05, 1.2}) {
+    const pid_t pid = Start(Args("2", out), dir_ / "killed.log");
+    std::this_thread::sleep_for(std::chrono::duration<double>(fraction * seconds));
+    ::kill(pid, SIGKILL);
+    killed += Wait(pid) == -SIGKILL;
+    const Files now = Snapshot(out);
+    EXPECT_TRUE(now == old_result || now == new_result) << "killed at " << fraction << " of the run: "
+                                                        << now.size() << " files";
+    if (now == new_result) {
+      ASSERT_EQ(Wait(Start(Args("1", out), dir_ / "old.log")), 0);  // the old one back
+    }
+  }
+  EXPECT_GT(killed, 4);
+  // The next run completes and removes what the killed ones left beside the folder.
+  ASSERT_EQ(Wait(Start(Args("2", out), dir_ / "last.log")), 0) << Slurp(dir_ / "last.log");
+  EXPECT_EQ(Snapshot(out), new_result);
+  EXPECT_TRUE(Leftovers(out).empty());
+}
+
+TEST_F(RunFolderFaults, TwoRunsOnOneFolderNeverMix) {
+  const Files results[2] = {Reference("1"), Reference("2")};
+  const fs::path out = dir_ / "out";
+  int refused = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    const pid_t a = Start(Args("1", out), dir_ / "a.log");
+    const pid_t b = Start(Args("2", out), dir_ / "b.log");
+    const int codes[2] = {Wait(a), Wait(b)};
+    const std::string said[2] = {Slurp(dir_ / "a.log"), Slurp(dir_ / "b.log")};
+    bool matched = false;
+    for (int k = 0; k < 2; ++k) {
+      ASSERT_TRUE(codes[k] == 0 || codes[k] == 1) << said[k];
+      if (codes[k] == 1) {
+        ++refused;
+        EXPECT_NE(said[k].find("another formation process is writing this folder"), std::string::npos) << said[k];
+      } else {
+        matched |= Snapshot(out) == results[k];
+      }
+    }
+    EXPECT_TRUE(codes[0] == 0 || codes[1] == 0);
+    EXPECT_TRUE(matched) << "trial " << trial;
+  }
+  EXPECT_GT(refused, 0);  // they did run at the same time
+  EXPECT_TRUE(Leftovers(out).empty());
+}
+
+TEST_F(RunFolderFaults, AFullDiskKeepsTheOldResult) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+  Mount disk(dir_ / "disk", "size=256k");
+  if (!disk.ok()) GTEST_SKIP() << "cannot mount a tmpfs here: " << disk.error();
+  const fs::path out = dir_ / "disk" / "out";
+  const std::string world = World("default_kinematic.yaml");
+  ASSERT_EQ(RunCli("run " + world + " --quiet --duration 1 --out " + out.string()).exit_code, 0);
+  const Files old_result = Snapshot(out);
+  const Result full = RunCli("run " + world + " --quiet --duration 40 --out " + out.string());
+  EXPECT_EQ(full.exit_code, 1) << full.output;
+  EXPECT_NE(full.output.find("No space left on device"), std::string::npos) << full.output;
+  EXPECT_EQ(std::count(full.output.begin(), full.output.end(), '\n'), 1) << full.output;
+  EXPECT_EQ(Snapshot(out), old_result);
+  EXPECT_TRUE(Leftovers(out).empty());
+}
+
+TEST_F(RunFolderFaults, AReadOnlyFolderKeepsTheOldResult) {
+  const fs::path parent = dir_ / "ro", out = parent / "out";
+  const std::string world = World("default_kinematic.yaml");
+  std::unique_ptr<Mount> mounted;
+  if (geteuid() == 0) {  // root ignores permission bits: a read-only file system instead
+    mounted = std::make_unique<Mount>(parent, "size=4m");
+    if (!mounted->ok()) GTEST_SKIP() << "cannot mount a tmpfs here: " << mounted->error();
+  }
+  ASSERT_EQ(RunCli("run " + world + " --quiet --duration 1 --out " + out.string()).exit_code, 0);
+  const Files old_result = Snapshot(out);
+  if (mounted) {
+    ASSERT_TRUE(mounted->Remount("ro"));
+  }
+  else fs::permissions(parent, fs::perms::owner_read | fs::perms::owner_exec);
+  const Result r = RunCli("run " + world + " --quiet --duration 2 --out " + out.string());
+  if (!mounted) fs::permissions(parent, fs::perms::owner_all);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(r.output.find("Read-only file system") != std::string::npos ||
+              r.output.find("Permission denied") != std::string::npos)
+      << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_EQ(Snapshot(out), old_result);
+}
+
+TEST_F(RunFolderFaults, AnOutputPathThatIsAFileOrAnotherFolderIsLeftAlone) {
+  const std::string world = World("default_kinematic.yaml");
+  const fs::path file = dir_ / "notes.txt";
+  std::ofstream(file) << "my notes\n";
+  const Result r = RunCli("run " + world + " --quiet --duration 1 --out " + file.string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(file.string() + ": exists and is not a folder"), std::string::npos) << r.output;
+  EXPECT_EQ(Slurp(file), "my notes\n");
+  // A folder of other files is not replaced by a run.
+  const fs::path folder = dir_ / "mine";
+  fs::create_directories(folder);
+  std::ofstream(folder / "thesis.tex") << "\\chapter{}\n";
+  const Result other = RunCli("run " + world + " --quiet --duration 1 --out " + folder.string());
+  EXPECT_EQ(other.exit_code, 1) << other.output;
+  EXPECT_NE(other.output.find("holds no run"), std::string::npos) << other.output;
+  EXPECT_EQ(Snapshot(folder), (Files{{"thesis.tex", "\\chapter{}\n"}}));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "formation/core/geometry.h"
@@ -146,6 +147,25 @@ TEST(FirstOrderLaw, HoldsTheLastCommandWithoutAFreshUsableSample) {
   const ControlOutput stale_out = law->Update(stale, state);
   EXPECT_EQ(stale_out.status, ControlStatus::kHold);
   EXPECT_EQ(stale_out.command.a, first.command.a);
+
+  // Not fresh, and the newest sample was unusable, or none has arrived
+  // yet (a latency longer than the time so far): hold_no_sample, not hold.
+  ControlInput stale_dropout = dropped;
+  stale_dropout.measurement.fresh = false;
+  EXPECT_EQ(law->Update(stale_dropout, state).status, ControlStatus::kHoldNoSample);
+  ControlInput nothing_yet;
+  nothing_yet.t = 0.03;
+  nothing_yet.measurement.num_targets = 1;  // targets[0].status: none
+  EXPECT_EQ(law->Update(nothing_yet, state).status, ControlStatus::kHoldNoSample);
+}
+
+TEST(FirstOrderLaw, NonFiniteOutputsAreNeverOk) {
+  auto law = MakeFirstOrderLaw(FormationKind::kLPsi, FirstOrderVariant::kLyapunov, FirstOrderGains{},
+                               Eigen::Vector2d{0.5, 2.0}, 0.05);
+  ControllerState state = law->InitialState();
+  const ControlOutput out =
+      law->Update(InputWith(0.0, {LeaderAt(std::numeric_limits<double>::quiet_NaN(), 1.5, 2.0)}), state);
+  EXPECT_EQ(out.status, ControlStatus::kNonFinite);
 }
 
 TEST(FirstOrderLaw, StopsBelowTheMinimumRange) {

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "formation/core/geometry.h"
@@ -113,6 +114,33 @@ TEST(SecondOrderLaw, WaitsForRatesAndRejectsBadGains) {
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("gamma"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace formation
+
+namespace formation {
+namespace {
+
+// A rate estimate that overflowed (a diverging run) makes the command
+// infinite: the status says non_finite, never ok, for both variants; a
+// finite input stays ok. The sensor's q' comes out with the command.
+TEST(SecondOrderLaw, NonFiniteOutputsAreNeverOk) {
+  for (SecondOrderVariant v : {SecondOrderVariant::kPublished, SecondOrderVariant::kMapped}) {
+    auto law = MakeSecondOrderLaw(FormationKind::kLPsi, v, SecondOrderGains{}, {400.0, kPi}, 20.0);
+    ControllerState s = law->InitialState();
+    const ControlOutput fine = law->Update(InputWith(0.0, LeaderAt(390.0, kPi, 0.0, 1.5, -0.25)), s);
+    EXPECT_EQ(fine.status, ControlStatus::kOk);
+    EXPECT_TRUE(fine.q_rate_valid);
+    EXPECT_DOUBLE_EQ(fine.q_rate(0), 1.5);
+    EXPECT_DOUBLE_EQ(fine.q_rate(1), -0.25);
+    for (double bad : {1e308, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+      const ControlOutput out = law->Update(InputWith(0.001, LeaderAt(390.0, kPi, 0.0, bad, 0.0)), s);
+      EXPECT_FALSE(std::isfinite(out.command.a) && std::isfinite(out.command.b)) << bad;
+      EXPECT_EQ(out.status, ControlStatus::kNonFinite) << bad;
+      EXPECT_EQ(ToString(out.status), "non_finite");
+    }
   }
 }
 

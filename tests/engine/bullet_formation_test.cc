@@ -15,7 +15,7 @@
 namespace formation {
 namespace {
 
-// worlds/default.yaml in code: three burgers, r1 on a circle (0.1 m/s,
+// worlds/default_kinematic.yaml in code: three burgers, r1 on a circle (0.1 m/s,
 // radius 3 m), r2 keeps (l, psi) = (0.5 m, 2 pi / 3) to r1, r3 keeps
 // (l13, l23) = (0.5 m, 0.866 m) to r1 and r2; the first-order law with the
 // Lyapunov adaptation and Lambda = diag(1, 1); controllers at 100 Hz on a

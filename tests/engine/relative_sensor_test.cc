@@ -459,7 +459,7 @@ TEST(RelativeSensorTest, ValidateRejectsBadValuesNamingTheField) {
       {"range_max", [](SensorConfig& c) { c.range_max = kNaN; }},
       {"fov", [](SensorConfig& c) { c.fov = 0.0; }},
       {"fov", [](SensorConfig& c) { c.fov = 7.0; }},
-      {"dropout", [](SensorConfig& c) { c.dropout_probability = 1.0; }},
+      {"dropout", [](SensorConfig& c) { c.dropout_probability = 1.5; }},
       {"dropout", [](SensorConfig& c) { c.dropout_probability = -0.1; }},
       {"rate_filter_tau", [](SensorConfig& c) { c.rate_filter_tau = -1.0; }},
   };

@@ -33,6 +33,18 @@ TEST(RunLog, ReadsNumbersByNameAndStatusesAsText) {
   EXPECT_EQ(log.Find("r9.x"), -1);
 }
 
+// An empty cell is a value not there yet (a measured column before the
+// sensor's first sample): NaN, as log.schema.json's missingValues say.
+TEST(RunLog, EmptyCellsReadAsNaN) {
+  const RunLog log = ParseRunLog("t,r2.l,r2.l_rate,r2.status\n0,,,hold_no_sample\n0.02,0.5,,ok\n0.04,0.51,0.5,ok\n",
+                                 "log.csv");
+  ASSERT_EQ(log.rows, 3u);
+  EXPECT_TRUE(std::isnan(log.Numbers("r2.l")[0]));
+  EXPECT_DOUBLE_EQ(log.Numbers("r2.l")[1], 0.5);
+  EXPECT_TRUE(std::isnan(log.Numbers("r2.l_rate")[1]));
+  EXPECT_DOUBLE_EQ(log.Numbers("r2.l_rate")[2], 0.5);
+}
+
 TEST(RunLog, AskingForAMissingOrTextColumnNamesIt) {
   const RunLog log = ParseRunLog(kLog, "DIR/log.csv");
   try {

@@ -132,7 +132,7 @@ TEST_F(SweepCommand, HelpListsTheSweepCommand) {
 }
 
 TEST_F(SweepCommand, BadSweepFilesAreOneLineNamingFileLineAndKey) {
-  const std::string base = "base: " + testing::SourceFile("worlds/default.yaml") + "\n";
+  const std::string base = "base: " + testing::SourceFile("worlds/default_kinematic.yaml") + "\n";
   struct Case {
     const char* name;
     std::string text;
@@ -161,7 +161,7 @@ TEST_F(SweepCommand, BadSweepFilesAreOneLineNamingFileLineAndKey) {
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_NE(missing.output.find("nope.yaml: cannot open the sweep file"), std::string::npos);
   const Result shards = Run({"sweep", testing::WriteSmallSweep(dir_), "--out", (dir_ / "o").string(), "--shards", "2"});
-  EXPECT_EQ(shards.exit_code, 1);
+  EXPECT_EQ(shards.exit_code, 2);  // a usage error: --shards without --shard outside Slurm
   EXPECT_NE(shards.output.find("SLURM_ARRAY_TASK_ID"), std::string::npos) << shards.output;
 }
 
@@ -210,6 +210,47 @@ TEST_F(SweepCommand, BulletRunsCarrySlipAndDisturbanceIntoResults) {
   EXPECT_EQ(cell(1, "r2.disturbance.force_y.max_abs"), "3") << csv;
   EXPECT_NEAR(std::stod(cell(1, "r2.disturbance.force_y.mean_abs")), 3.0, 0.01) << csv;
   EXPECT_EQ(cell(1, "r2.disturbance.force_x.max_abs"), "0") << csv;
+}
+
+// A run kept with --keep-logs repeats from its world.yaml, from any folder:
+// the sweep's overrides and seed are in it, and the paths that were relative
+// to the base world (a URDF, a package_path) are absolute.
+TEST_F(SweepCommand, AKeptRunRepeatsFromItsWorldFileInAnotherFolder) {
+  const fs::path w = dir_ / "w";
+  fs::create_directories(w / "robots");
+  fs::copy_file(testing::SourceFile("robots/turtlebot3/urdf/turtlebot3_burger.urdf"), w / "robots" / "burger.urdf");
+  fs::create_directory_symlink(testing::SourceFile("robots/turtlebot3"), w / "tb3");
+  testing::WriteText(w / "base.yaml",
+                     "engine: bullet\ncontrol_rate: 100\nduration: 5\nlog_rate: 50\n"
+                     "package_path: [turtlebot3_description=tb3]\nrobots:\n"
+                     "  - {name: r1, urdf: robots/burger.urdf, drive: {wheel_effort: 1.4}, pose: [0, 0, 0],\n"
+                     "     trajectory: {type: constant, v: 0.1}}\n"
+                     "  - {name: r2, urdf: robots/burger.urdf, drive: {wheel_effort: 1.4}, pose: [-0.6, 0.1, 0],\n"
+                     "     d: 0.05, sensor: {rate: 30, noise: {range: 0.005}}}\nformation:\n"
+                     "  - {follower: r2, leader: r1, desired: {l: 0.5, psi: pi}, controller: {type: first_order}}\n");
+  const std::string sweep = (dir_ / "s.yaml").string();
+  testing::WriteText(sweep, "base: w/base.yaml\nset: {duration: 1}\naxes:\n  - name: latency\n"
+                            "    path: robots[sensor].sensor.latency\n    values: [0, 0.05]\n");
+  const Result r = Run({"sweep", sweep, "--out", (dir_ / "out").string(), "--keep-logs", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path run = dir_ / "out" / "logs" / "1";
+  const std::string world = Slurp(run / "world.yaml");
+  EXPECT_NE(world.find("latency: 0.05"), std::string::npos) << world;
+  EXPECT_NE(world.find("\nduration: 1\n"), std::string::npos) << world;
+  EXPECT_NE(world.find("urdf: " + (w / "robots" / "burger.urdf").string()), std::string::npos) << world;
+  const nlohmann::json record = nlohmann::json::parse(Slurp(dir_ / "out" / "runs" / "1.json"));
+  EXPECT_NE(world.find("\nseed: " + record["seed"].get<std::string>() + "\n"), std::string::npos) << world;
+  std::FILE* again = popen(("cd / && " + std::string(FORMATION_CLI) + " run " + (run / "world.yaml").string() +
+                            " --quiet --out " + (dir_ / "again").string() + " 2>&1")
+                               .c_str(),
+                           "r");
+  ASSERT_NE(again, nullptr);
+  char buffer[512];
+  std::string said;
+  while (std::fgets(buffer, sizeof buffer, again)) said += buffer;
+  ASSERT_EQ(pclose(again), 0) << said;
+  EXPECT_EQ(Slurp(dir_ / "again" / "log.csv"), Slurp(run / "log.csv"));
+  EXPECT_TRUE(fs::exists(run / "log.schema.json"));
 }
 
 TEST_F(SweepCommand, KilledSweepResumesWithNoRunLostOrDuplicated) {

@@ -31,7 +31,7 @@ class SweepFile : public testing::TempDirTest {
     ADD_FAILURE() << "no error for:\n" << text;
     return "";
   }
-  std::string Base() const { return "base: " + SourceFile("worlds/default.yaml") + "\n"; }
+  std::string Base() const { return "base: " + SourceFile("worlds/default_kinematic.yaml") + "\n"; }
   std::string where(int line) const { return (dir_ / "s.yaml").string() + ":" + std::to_string(line) + ": "; }
 };
 
@@ -145,7 +145,7 @@ TEST_F(SweepFile, UnknownLawGetsTheParsersMessageAtTheValuesLine) {
                               "    values:\n"
                               "      - {type: first_order}\n"
                               "      - {type: first_ordr}\n");
-  EXPECT_EQ(m.rfind(where(7) + "axes[0].values[1] (law = {type: first_ordr}): " + SourceFile("worlds/default.yaml") + ":"),
+  EXPECT_EQ(m.rfind(where(7) + "axes[0].values[1] (law = {type: first_ordr}): " + SourceFile("worlds/default_kinematic.yaml") + ":"),
             0u)
       << m;
   EXPECT_NE(m.find("formation[0].controller.type: unknown controller 'first_ordr' (known: first_order, second_order, desai)"),

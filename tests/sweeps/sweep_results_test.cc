@@ -76,13 +76,36 @@ TEST_F(SweepResults, TablesGroupByAxisValueAndByLaw) {
                                   run(2, "high", false, "band", nullptr, 0.2), run(3, "high", true, "", 2.0, 0.02)};
   const std::string md = SummaryMarkdown(meta, runs);
   EXPECT_NE(md.find("| low | 2 | 2 | 100 % | – | 2 | 0.02 | – |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| high | 2 | 1 | 50 % | band 1 | never | 0.11 | – |"), std::string::npos) << md;
+  // A run that never settled counts as later than any: "not settled" is the median here.
+  EXPECT_NE(md.find("| high | 2 | 1 | 50 % | band 1 | not settled | 0.11 | – |"), std::string::npos) << md;
   EXPECT_NE(md.find("| desai/oracle | 4 | 3 | 75 % | band 1 |"), std::string::npos) << md;
   EXPECT_NE(md.find("Passed: 3 of 4 (75 %)"), std::string::npos) << md;
   const std::string csv = ResultsCsv(meta, runs);
-  EXPECT_NE(csv.find("\n2,1,0,7,high,desai/oracle,false,band,,inf,0.2,,0.5,0.01,\"a, \"\"quoted\"\"\"\n"),
+  // Never settled: an empty cell (no value), as in every table the testbed writes.
+  EXPECT_NE(csv.find("\n2,1,0,7,high,desai/oracle,,false,band,,,,0.2,,0.5,0.01,\"a, \"\"quoted\"\"\"\n"),
             std::string::npos)
       << csv;
+  // The schema comes from the same columns as the header.
+  const nlohmann::json schema = nlohmann::json::parse(ResultsSchema(meta, runs));
+  const std::string header = csv.substr(0, csv.find('\n'));
+  std::string names;
+  for (const auto& f : schema["fields"]) names += (names.empty() ? "" : ",") + f["name"].get<std::string>();
+  EXPECT_EQ(names, header);
+  EXPECT_EQ(schema["missingValues"], nlohmann::json::array({""}));
+  for (const auto& f : schema["fields"]) {
+    if (f["name"] == "band_settling_time") {
+      EXPECT_EQ(f["unit"], "s");
+    }
+    if (f["name"] == "final_bearing_error") {
+      EXPECT_EQ(f["unit"], "rad");
+    }
+    if (f["name"] == "id") {
+      EXPECT_EQ(f["type"], "integer");
+    }
+    if (f["name"] == "pass") {
+      EXPECT_EQ(f["type"], "boolean");
+    }
+  }
 }
 
 // A physics engine's channels (wheel slip, ...) become two columns each; a
@@ -107,8 +130,18 @@ TEST_F(SweepResults, EngineChannelsBecomeColumns) {
                         "r2.wheel0.lateral_slip.mean_abs,r2.wheel0.lateral_slip.max_abs,detail"),
             std::string::npos)
       << header;
-  EXPECT_NE(csv.find("\n0,0,0,7,1,desai/oracle,true,,,0,0,0,0.5,,,,,\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("\n1,1,0,7,0.1,desai/oracle,true,,,0,0,0,0.5,0.25,1,0.001,0.02,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n0,0,0,7,1,desai/oracle,,true,,,,0,0,0,0.5,,,,,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n1,1,0,7,0.1,desai/oracle,,true,,,,0,0,0,0.5,0.25,1,0.001,0.02,\n"), std::string::npos) << csv;
+  // The channels' units come with the records (summary.json's engine_channels).
+  slipping["engine_channels"]["r2.wheel0.lateral_slip"]["unit"] = "m/s";
+  const nlohmann::json schema = nlohmann::json::parse(ResultsSchema(meta, {run(0, "1"), slipping}));
+  bool found = false;
+  for (const auto& f : schema["fields"])
+    if (f["name"] == "r2.wheel0.lateral_slip.max_abs") {
+      EXPECT_EQ(f["unit"], "m/s");
+      found = true;
+    }
+  EXPECT_TRUE(found);
 }
 
 }  // namespace

@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "formation/worlds/build_info.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/simulation.h"
 #include "formation/worlds/world_file.h"
@@ -58,7 +60,8 @@ TEST_F(SweepRunner, SerialAndParallelGiveTheSameResults) {
   // One CSV row per run, after the header.
   const std::string csv = Slurp(dir_ / "serial" / "results.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
-  EXPECT_EQ(csv.rfind("id,point,repetition,seed,latency,law,controllers,pass,failure,", 0), 0u) << csv.substr(0, 200);
+  EXPECT_EQ(csv.rfind("id,point,repetition,seed,latency,law,controllers,status,pass,failure,", 0), 0u)
+      << csv.substr(0, 200);
 }
 
 TEST_F(SweepRunner, RecordsCarryTheVerdictAndTheMetrics) {
@@ -67,7 +70,8 @@ TEST_F(SweepRunner, RecordsCarryTheVerdictAndTheMetrics) {
   EXPECT_EQ(r["id"], 5);
   EXPECT_EQ(r["point"], 2);
   EXPECT_EQ(r["repetition"], 1);
-  EXPECT_EQ(r["seed"], RunSeed(11, 2, 1));
+  EXPECT_EQ(r["seed"], std::to_string(RunSeed(11, 2, 1)));  // a string: no JSON reader loses bits
+  EXPECT_EQ(r["status"], "ok");
   EXPECT_EQ(r["values"]["latency"], "0.05");
   EXPECT_EQ(r["values"]["law"], "{type: first_order, variant: published}");
   EXPECT_EQ(r["controllers"], "first_order/published");
@@ -148,6 +152,63 @@ TEST_F(SweepRunner, KeptLogsHoldAWorldFileThatRepeatsTheRun) {
   CsvLogger logger(sim);
   sim.Run({&logger});
   EXPECT_EQ(logger.text(), Slurp(run / "log.csv"));
+}
+
+
+// A sweep folder records the build that started it; a resume by another
+// build is said, and recorded beside it.
+TEST_F(SweepRunner, AResumeByAnotherBuildIsSaidAndRecorded) {
+  const SweepSpec s = LoadSweepFile(testing::WriteSmallSweep(dir_));
+  EXPECT_TRUE(Run(s, "out", 2, 0, 2).warnings.empty());
+  const fs::path meta_path = dir_ / "out" / "sweep.json";
+  nlohmann::json meta = nlohmann::json::parse(Slurp(meta_path));
+  EXPECT_TRUE(SameBuild(meta["build"]));
+  EXPECT_TRUE(meta["seed"].is_string());
+  meta["build"]["commit"] = "0123456789abcdef0123456789abcdef01234567";
+  testing::WriteText(meta_path, meta.dump(2));
+  const SweepRunReport resumed = Run(s, "out", 2);
+  ASSERT_EQ(resumed.warnings.size(), 1u);
+  EXPECT_NE(resumed.warnings[0].find("was started by formation " + ThisBuild().version +
+                                     " (commit 0123456789abcdef0123456789abcdef01234567"),
+            std::string::npos)
+      << resumed.warnings[0];
+  EXPECT_NE(resumed.warnings[0].find("resumed by " + BuildText()), std::string::npos) << resumed.warnings[0];
+  meta = nlohmann::json::parse(Slurp(meta_path));
+  ASSERT_EQ(meta["resumed_by"].size(), 1u);
+  EXPECT_TRUE(SameBuild(meta["resumed_by"][0]));
+  EXPECT_NE(Slurp(dir_ / "out" / "summary.md").find("; resumed by " + BuildText()), std::string::npos);
+}
+
+// A run that diverges fails as diverged, with its status, even without a
+// max_error in the criteria; results.csv and its schema say so.
+TEST_F(SweepRunner, ARunThatDivergesFailsWithItsStatus) {
+  testing::WriteText(dir_ / "diverging.yaml", R"(engine: kinematic
+time_step: 0.001
+duration: 30
+robots:
+  - {name: leader, pose: [0, 0, 0], trajectory: {type: constant, v: 20}}
+  - {name: f, place: {relative_to: leader, l: 390, psi: pi}, d: 20, sensor: {}}
+formation:
+  - {follower: f, leader: leader, desired: {l: 400, psi: pi}, controller: {type: second_order, variant: published}}
+)");
+  testing::WriteText(dir_ / "s.yaml", "base: diverging.yaml\naxes:\n  - name: variant\n"
+                                      "    path: formation[*].controller.variant\n    values: [published, mapped]\n");
+  const SweepSpec s = LoadSweepFile((dir_ / "s.yaml").string());
+  Run(s, "out", 2);
+  const nlohmann::json published = nlohmann::json::parse(Slurp(dir_ / "out" / "runs" / "0.json"));
+  EXPECT_EQ(published["status"], "diverged");
+  EXPECT_FALSE(published["pass"].get<bool>());
+  EXPECT_EQ(published["failure"], "diverged");
+  EXPECT_LT(published["failure_time"].get<double>(), 30.0);
+  EXPECT_NE(published["detail"].get<std::string>().find("f: the command is not finite"), std::string::npos);
+  EXPECT_TRUE(published["settling_time"].is_null());
+  const nlohmann::json mapped = nlohmann::json::parse(Slurp(dir_ / "out" / "runs" / "1.json"));
+  EXPECT_EQ(mapped["status"], "ok");
+  EXPECT_TRUE(mapped["pass"].get<bool>());
+  const std::string csv = Slurp(dir_ / "out" / "results.csv");
+  EXPECT_NE(csv.find(",second_order/published,diverged,false,diverged,"), std::string::npos) << csv;
+  const nlohmann::json schema = nlohmann::json::parse(Slurp(dir_ / "out" / "results.schema.json"));
+  EXPECT_EQ(schema["fields"].size(), static_cast<std::size_t>(std::count(csv.begin(), csv.begin() + csv.find('\n'), ',') + 1));
 }
 
 }  // namespace

@@ -48,11 +48,11 @@ class TempDirTest : public ::testing::Test {
   fs::path dir_;
 };
 
-// A sweep on worlds/default.yaml: latency x law, `reps` repetitions of
+// A sweep on worlds/default_kinematic.yaml: latency x law, `reps` repetitions of
 // `duration` s. Written into `dir` as small.yaml; returns its path.
 inline std::string WriteSmallSweep(const fs::path& dir, int reps = 2, double duration = 3.0,
                                    const std::string& extra = "") {
-  const std::string text = "base: " + SourceFile("worlds/default.yaml") +
+  const std::string text = "base: " + SourceFile("worlds/default_kinematic.yaml") +
                            "\n"
                            "seed: 11\n"
                            "repetitions: " + std::to_string(reps) +

@@ -40,7 +40,7 @@ std::string ShortLog(WorldSpec world, double seconds) {
 DocNode Value(const std::string& yaml) { return ParseDocument(yaml, "<value>"); }
 
 TEST(WorldDocument, ShippedWorldsReadBackIdenticallyWithTheirLines) {
-  for (const char* file : {"worlds/default.yaml", "worlds/formations/wedge5.yaml", "worlds/formations/chain4.yaml",
+  for (const char* file : {"worlds/default_kinematic.yaml", "worlds/formations/wedge5.yaml", "worlds/formations/chain4.yaml",
                            "worlds/paper/sim3_leader_obstacle.yaml"}) {
     const std::string path = SourceFile(file);
     const std::string text = Slurp(path);
@@ -112,7 +112,7 @@ TEST(WorldDocument, MissingKeysAreCreatedAndWholeMapsReplaced) {
 }
 
 TEST(WorldDocument, AnAliasedMapChangesInOneCopyOnly) {
-  const std::string path = SourceFile("worlds/default.yaml");  // r3's sensor is *lidar, r2's
+  const std::string path = SourceFile("worlds/default_kinematic.yaml");  // r3's sensor is *lidar, r2's
   DocNode doc = ParseDocument(Slurp(path), path);
   SetPath(doc, DocPath::Parse("robots[name=r2].sensor.latency"), Value("0.25"));
   const WorldSpec world = ParseWorld(ToLinePreservingYaml(doc), path);

@@ -30,7 +30,7 @@ class BulletWorld : public ::testing::Test {
 };
 
 TEST_F(BulletWorld, ShippedTurtleBot3FormationConvergesAndLogsSlip) {
-  WorldSpec w = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/bullet/default_turtlebot3.yaml");
+  WorldSpec w = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/default.yaml");
   w.duration = 25.0;
   Simulation sim(w);
   CsvLogger logger(sim);
@@ -148,6 +148,41 @@ robots:
   const std::string message = ErrorOf(kinematic_ground);
   EXPECT_NE(message.find("bad.yaml:2:"), std::string::npos) << message;
   EXPECT_NE(message.find("only with engine: bullet"), std::string::npos) << message;
+}
+
+
+// A follower pushed sideways hard on a grippy ground rolls over: the run
+// stops there as tipped_over, with the robot and its tilt named, and the
+// channels and states it logged are finite.
+TEST_F(BulletWorld, ARobotThatTipsOverStopsTheRun) {
+  const std::string text = R"(engine: bullet
+control_rate: 100
+duration: 3
+ground: {friction: 3}
+robots:
+  - {name: r1, urdf: turtlebot3_burger, pose: [0, 0, 0], trajectory: {type: constant, v: 0.1}}
+  - {name: r2, urdf: turtlebot3_burger, pose: [-0.5, 0, 0], d: 0.05, sensor: {}, disturbance: {force_y: 40}}
+formation:
+  - {follower: r2, leader: r1, desired: {l: 0.5, psi: pi}, controller: {type: first_order}}
+)";
+  WorldSpec w = ParseWorld(text, "tip.yaml");
+  Simulation sim(w);
+  MetricsObserver metrics(sim);
+  sim.Run({&metrics});
+  EXPECT_EQ(sim.outcome().status, RunStatus::kTippedOver);
+  EXPECT_LT(sim.outcome().t, 1.0);
+  EXPECT_EQ(sim.outcome().detail.rfind("r2: tilted ", 0), 0u) << sim.outcome().detail;
+  EXPECT_GT(sim.engine().Tilt(1), w.metrics.max_tilt);
+  EXPECT_LT(sim.engine().Tilt(0), 0.1);  // the leader is still upright
+  const nlohmann::json summary = metrics.Summary(sim);
+  EXPECT_EQ(summary["status"], "tipped_over");
+  EXPECT_DOUBLE_EQ(summary["stopped_at"].get<double>(), sim.outcome().t);
+  // Unpushed, the same world runs to its end upright.
+  w.robots[1].body.disturbance = {};
+  Simulation calm(w);
+  calm.Run({});
+  EXPECT_EQ(calm.outcome().status, RunStatus::kCompleted);
+  EXPECT_LT(calm.engine().Tilt(1), 0.1);
 }
 
 }  // namespace

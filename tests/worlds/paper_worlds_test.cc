@@ -91,7 +91,7 @@ INSTANTIATE_TEST_SUITE_P(Variants, TurtleBot3Twin,
                          ::testing::Values(FirstOrderVariant::kPublished, FirstOrderVariant::kLyapunov));
 
 TEST(DefaultWorld, ThreeRobotFormationConvergesDespiteSensorNoiseAndDropouts) {
-  Simulation sim(Shipped("worlds/default.yaml"));
+  Simulation sim(Shipped("worlds/default_kinematic.yaml"));
   ErrorEnvelope envelope(25.0);
   sim.Run({&envelope});
   ASSERT_EQ(sim.links().size(), 2u);

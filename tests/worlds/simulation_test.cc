@@ -3,15 +3,19 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
 #include <sstream>
 
+#include "formation/engine/kinematic_engine.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
 namespace {
 
-WorldSpec DefaultWorld() { return LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/default.yaml"); }
+WorldSpec DefaultWorld() { return LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/default_kinematic.yaml"); }
 
 std::string LogOf(const WorldSpec& w) {
   Simulation sim(w);
@@ -128,8 +132,126 @@ TEST(Simulation, LatencyDelaysTheFirstCommand) {
   Simulation sim(w);
   HoldChecker checker;
   sim.Run({&checker});
-  // Nothing is delivered before t = 0.05 s: 50 ticks without a sample.
-  EXPECT_EQ(checker.counts[static_cast<int>(ControlStatus::kHold)], 50);
+  // Nothing is delivered before t = 0.05 s: 50 ticks without any sample,
+  // which the status says (hold_no_sample, not hold: there is nothing to hold).
+  EXPECT_EQ(checker.counts[static_cast<int>(ControlStatus::kHoldNoSample)], 50);
+  EXPECT_EQ(checker.counts[static_cast<int>(ControlStatus::kHold)], 0);
+}
+
+
+// The paper's printed second-order law, 390 units behind a leader at 20
+// units/s, desired (400, pi), d = 20, 1 ms step: it diverges.
+WorldSpec DivergingWorld() {
+  return ParseWorld(R"(engine: kinematic
+time_step: 0.001
+duration: 60
+robots:
+  - name: leader
+    pose: [0, 0, 0]
+    trajectory: {type: constant, v: 20}
+  - name: f
+    place: {relative_to: leader, l: 390, psi: pi}
+    d: 20
+    sensor: {}
+formation:
+  - follower: f
+    leader: leader
+    desired: {l: 400, psi: pi}
+    controller: {type: second_order, variant: published}
+)",
+                    "diverging.yaml");
+}
+
+TEST(Simulation, ANonFiniteCommandStopsTheRunAsDiverged) {
+  Simulation sim(DivergingWorld());
+  MetricsObserver metrics(sim);
+  sim.Run({&metrics});
+  const RunOutcome& o = sim.outcome();
+  EXPECT_EQ(o.status, RunStatus::kDiverged);
+  EXPECT_TRUE(o.stopped());
+  EXPECT_LT(o.t, 60.0);
+  EXPECT_DOUBLE_EQ(sim.time(), o.t);  // not integrated past the tick that stopped it
+  EXPECT_EQ(o.detail, "f: the command is not finite");
+  EXPECT_EQ(sim.links()[0].status, ControlStatus::kNonFinite);
+  const nlohmann::json summary = metrics.Summary(sim);
+  EXPECT_EQ(summary["status"], "diverged");
+  EXPECT_DOUBLE_EQ(summary["stopped_at"].get<double>(), o.t);
+  EXPECT_TRUE(summary["links"][0]["settling_time"].is_null());
+}
+
+TEST(Simulation, AnErrorBeyondItsBoundStopsTheRunEarlier) {
+  WorldSpec w = DivergingWorld();
+  Simulation free_run(w);
+  free_run.Run({});
+  w.metrics.max_error["l"] = 100.0;
+  Simulation bounded(w);
+  bounded.Run({});
+  EXPECT_EQ(bounded.outcome().status, RunStatus::kDiverged);
+  EXPECT_LT(bounded.outcome().t, free_run.outcome().t);
+  EXPECT_EQ(bounded.outcome().detail.rfind("f: |l error| ", 0), 0u) << bounded.outcome().detail;
+  EXPECT_NE(bounded.outcome().detail.find(" > max_error 100"), std::string::npos);
+  EXPECT_GT(std::abs(bounded.links()[0].primary.error_true(0)), 100.0);
+}
+
+// A body whose ground truth stops being finite (an engine that blew up):
+// the run stops, and the links that see it say so in their status.
+class PoisonedEngine final : public Engine {
+ public:
+  PoisonedEngine(double dt, std::vector<BodySpec> bodies, double at) : inner_(dt, bodies), at_(at) {}
+  int num_bodies() const override { return inner_.num_bodies(); }
+  double time() const override { return inner_.time(); }
+  double time_step() const override { return inner_.time_step(); }
+  void ApplyCommand(int body, const Command& c) override { inner_.ApplyCommand(body, c); }
+  void Step() override { inner_.Step(); }
+  BodyState State(int body) const override {
+    BodyState s = inner_.State(body);
+    if (body == 0 && time() >= at_ - 1e-12) s.pose.x = std::numeric_limits<double>::quiet_NaN();
+    return s;
+  }
+  Odometry ReadOdometry(int body) const override { return inner_.ReadOdometry(body); }
+  bool Saturated(int body) const override { return inner_.Saturated(body); }
+
+ private:
+  KinematicEngine inner_;
+  double at_;
+};
+
+TEST(Simulation, ANonFiniteStateStopsTheRunAndTheLinksSaySo) {
+  WorldSpec w = DefaultWorld();
+  w.duration = 2.0;
+  std::vector<BodySpec> bodies;
+  for (const RobotSpec& r : w.robots) bodies.push_back(r.body);
+  Simulation sim(w, std::make_unique<PoisonedEngine>(w.time_step, bodies, 0.5));
+  CsvLogger logger(sim);
+  sim.Run({&logger});
+  EXPECT_EQ(sim.outcome().status, RunStatus::kDiverged);
+  EXPECT_NEAR(sim.outcome().t, 0.5, 1e-9);
+  EXPECT_EQ(sim.outcome().detail, "r1: the state is not finite");
+  for (const LinkRuntime& link : sim.links()) EXPECT_EQ(link.status, ControlStatus::kNonFinite);  // both see r1
+  // The log's last row: the stopping tick, with its NaN and the status beside it.
+  const std::string& log = logger.text();
+  const std::string last = log.substr(log.rfind('\n', log.size() - 2) + 1);
+  EXPECT_NEAR(std::stod(last), 0.5, 1e-9);
+  EXPECT_EQ(Split(last)[1], "nan") << last;
+  EXPECT_NE(last.find(",non_finite"), std::string::npos) << last;
+}
+
+TEST(Simulation, ALatencyLongerThanTheRunNeverDeliversAndSaysSo) {
+  WorldSpec w = DefaultWorld();
+  w.duration = 1.0;
+  for (RobotSpec& r : w.robots)
+    if (r.sensor) r.sensor->latency = 2.0;
+  EXPECT_EQ(WorldWarnings(w).size(), 2u);  // r2 and r3
+  Simulation sim(w);
+  HoldChecker checker;
+  MetricsObserver metrics(sim);
+  sim.Run({&checker, &metrics});
+  EXPECT_EQ(checker.counts[static_cast<int>(ControlStatus::kHoldNoSample)], 1001);
+  EXPECT_EQ(sim.outcome().status, RunStatus::kCompleted);
+  const nlohmann::json summary = metrics.Summary(sim);
+  EXPECT_EQ(summary["status"], "never_sensed");
+  EXPECT_EQ(summary["detail"], "no usable sample of the leaders ever reached the law of r2, r3");
+  for (const LinkRuntime& link : sim.links()) EXPECT_FALSE(link.primary.measured);
 }
 
 }  // namespace

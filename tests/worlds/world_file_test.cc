@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <numbers>
+#include <vector>
 #include <string>
 
 namespace formation {
@@ -138,7 +140,7 @@ TEST(WorldFile, MissingFileIsAClearError) {
 }
 
 TEST(WorldFile, ShippedWorldsLoad) {
-  for (const char* path : {"worlds/default.yaml", "worlds/paper/sim1_first_order.yaml",
+  for (const char* path : {"worlds/default_kinematic.yaml", "worlds/paper/sim1_first_order.yaml",
                            "worlds/paper/sim1_first_order_turtlebot3.yaml"}) {
     SCOPED_TRACE(path);
     EXPECT_NO_THROW(LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/" + path));
@@ -166,6 +168,42 @@ TEST(WorldFile, NumbersMayBeWrittenWithPi) {
   EXPECT_DOUBLE_EQ(*ParseNumberOrPi("2*pi/3 - 0.05"), 2 * kPi / 3 - 0.05);
   EXPECT_DOUBLE_EQ(*ParseNumberOrPi("pi + 1e-2"), kPi + 1e-2);
   for (const char* bad : {"", "pie", "2**pi", "pi/0", "1 -", "two"}) EXPECT_FALSE(ParseNumberOrPi(bad)) << bad;
+}
+
+
+// `metrics:` holds the summary's settling and divergence settings, each
+// range-checked at its line.
+TEST(WorldFile, MetricsSettingsAreReadAndChecked) {
+  const std::string good = std::string(kGood) +
+                           "metrics:\n  settling_fraction: 0.05\n  settling_tolerance: {l: 0.01, psi: 0.02}\n"
+                           "  max_error: {l: 5}\n  max_tilt: pi/4\n";
+  const WorldSpec w = ParseWorld(good, "good.yaml");
+  EXPECT_EQ(w.metrics.settling_fraction, 0.05);
+  EXPECT_EQ(w.metrics.settling_tolerance, (std::map<std::string, double>{{"l", 0.01}, {"psi", 0.02}}));
+  EXPECT_EQ(w.metrics.max_error, (std::map<std::string, double>{{"l", 5.0}}));
+  EXPECT_DOUBLE_EQ(w.metrics.max_tilt, std::numbers::pi / 4);
+  const WorldSpec defaults = ParseWorld(kGood, "good.yaml");
+  EXPECT_EQ(defaults.metrics.settling_fraction, 0.02);
+  EXPECT_TRUE(defaults.metrics.settling_tolerance.empty());
+  EXPECT_TRUE(defaults.metrics.max_error.empty());
+  EXPECT_DOUBLE_EQ(defaults.metrics.max_tilt, std::numbers::pi / 3);
+  const int line = 18;  // the line after kGood's last
+  struct Case {
+    std::string metrics, expected;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"{settling_fraction: 1}", ":18: metrics.settling_fraction: expected a fraction in [0, 1), got 1"},
+           {"{settling_fraction: -0.1}", "metrics.settling_fraction: expected a fraction in [0, 1)"},
+           {"{settling_tolerance: {l: 0}}", "metrics.settling_tolerance.l: expected a value > 0, got 0"},
+           {"{settling_tolerance: {x: 1}}", "metrics.settling_tolerance.x: unknown key (known here: l, l13, l23, psi)"},
+           {"{max_error: {psi: -1}}", "metrics.max_error.psi: expected a value > 0"},
+           {"{max_tilt: 4}", "metrics.max_tilt: expected an angle in (0, pi] rad, got 4"},
+           {"{settle: 1}", "metrics.settle: unknown key"},
+       }) {
+    const std::string e = ErrorOf(std::string(kGood) + "metrics: " + c.metrics + "\n");
+    EXPECT_NE(e.find(c.expected), std::string::npos) << c.metrics << ": " << e;
+    EXPECT_EQ(e.rfind("bad.yaml:" + std::to_string(line) + ":", 0), 0u) << e;
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "formation/worlds/bullet_world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -24,14 +25,18 @@ class BulletWorldEngine final : public Engine {
     for (int r = 0; r < engine_.num_bodies(); ++r)
       for (int k = 0; k < engine_.num_wheels(r); ++k) {
         const std::string prefix = robot_names_[r] + ".wheel" + std::to_string(k);
-        channel_names_.push_back(prefix + ".slip_ratio");
-        channel_names_.push_back(prefix + ".lateral_slip");
+        const std::string wheel = robot_names_[r] + "'s wheel " + std::to_string(k);
+        channels_.push_back({prefix + ".slip_ratio", "1",
+                             wheel + ": (commanded rim speed - ground-truth wheel-centre speed) / the larger of the two"});
+        channels_.push_back({prefix + ".lateral_slip", "m/s", wheel + ": ground-truth speed of the wheel centre across the wheel"});
       }
     for (int r = 0; r < engine_.num_bodies(); ++r)
       if (spec.robots[r].body.disturbance.has_forces()) {
         pushed_.push_back(r);
-        for (const char* c : {".disturbance.force_x", ".disturbance.force_y", ".disturbance.torque"})
-          channel_names_.push_back(robot_names_[r] + c);
+        const std::string on = " pushed on " + robot_names_[r] + "'s base over the last step, body frame";
+        channels_.push_back({robot_names_[r] + ".disturbance.force_x", "N", "disturbance force along the heading" + on});
+        channels_.push_back({robot_names_[r] + ".disturbance.force_y", "N", "disturbance force to the left" + on});
+        channels_.push_back({robot_names_[r] + ".disturbance.torque", "N m", "disturbance torque about the vertical" + on});
       }
   }
 
@@ -53,7 +58,12 @@ class BulletWorldEngine final : public Engine {
     return {s.v, s.w};
   }
   bool Saturated(int body) const override { return body < engine_.num_bodies() && engine_.Saturated(body); }
-  std::vector<std::string> ChannelNames() const override { return channel_names_; }
+  std::vector<EngineChannel> Channels() const override { return channels_; }
+  double Tilt(int body) const override {
+    if (body >= engine_.num_bodies()) return 0.0;  // obstacles do not tip
+    const Eigen::Vector3d up = engine_.RootPose(body).rotation * Eigen::Vector3d::UnitZ();
+    return std::acos(std::clamp(up.z(), -1.0, 1.0));
+  }
   void ReadChannels(std::vector<double>& values) const override {
     values.clear();
     for (int r = 0; r < engine_.num_bodies(); ++r)
@@ -70,7 +80,7 @@ class BulletWorldEngine final : public Engine {
  private:
   BulletEngine engine_;
   std::vector<std::string> robot_names_;
-  std::vector<std::string> channel_names_;
+  std::vector<EngineChannel> channels_;
   std::vector<int> pushed_;  // robots with a disturbance force, logged after the slip channels
 };
 

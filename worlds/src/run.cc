@@ -8,6 +8,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "formation/core/format.h"
+#include "formation/worlds/effective_world.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/simulation.h"
 
@@ -44,54 +46,37 @@ class ProgressLine final : public TickObserver {
   bool shown_ = false;
 };
 
-struct FileCloser {
-  void operator()(std::FILE* f) const { std::fclose(f); }
-};
-
 }  // namespace
 
 RunResult RunWorld(const WorldSpec& world, const RunOptions& options) {
-  namespace fs = std::filesystem;
   const auto start = Clock::now();
   Simulation sim(world);  // validates before anything is written
-
-  std::error_code ec;
-  fs::create_directories(options.out_dir, ec);
-  if (ec) throw std::runtime_error(options.out_dir + ": cannot create the output folder: " + ec.message());
-  const std::string log_path = (fs::path(options.out_dir) / "log.csv").string();
-  const std::string log_tmp = log_path + ".tmp";
-  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(log_tmp.c_str(), "wb"));
-  if (!file) throw std::runtime_error(log_tmp + ": cannot open for writing");
+  RunFolderWriter out(options.out_dir, options.after_step);
 
   RunResult result;
-  try {
-    CsvLogger logger(sim, file.get());
-    MetricsObserver metrics(sim);
-    std::vector<TickObserver*> observers = {&logger, &metrics};
-    observers.insert(observers.end(), options.observers.begin(), options.observers.end());
-    std::unique_ptr<ProgressLine> progress;
-    if (options.progress) {
-      progress = std::make_unique<ProgressLine>(sim);
-      observers.push_back(progress.get());
-    }
-    sim.Run(observers);
-    logger.Flush();
-    if (std::fflush(file.get()) != 0) throw std::runtime_error(log_tmp + ": write failed");
-    file.reset();
-    result.summary = metrics.Summary(sim);
-    WriteFileAtomically((fs::path(options.out_dir) / "summary.json").string(), result.summary.dump(2) + "\n");
-    // The world file beside its log, so the run can be re-rendered or re-read later.
-    if (std::ifstream source{world.source, std::ios::binary}) {
-      std::stringstream text;
-      text << source.rdbuf();
-      WriteFileAtomically((fs::path(options.out_dir) / "world.yaml").string(), text.str());
-    }
-    fs::rename(log_tmp, log_path);
-  } catch (...) {
-    file.reset();
-    fs::remove(log_tmp, ec);
-    throw;
+  CsvLogger logger(sim, out.Open("log.csv"), out.FinalPath("log.csv"));
+  MetricsObserver metrics(sim);
+  std::vector<TickObserver*> observers = {&logger, &metrics};
+  observers.insert(observers.end(), options.observers.begin(), options.observers.end());
+  std::unique_ptr<ProgressLine> progress;
+  if (options.progress) {
+    progress = std::make_unique<ProgressLine>(sim);
+    observers.push_back(progress.get());
   }
+  sim.Run(observers);
+  progress.reset();
+  logger.Flush();
+  out.Close("log.csv");
+  out.Write("log.schema.json", TableSchemaJson(LogColumns(sim)));
+  result.summary = metrics.Summary(sim);
+  out.Write("summary.json", result.summary.dump(2) + "\n");
+  std::string comment = "The world of this run, as it ran: " + world.source + " with seed " +
+                        std::to_string(world.seed) + " and duration " + FormatNumber(world.duration) +
+                        ", every path absolute.\n`formation run` on this file repeats the run.";
+  if (!options.world_comment.empty()) comment += "\n" + options.world_comment;
+  const std::string effective = EffectiveWorldText(world, comment);
+  if (!effective.empty()) out.Write("world.yaml", effective);
+  out.Commit();
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;
 }

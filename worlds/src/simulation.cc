@@ -1,6 +1,7 @@
 #include "formation/worlds/simulation.h"
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <limits>
 #include <stdexcept>
@@ -178,9 +179,14 @@ void Simulation::Control() {
     link.command = out.command;
     link.status = out.status;
     if (out.status == ControlStatus::kOk || out.status == ControlStatus::kNearSingular ||
-        out.status == ControlStatus::kTooClose) {
+        out.status == ControlStatus::kTooClose || out.status == ControlStatus::kNonFinite) {
+      mode.measured = true;
       mode.q_measured = out.q;
       mode.error_measured = FormationError(mode.kind, out.q, mode.desired);
+      if (out.q_rate_valid) {
+        mode.rate_measured = true;
+        mode.q_rate = out.q_rate;
+      }
     }
     commands_[link.follower] = out.command;
   }
@@ -215,6 +221,79 @@ void Simulation::ObserveTruth() {
   }
 }
 
+namespace {
+
+// Three significant digits, for messages.
+std::string Short(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3g", v);
+  return buffer;
+}
+
+bool Finite(const BodyState& s) {
+  return std::isfinite(s.pose.x) && std::isfinite(s.pose.y) && std::isfinite(s.pose.theta) && std::isfinite(s.v) &&
+         std::isfinite(s.w);
+}
+
+}  // namespace
+
+std::string_view ToString(RunStatus status) {
+  switch (status) {
+    case RunStatus::kRunning: return "running";
+    case RunStatus::kCompleted: return "completed";
+    case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kTippedOver: return "tipped_over";
+  }
+  return "unknown";
+}
+
+void Simulation::Judge() {
+  if (outcome_.stopped()) return;
+  const double t = engine_->time();
+  auto stop = [&](RunStatus status, const std::string& detail) {
+    if (outcome_.stopped()) return;
+    outcome_ = {status, t, detail};
+  };
+  // Non-finite ground truth: the links that see the body say so in their status.
+  for (int i = 0; i < engine_->num_bodies(); ++i) {
+    if (Finite(engine_->State(i))) continue;
+    stop(RunStatus::kDiverged, world_.robots[i].body.name + ": the state is not finite");
+    for (LinkRuntime& link : links_)
+      if (link.follower == i || link.leaders[0] == i || link.leaders[1] == i) link.status = ControlStatus::kNonFinite;
+  }
+  for (LinkRuntime& link : links_) {
+    const std::string& f = link.spec.follower;
+    if (!std::isfinite(link.command.a) || !std::isfinite(link.command.b)) {
+      link.status = ControlStatus::kNonFinite;
+      stop(RunStatus::kDiverged, f + ": the command is not finite");
+    }
+    for (const ModeRuntime* mode : {&link.primary, link.avoiding() ? &*link.avoid : nullptr}) {
+      if (!mode) continue;
+      const std::string prefix = mode == &link.primary ? f + ": " : f + ": avoid.";
+      for (int k = 0; k < 2; ++k) {
+        const double e = mode->error_true(k);
+        const std::string& q = mode->q_names[k];
+        if (!std::isfinite(e)) {
+          link.status = ControlStatus::kNonFinite;
+          stop(RunStatus::kDiverged, prefix + q + " error is not finite");
+          continue;
+        }
+        auto bound = world_.metrics.max_error.find(q);
+        if (bound != world_.metrics.max_error.end() && std::abs(e) > bound->second)
+          stop(RunStatus::kDiverged,
+               prefix + "|" + q + " error| " + Short(std::abs(e)) + " > max_error " + Short(bound->second));
+      }
+    }
+  }
+  for (int i = 0; i < engine_->num_bodies(); ++i) {
+    if (world_.robots[i].obstacle) continue;
+    const double tilt = engine_->Tilt(i);
+    if (tilt > world_.metrics.max_tilt)
+      stop(RunStatus::kTippedOver, world_.robots[i].body.name + ": tilted " + Short(tilt) +
+                                       " rad from upright (> max_tilt " + Short(world_.metrics.max_tilt) + " rad)");
+  }
+}
+
 void Simulation::Integrate() { engine_->Step(); }
 
 void Simulation::Tick(const std::vector<TickObserver*>& observers, bool last) {
@@ -222,16 +301,18 @@ void Simulation::Tick(const std::vector<TickObserver*>& observers, bool last) {
   Control();
   Actuate();
   ObserveTruth();
+  Judge();
+  if (last && !outcome_.stopped()) outcome_ = {RunStatus::kCompleted, engine_->time(), ""};
   for (TickObserver* o : observers) o->Observe(*this);
-  if (!last) {
+  if (!last && !outcome_.stopped()) {
     Integrate();
     ++tick_;
   }
 }
 
 void Simulation::Run(const std::vector<TickObserver*>& observers) {
-  for (long long k = 0; k < steps_total_; ++k) Tick(observers);
-  Tick(observers, /*last=*/true);
+  for (long long k = 0; k < steps_total_ && !outcome_.stopped(); ++k) Tick(observers);
+  if (!outcome_.stopped()) Tick(observers, /*last=*/true);
 }
 
 }  // namespace formation

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "formation/robots/presets.h"
+#include "internal/metrics_settings.h"
 #include "internal/yaml_reader.h"
 
 namespace formation {
@@ -380,6 +381,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   YamlReader r(root, source_name, "");
   WorldSpec w;
   w.source = source_name;
+  w.document = yaml_text;
   w.engine = r.String("engine", w.engine);
   if (w.engine != "kinematic" && w.engine != "bullet")
     r.Fail("engine", "unknown engine '" + w.engine + "' (known: kinematic, bullet)");
@@ -505,6 +507,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   }
   if (r.Has("formation"))
     for (YamlReader& link : r.List("formation")) w.links.push_back(ReadLink(link));
+  if (auto metrics = r.OptionalMap("metrics")) w.metrics = internal::ReadMetrics(*metrics);
   r.Finish();
   ValidateWorld(w);
   return w;

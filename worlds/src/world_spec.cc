@@ -1,7 +1,9 @@
+#include <cmath>
 #include <functional>
 #include <map>
 #include <set>
 
+#include "formation/core/format.h"
 #include "formation/worlds/world_file.h"
 #include "formation/worlds/world_spec.h"
 
@@ -34,12 +36,42 @@ std::unique_ptr<Controller> ControllerSpec::Make(FormationKind kind, const Eigen
   return MakeDesaiLaw(kind, std::get<DesaiSpec>(law).gains, desired, d);
 }
 
+namespace {
+
+// Robot and obstacle names become log columns (NAME.x, ...): letters,
+// digits, '_' and '-', at most 64 characters.
+constexpr std::size_t kMaxNameLength = 64;
+bool ValidName(const std::string& name) {
+  if (name.empty() || name.size() > kMaxNameLength) return false;
+  for (const char c : name)
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-'))
+      return false;
+  return true;
+}
+
+// "FILE:LINE: " ("FILE: " without a line).
+std::string Where(const std::string& file, int line) {
+  std::string s = file;
+  if (line > 0) {
+    s += ':';
+    s += std::to_string(line);
+  }
+  s += ": ";
+  return s;
+}
+
+}  // namespace
+
 void ValidateWorld(const WorldSpec& w) {
-  auto where = [&](int line) { return w.source + (line > 0 ? ":" + std::to_string(line) : "") + ": "; };
+  auto where = [&](int line) { return Where(w.source, line); };
   std::map<std::string, int> index;
   for (std::size_t i = 0; i < w.robots.size(); ++i) {
     const RobotSpec& r = w.robots[i];
     if (r.body.name.empty()) throw WorldError(where(r.line) + "robots[" + std::to_string(i) + "]: empty name");
+    if (!ValidName(r.body.name))
+      throw WorldError(where(r.line) + (r.obstacle ? "obstacle" : "robot") + " name '" + r.body.name +
+                       "' is not a valid name: use 1 to 64 letters, digits, '_' or '-' (names become log columns "
+                       "such as NAME.x)");
     if (!index.emplace(r.body.name, static_cast<int>(i)).second)
       throw WorldError(where(r.line) + "robot '" + r.body.name + "' is declared twice");
   }
@@ -109,6 +141,23 @@ void ValidateWorld(const WorldSpec& w) {
     };
     visit(start);
   }
+}
+
+std::vector<std::string> WorldWarnings(const WorldSpec& w) {
+  std::vector<std::string> warnings;
+  std::set<std::string> followers;
+  for (const LinkSpec& link : w.links) followers.insert(link.follower);
+  for (const RobotSpec& r : w.robots) {
+    if (!r.sensor || !followers.count(r.body.name)) continue;
+    const std::string at = Where(w.source, r.line) + "robot '" + r.body.name + "': ";
+    if (r.sensor->latency >= w.duration)
+      warnings.push_back(at + "sensor.latency " + FormatNumber(r.sensor->latency) +
+                         " s is not shorter than the run (duration " + FormatNumber(w.duration) +
+                         " s): no sample can reach its law in time, and the run will end as never_sensed");
+    if (r.sensor->dropout_probability >= 1.0)
+      warnings.push_back(at + "sensor.dropout 1: every sample is lost, and the run will end as never_sensed");
+  }
+  return warnings;
 }
 
 }  // namespace formation

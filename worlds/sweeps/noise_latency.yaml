@@ -1,12 +1,12 @@
-# Sensor noise x latency x law on the default scenario (worlds/default.yaml:
-# three burgers, r2 on l-psi, r3 on l-l, a 30 Hz sensor with 2 % dropouts).
+# Sensor noise x latency x law on the kinematic twin of the default scenario
+# (worlds/default_kinematic.yaml: three burgers, r2 on l-psi, r3 on l-l, a 30 Hz sensor with 2 % dropouts).
 # 4 noise levels x 3 latencies x 3 laws = 36 points, 5 repetitions each
 # (180 runs of 30 s; a few seconds on two cores). Run it with
 #   formation sweep worlds/sweeps/noise_latency.yaml --out out/sweeps/noise_latency
 description: >-
   Sensor noise x latency x law on the default scenario: how much noise and
   delay each law tolerates before the formation leaves a 3 cm / 0.1 rad band.
-base: ../default.yaml
+base: ../default_kinematic.yaml
 seed: 2024
 repetitions: 5
 set:

@@ -21,6 +21,7 @@ enum class ControlStatus : std::uint8_t {
   kHoldNoSample,  // newest sample unusable (dropout, out of range or view, none yet): last command held
   kNearSingular,  // l-l with the follower and both leaders nearly aligned: damped inverse used
   kTooClose,      // l below the controller's minimum range: stopped, adaptation frozen
+  kNonFinite,     // the law's command is not finite (NaN or infinite): the run has diverged
 };
 std::string_view ToString(ControlStatus status);
 
@@ -52,6 +53,17 @@ struct ControlOutput {
   Command command;
   ControlStatus status = ControlStatus::kOk;
   Eigen::Vector2d q = Eigen::Vector2d::Zero();  // measured formation state used (when status is kOk)
+  // q' from the sensor's rate estimates (what the second-order law runs on),
+  // valid once the sensor has two samples.
+  Eigen::Vector2d q_rate = Eigen::Vector2d::Zero();
+  bool q_rate_valid = false;
+};
+
+// One entry of a law's adaptive state, as logs and their schemas name it.
+struct AdaptiveParameter {
+  std::string name;         // e.g. "gamma_bar0"
+  std::string unit;         // e.g. "m/s"; "mixed" where the unit depends on the error component
+  std::string description;  // one line, with the paper's equation
 };
 
 class Controller {
@@ -60,8 +72,13 @@ class Controller {
   virtual FormationKind kind() const = 0;
   virtual Command::Mode command_mode() const = 0;
   virtual ControllerState InitialState() const = 0;
-  // Names of the adaptive parameters, in the order of ControllerState::adaptive.
-  virtual std::vector<std::string> AdaptiveNames() const = 0;
+  // The adaptive parameters, in the order of ControllerState::adaptive.
+  virtual std::vector<AdaptiveParameter> AdaptiveParameters() const = 0;
+  std::vector<std::string> AdaptiveNames() const {
+    std::vector<std::string> names;
+    for (const AdaptiveParameter& p : AdaptiveParameters()) names.push_back(p.name);
+    return names;
+  }
   // True for a controller that is handed the leaders' true speeds (oracle).
   virtual bool uses_oracle() const { return false; }
   virtual ControlOutput Update(const ControlInput& input, ControllerState& state) const = 0;

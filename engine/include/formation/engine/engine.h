@@ -72,6 +72,13 @@ struct BodySpec {
   Disturbance disturbance;
 };
 
+// A named scalar signal an engine measures beyond the common state.
+struct EngineChannel {
+  std::string name;         // log column, e.g. "r2.wheel0.slip_ratio"
+  std::string unit;         // "1" (dimensionless), "m/s", "N", "N m", ...
+  std::string description;  // one line
+};
+
 class Engine {
  public:
   virtual ~Engine() = default;
@@ -90,9 +97,18 @@ class Engine {
   virtual bool Saturated(int body) const = 0;
   // Named scalar signals the engine measures beyond the common state (such
   // as each wheel's slip on a physics engine), logged as columns and
-  // summarised in the run's summary. ReadChannels fills one value per name.
-  virtual std::vector<std::string> ChannelNames() const { return {}; }
+  // summarised in the run's summary. ReadChannels fills one value per channel.
+  virtual std::vector<EngineChannel> Channels() const { return {}; }
   virtual void ReadChannels(std::vector<double>& values) const { values.clear(); }
+  std::vector<std::string> ChannelNames() const {
+    std::vector<std::string> names;
+    for (const EngineChannel& c : Channels()) names.push_back(c.name);
+    return names;
+  }
+  // The angle between the body's up axis and the vertical, rad: 0 on a
+  // planar engine; on a physics engine, how far the robot leans (roll and
+  // pitch together), pi when it lies upside down.
+  virtual double Tilt(int /*body*/) const { return 0.0; }
 };
 
 }  // namespace formation

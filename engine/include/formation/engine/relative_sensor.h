@@ -29,7 +29,7 @@ struct SensorConfig {
   SensorChannels bias;         // constant offset per channel
   double range_max = std::numeric_limits<double>::infinity();  // m, > 0
   double fov = 2.0 * std::numbers::pi;  // full opening angle centred on the heading, rad, (0, 2 pi]
-  double dropout_probability = 0.0;     // per target and sample, [0, 1)
+  double dropout_probability = 0.0;     // per target and sample, [0, 1] (1: nothing is ever seen)
   double rate_filter_tau = 0.0;         // s, first-order low-pass on rate estimates; 0: raw differences
 };
 

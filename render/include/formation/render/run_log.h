@@ -1,6 +1,6 @@
 // Reading a run's DIR/log.csv (the project's own format, docs/world-files.md):
 // a header row, then one row per logged tick; every column numeric except
-// the links' F.status and F.mode.
+// the links' F.status and F.mode. An empty numeric cell (no value yet) reads as NaN.
 #pragma once
 
 #include <string>

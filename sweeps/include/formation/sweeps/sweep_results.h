@@ -3,7 +3,9 @@
 //                    axis values, the verdict and the criteria's figures,
 //                    then each link's metrics, then each engine channel's
 //                    mean and largest |value| (a physics engine's wheel
-//                    slip, applied disturbance);
+//                    slip, applied disturbance); an empty cell has no value
+//                    (not settled, passed, ...);
+//   DIR/results.schema.json  its columns: name, type, unit, meaning;
 //   DIR/summary.md   the pass rate, median settling and final errors per
 //                    value of every axis and per law.
 // Neither holds wall times or paths, so the same runs give the same bytes
@@ -24,7 +26,7 @@ struct SweepResultsReport {
   std::vector<std::size_t> missing;  // ids without a record
 };
 
-// Rewrites DIR/results.csv and DIR/summary.md (atomically) from
+// Rewrites DIR/results.csv, DIR/results.schema.json and DIR/summary.md (atomically) from
 // DIR/sweep.json and DIR/runs/*.json. Throws WorldError when DIR is not a
 // sweep folder.
 SweepResultsReport WriteSweepResults(const std::string& dir);
@@ -35,8 +37,10 @@ SweepResultsReport WriteSweepResults(const std::string& dir);
 // different sweeps are refused (WorldError).
 SweepResultsReport MergeSweepResults(const std::vector<std::string>& dirs, const std::string& out_dir);
 
-// The two texts, from sweep.json's content and the run records sorted by id.
+// The texts, from sweep.json's content and the run records sorted by id.
+// results.csv and results.schema.json come from one list of columns.
 std::string ResultsCsv(const nlohmann::ordered_json& meta, const std::vector<nlohmann::ordered_json>& runs);
+std::string ResultsSchema(const nlohmann::ordered_json& meta, const std::vector<nlohmann::ordered_json>& runs);
 std::string SummaryMarkdown(const nlohmann::ordered_json& meta, const std::vector<nlohmann::ordered_json>& runs);
 
 }  // namespace formation

@@ -7,14 +7,17 @@
 // runs are all done, DIR/results.csv and DIR/summary.md are regenerated from
 // DIR/runs/ (sweep_results.h).
 //
-// DIR/sweep.json describes the sweep (axes, criteria, fingerprint); a DIR
-// holding another sweep's results is refused.
+// DIR/sweep.json describes the sweep (axes, criteria, fingerprint, and the
+// build that started it; a resume by another build is added as resumed_by
+// and reported in the warnings); a DIR holding another sweep's results is
+// refused.
 #pragma once
 
 #include <atomic>
 #include <cstddef>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "formation/sweeps/sweep_file.h"
 
@@ -25,7 +28,7 @@ struct SweepRunOptions {
   int jobs = 0;    // worker threads; 0: every core this process may use
   int shard = 0;   // run only ids with id % shards == shard
   int shards = 1;
-  bool keep_logs = false;  // also DIR/logs/<id>/{log.csv, summary.json, world.yaml}
+  bool keep_logs = false;  // also DIR/logs/<id>/: a run folder (log.csv, log.schema.json, summary.json, world.yaml)
   bool progress = true;    // a progress bar on stderr
   // Checked between runs and during them: once true, no new run starts and
   // runs in flight are abandoned (nothing of them is written).
@@ -40,6 +43,7 @@ struct SweepRunReport {
   std::size_t failed = 0;        // done runs of this shard that failed their criteria
   bool interrupted = false;      // stopped before every selected run was done
   double wall_seconds = 0.0;
+  std::vector<std::string> warnings;  // e.g. a resume by another build than the one that started DIR
 };
 
 // Throws WorldError for a DIR that holds another sweep, std::runtime_error

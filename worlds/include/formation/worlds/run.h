@@ -1,13 +1,17 @@
-// Running a world to an output folder: DIR/log.csv, DIR/summary.json and a
-// copy of the world file as DIR/world.yaml, each written to a temporary file
-// and renamed into place when the run has finished, so an interrupted or
-// failed run leaves any earlier outputs whole.
+// Running a world to an output folder, written as one unit (run_folder.h):
+//   DIR/log.csv          one row per logged tick (LogColumns)
+//   DIR/log.schema.json  the log's columns: name, type, unit, meaning
+//   DIR/summary.json     the run's status, metrics per link, provenance
+//   DIR/world.yaml       the effective world: `formation run DIR/world.yaml`
+//                        repeats the run, from any working directory
+// An interrupted or failed run leaves DIR as it was.
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "formation/worlds/run_folder.h"
 #include "formation/worlds/world_spec.h"
 
 namespace formation {
@@ -18,6 +22,8 @@ struct RunOptions {
   std::string out_dir;
   bool progress = true;  // a progress line on stderr for runs longer than ~2 s of wall time
   std::vector<TickObserver*> observers;  // more observers of every tick (after logging and metrics)
+  std::string world_comment;  // more lines for the head of DIR/world.yaml
+  RunFolderWriter::StepHook after_step;  // test seam (run_folder.h)
 };
 
 struct RunResult {
@@ -25,6 +31,9 @@ struct RunResult {
   double wall_seconds = 0.0;
 };
 
+// Throws WorldError (bad world), RunFolderBusy, std::runtime_error (files).
+// A run that diverges or tips over is a result, not an error: its status
+// is in the summary.
 RunResult RunWorld(const WorldSpec& world, const RunOptions& options);
 
 }  // namespace formation

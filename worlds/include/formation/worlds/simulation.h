@@ -1,8 +1,11 @@
 // A world assembled and running: the engine, each follower's sensor and
 // controller, each leader's trajectory. One tick is a named pipeline:
-//   Sense -> Control -> Actuate -> Observe -> Integrate
-// Observe records the tick (ground truth at t, the measurement and the
-// command decided at t) before Integrate advances the engine to t + dt.
+//   Sense -> Control -> Actuate -> Judge -> Observe -> Integrate
+// Judge decides whether the run can go on (every state, command and error
+// finite and within the world's bounds, every robot upright); Observe
+// records the tick (ground truth at t, the measurement and the command
+// decided at t) before Integrate advances the engine to t + dt. A run that
+// Judge stops is observed once more, at the tick that stopped it, and ends.
 #pragma once
 
 #include <memory>
@@ -28,8 +31,11 @@ struct ModeRuntime {
   ControllerState state;
   std::vector<std::string> q_names;  // "l", "psi" or "l13", "l23"
   std::vector<std::string> adaptive_names;
+  bool measured = false;  // the law has used a measurement (q_measured and error_measured are set)
   Eigen::Vector2d q_measured = Eigen::Vector2d::Zero();      // last q the law used
   Eigen::Vector2d error_measured = Eigen::Vector2d::Zero();  // q_measured - q_d
+  bool rate_measured = false;  // q_rate is set (the sensor has had two samples)
+  Eigen::Vector2d q_rate = Eigen::Vector2d::Zero();          // last q' from the sensor's rate estimates
   Eigen::Vector2d error_true = Eigen::Vector2d::Zero();      // ground-truth q - q_d (0 while inactive)
 };
 
@@ -54,6 +60,22 @@ struct LinkRuntime {
   ModeRuntime& active() { return avoiding() ? *avoid : primary; }
 };
 
+// How a run stands: running, or why it ended.
+enum class RunStatus : std::uint8_t {
+  kRunning,
+  kCompleted,   // the whole duration was simulated
+  kDiverged,    // a state, command or error became non-finite, or an error passed its bound
+  kTippedOver,  // a robot leaned further than metrics.max_tilt from upright (physics engines)
+};
+std::string_view ToString(RunStatus status);  // "running", "completed", "diverged", "tipped_over"
+
+struct RunOutcome {
+  RunStatus status = RunStatus::kRunning;
+  double t = 0.0;      // s, when it ended
+  std::string detail;  // what stopped it, e.g. "r2: the command is not finite"
+  bool stopped() const { return status == RunStatus::kDiverged || status == RunStatus::kTippedOver; }
+};
+
 class Simulation;
 
 // Called at every tick's Observe stage (logging, metrics, rendering).
@@ -71,11 +93,14 @@ class Simulation {
   // bodies, in the order of world.robots). Its time step must equal the world's.
   Simulation(const WorldSpec& world, std::unique_ptr<Engine> engine);
 
-  // One tick: sense, control, actuate, observe (each observer in order);
-  // then integrate, unless this is the last tick of the run.
+  // One tick: sense, control, actuate, judge, observe (each observer in
+  // order); then integrate, unless this is the last tick of the run or
+  // Judge has stopped it (outcome().stopped()).
   void Tick(const std::vector<TickObserver*>& observers, bool last = false);
-  // Runs the whole duration: steps_total() integrations, steps_total() + 1 observations.
+  // Runs the whole duration (steps_total() integrations, steps_total() + 1
+  // observations), or until Judge stops it.
   void Run(const std::vector<TickObserver*>& observers);
+  const RunOutcome& outcome() const { return outcome_; }
   long long steps_total() const { return steps_total_; }
   long long tick_index() const { return tick_; }
   double time() const { return engine_->time(); }
@@ -91,6 +116,7 @@ class Simulation {
   void Actuate();
   void Integrate();
   void ObserveTruth();
+  void Judge();
 
   WorldSpec world_;
   std::unique_ptr<Engine> engine_;
@@ -100,6 +126,7 @@ class Simulation {
   long long steps_total_ = 0;
   long long control_stride_ = 1;
   long long tick_ = 0;
+  RunOutcome outcome_;
 };
 
 }  // namespace formation

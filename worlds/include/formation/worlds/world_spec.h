@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -109,8 +110,34 @@ struct RenderSettings {
   std::optional<double> trail;              // trail length, s (0: whole paths)
 };
 
+// `metrics:` in a world file: how a run's summary judges settling and when a
+// run counts as diverged (docs/world-files.md, "metrics").
+struct MetricsSettings {
+  // A component's settling band: the larger of settling_fraction x |its
+  // initial error| and its tolerance.
+  double settling_fraction = 0.02;
+  // Absolute tolerance by quantity (l, psi, l13, l23), in the world's units.
+  // A quantity not named here gets the follower's sensor's resolution:
+  // 3 sigma of its noise plus |its bias| (psi: of bearing and heading
+  // together), never below 0.1 % of the desired distance or 1 mrad.
+  std::map<std::string, double> settling_tolerance;
+  // Divergence bound by quantity: a |true error| above it stops the run as
+  // diverged. Not named: no bound (a non-finite state or command still
+  // stops the run).
+  std::map<std::string, double> max_error;
+  // A robot tilted further than this from upright (rad; physics engines)
+  // stops the run as tipped over.
+  double max_tilt = 1.0471975511965976;  // pi / 3
+  int line = 0;  // where the world file's `metrics:` is (0: not given)
+};
+
 struct WorldSpec {
   std::string source = "<memory>";  // file the spec came from, for messages
+  // The YAML text the spec was parsed from (empty for a spec built in
+  // code): with seed and duration taken from the spec, it becomes the
+  // run's DIR/world.yaml. Code that changes the spec in other ways must
+  // change this text alike (or clear it).
+  std::string document;
   std::string engine = "kinematic";
   // engine: bullet only.
   GroundSpec ground;
@@ -126,7 +153,14 @@ struct WorldSpec {
   std::vector<RobotSpec> robots;
   std::vector<LinkSpec> links;
   RenderSettings render;
+  MetricsSettings metrics;
 };
+
+// What a valid world cannot do as it seems to, as "FILE:LINE: ..." lines
+// (`formation check` prints them as warnings): a follower's sensor whose
+// latency is not shorter than the run (it can never deliver a sample in
+// time), or that loses every sample (dropout 1).
+std::vector<std::string> WorldWarnings(const WorldSpec& world);
 
 // A first-order controller spec (what a world file's `controller:` with
 // type first_order gives); shared by tests and benchmarks.

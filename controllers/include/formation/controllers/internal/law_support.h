@@ -36,19 +36,30 @@ inline void RequireLinkGeometry(FormationKind kind, double min_range, double sin
 
 // Holds the last command when there is no fresh, usable sample; returns true
 // if it did. An acceleration-mode law holds its speeds (zero acceleration).
+// The status says which: hold_no_sample while the newest sample is unusable
+// or none has arrived yet (fresh or not), hold between usable samples.
 inline bool HoldIfNoFreshSample(const ControlInput& in, FormationKind kind, const ControllerState& state,
                                 ControlOutput& out) {
   const int needed = kind == FormationKind::kLPsi ? 1 : 2;
-  if (!in.measurement.fresh) {
-    out.status = ControlStatus::kHold;
-  } else if (in.measurement.num_targets < needed || !in.measurement.targets[0].ok() ||
-             (needed == 2 && !in.measurement.targets[1].ok())) {
+  const bool usable = in.measurement.num_targets >= needed && in.measurement.targets[0].ok() &&
+                      (needed == 1 || in.measurement.targets[1].ok());
+  if (!usable) {
     out.status = ControlStatus::kHoldNoSample;
+  } else if (!in.measurement.fresh) {
+    out.status = ControlStatus::kHold;
   } else {
     return false;
   }
   out.command = state.last_command;
   if (out.command.mode == Command::Mode::kAcceleration) out.command.a = out.command.b = 0.0;
+  return true;
+}
+
+// Marks an output whose command is not finite (kNonFinite), so that no law
+// reports ok with NaN or infinite outputs. Returns true if it did.
+inline bool FlagNonFinite(ControlOutput& out) {
+  if (std::isfinite(out.command.a) && std::isfinite(out.command.b)) return false;
+  out.status = ControlStatus::kNonFinite;
   return true;
 }
 

@@ -1,29 +1,22 @@
-# The default three-robot formation (worlds/default.yaml) on the Bullet
-# engine: TurtleBot3 burgers from their URDF, wheel motors with the
-# Dynamixel's stall torque, real wheel contact. A low-friction patch
-# (mu = 0.1) lies across the path at x in [1.5, 2.5]; slip is logged per
-# wheel (R.wheelK.slip_ratio, R.wheelK.lateral_slip). Physics at 1 kHz,
-# control at 100 Hz.
-engine: bullet
+# The kinematic twin of the default scenario (worlds/default.yaml): the same
+# three TurtleBot3 burgers, formation, law and sensor, as ideal unicycles
+# (exact integration, no contact). The leader r1 drives a wide circle; r2
+# keeps distance and bearing to r1 (l-psi), left and behind; r3 keeps
+# distances to both r1 and r2 (l-l), right and behind. First-order robust
+# adaptive law (paper eq. 17) with the Lyapunov adaptive law; a realistic
+# sensor (30 Hz, 20 ms latency, centimetre noise, 2 % dropouts).
+engine: kinematic
 time_step: 0.001
-control_rate: 100
 duration: 40
 log_rate: 50
 seed: 7
 
-ground:
-  friction: 1.0
-  patches:
-    - {name: wet, x_min: 1.5, y_min: -2, x_max: 2.5, y_max: 2, friction: 0.1}
-
 robots:
   - name: r1
-    urdf: turtlebot3_burger
     pose: [0, 0, 0]
     limits: {preset: turtlebot3_burger}
     trajectory: {type: circle, v: 0.1, radius: 3.0}
   - name: r2
-    urdf: turtlebot3_burger
     pose: [-0.6, 0.3, 0]
     d: 0.05
     limits: {preset: turtlebot3_burger, a_max: 1.0, alpha_max: 5.0}
@@ -34,7 +27,6 @@ robots:
       dropout: 0.02
       range_max: 3.5
   - name: r3
-    urdf: turtlebot3_burger
     pose: [-0.5, -0.6, 0]
     d: 0.05
     limits: {preset: turtlebot3_burger, a_max: 1.0, alpha_max: 5.0}

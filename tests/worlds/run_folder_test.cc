@@ -1,0 +1,188 @@
+// A run folder is written as one unit: stopped after any step of the
+// writing (as kill -9 would stop it), or failing any write (a full disk),
+// the folder holds the complete previous result or the complete new one;
+// what a stopped writer leaves beside the folder is removed by the next;
+// two writers of one folder never write at once.
+#include "formation/worlds/run_folder.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "formation/worlds/run.h"
+#include "formation/worlds/world_file.h"
+
+namespace formation {
+namespace {
+
+namespace fs = std::filesystem;
+using Files = std::map<std::string, std::string>;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Files Snapshot(const fs::path& dir) {
+  Files files;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return files;
+  for (const auto& e : fs::directory_iterator(dir)) files[e.path().filename().string()] = Slurp(e.path());
+  return files;
+}
+
+std::vector<std::string> Beside(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir.parent_path())) {
+    const std::string n = e.path().filename().string();
+    const std::string hidden = "." + dir.filename().string() + ".";
+    if (n.rfind(hidden, 0) == 0 && n != hidden + "lock") names.push_back(n);
+  }
+  return names;
+}
+
+class RunFolder : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("formation_run_folder_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    world_ = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/default_kinematic.yaml");
+    world_.duration = 1.0;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  // A complete run of `seed` into `out`.
+  Files Write(const fs::path& out, std::uint64_t seed, RunFolderWriter::StepHook hook = {}) {
+    WorldSpec w = world_;
+    w.seed = seed;
+    RunOptions o;
+    o.out_dir = out.string();
+    o.progress = false;
+    o.after_step = std::move(hook);
+    RunWorld(w, o);
+    return Snapshot(out);
+  }
+  fs::path dir_;
+  WorldSpec world_;
+};
+
+TEST_F(RunFolder, StoppedAfterAnyStepTheFolderIsTheOldResultOrTheNew) {
+  const Files old_result = Write(dir_ / "old", 1), new_result = Write(dir_ / "new", 2);
+  ASSERT_NE(old_result, new_result);
+  int steps = 0;
+  std::vector<std::string> names;
+  Write(dir_ / "count", 2, [&](int, std::string_view what) {
+    ++steps;
+    names.emplace_back(what);
+  });
+  ASSERT_GE(steps, 8) << "temporary folder, 4 files, flush, exchange, removal, parent";
+  const fs::path out = dir_ / "out";
+  bool saw_old = false, saw_new = false;
+  for (int k = 0; k < steps; ++k) {
+    SCOPED_TRACE("stopped after step " + std::to_string(k) + ": " + names[static_cast<std::size_t>(k)]);
+    fs::remove_all(out);
+    Write(out, 1);
+    const pid_t pid = fork();
+    if (pid == 0) {  // the writer, stopped dead after step k as by kill -9: no cleanup of any kind
+      try {
+        Write(out, 2, [k](int step, std::string_view) {
+          if (step == k) _exit(0);
+        });
+      } catch (...) {
+      }
+      _exit(1);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    const Files now = Snapshot(out);
+    EXPECT_TRUE(now == old_result || now == new_result) << now.size() << " files";
+    saw_old |= now == old_result;
+    saw_new |= now == new_result;
+    // The next writer finds what this one left and removes it.
+    EXPECT_EQ(Write(out, 2), new_result);
+    EXPECT_TRUE(Beside(out).empty()) << Beside(out).front();
+  }
+  EXPECT_TRUE(saw_old && saw_new);
+}
+
+TEST_F(RunFolder, AFailedWriteAtAnyStepKeepsTheOldResult) {
+  const Files old_result = Write(dir_ / "old", 1), new_result = Write(dir_ / "new", 2);
+  const fs::path out = dir_ / "out";
+  for (int k = 0;; ++k) {
+    SCOPED_TRACE("failing at step " + std::to_string(k));
+    fs::remove_all(out);
+    Write(out, 1);
+    bool failed = false;
+    try {
+      Write(out, 2, [k](int step, std::string_view what) {
+        if (step == k) throw std::runtime_error(std::string(what) + ": No space left on device");
+      });
+    } catch (const std::runtime_error& e) {
+      failed = true;
+      EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos);
+    }
+    if (!failed) break;  // past the last step
+    const Files now = Snapshot(out);
+    EXPECT_TRUE(now == old_result || now == new_result);
+    // Until the new result is in place, a failure leaves nothing beside the folder.
+    if (now == old_result) {
+      EXPECT_TRUE(Beside(out).empty());
+    }
+  }
+}
+
+TEST_F(RunFolder, LeftoversOfAKilledWriterAreRemovedOrPutBack) {
+  const fs::path out = dir_ / "out";
+  const Files old_result = Write(out, 1);
+  // A writer killed mid-way left its temporary folder; one killed on a file
+  // system without an atomic exchange, between its two renames, left the
+  // previous result aside and no folder.
+  fs::create_directories(dir_ / ".out.tmp-99999-0");
+  std::ofstream(dir_ / ".out.tmp-99999-0" / "log.csv") << "t\n0\n";
+  fs::rename(out, dir_ / ".out.old-99999");
+  { RunFolderWriter abandoned(out.string()); }  // takes the lock, cleans up, writes nothing
+  EXPECT_EQ(Snapshot(out), old_result);
+  EXPECT_TRUE(Beside(out).empty());
+}
+
+TEST_F(RunFolder, TwoWritersOfOneFolderNeverWriteAtOnce) {
+  const fs::path out = dir_ / "out";
+  RunFolderWriter first(out.string());
+  try {
+    RunFolderWriter second(out.string());
+    FAIL() << "a second writer was let in";
+  } catch (const RunFolderBusy& e) {
+    EXPECT_NE(std::string(e.what()).find(out.string() + ": another formation process is writing this folder"),
+              std::string::npos)
+        << e.what();
+  }
+  first.Write("summary.json", "{}\n");
+  first.Commit();
+  EXPECT_EQ(Snapshot(out), (Files{{"summary.json", "{}\n"}}));
+}
+
+TEST_F(RunFolder, OnlyAnEmptyFolderOrARunIsReplaced) {
+  fs::create_directories(dir_ / "mine");
+  std::ofstream(dir_ / "mine" / "notes.txt") << "x";
+  EXPECT_THROW(RunFolderWriter((dir_ / "mine").string()), std::runtime_error);
+  std::ofstream(dir_ / "file") << "x";
+  EXPECT_THROW(RunFolderWriter((dir_ / "file").string()), std::runtime_error);
+  fs::create_directories(dir_ / "empty");
+  RunFolderWriter empty((dir_ / "empty").string());
+  empty.Commit();
+  EXPECT_TRUE(fs::is_directory(dir_ / "empty"));
+  EXPECT_EQ(Slurp(dir_ / "mine" / "notes.txt"), "x");
+}
+
+}  // namespace
+}  // namespace formation

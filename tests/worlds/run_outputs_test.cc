@@ -1,0 +1,207 @@
+// The log and the summary: the schema is the header's own table; measured
+// columns stay empty until there is a measurement; the logged rate
+// estimates are finite differences of the logged measurements; the
+// settling band is the larger of a fraction of the initial error and a
+// tolerance.
+#include "formation/worlds/run_outputs.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "formation/core/geometry.h"
+#include "formation/worlds/world_file.h"
+
+namespace formation {
+namespace {
+
+WorldSpec DefaultWorld() {
+  return LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/default_kinematic.yaml");
+}
+
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::size_t Column(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return i;
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+Table Parse(const std::string& csv) {
+  Table t;
+  std::stringstream lines(csv);
+  bool first = true;
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    for (std::size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1)
+      cells.push_back(line.substr(start, comma - start));
+    cells.push_back(line.substr(start));
+    if (first) t.header = cells;
+    else t.rows.push_back(cells);
+    first = false;
+  }
+  return t;
+}
+
+std::string LogOf(const WorldSpec& w) {
+  Simulation sim(w);
+  CsvLogger logger(sim);
+  sim.Run({&logger});
+  return logger.text();
+}
+
+TEST(RunOutputs, TheSchemaIsTheHeadersOwnTable) {
+  Simulation sim(DefaultWorld());
+  const std::vector<TableColumn> columns = LogColumns(sim);
+  const nlohmann::json schema = nlohmann::json::parse(TableSchemaJson(columns));
+  ASSERT_EQ(schema["fields"].size(), CsvLogger::Header(sim).size());
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    const auto& f = schema["fields"][i];
+    EXPECT_EQ(f["name"], CsvLogger::Header(sim)[i]);
+    EXPECT_FALSE(f["description"].get<std::string>().empty()) << f["name"];
+    EXPECT_TRUE(f["type"] == "number" || f["type"] == "string") << f["name"];
+  }
+  EXPECT_EQ(schema["missingValues"], nlohmann::json::array({""}));
+  std::map<std::string, std::string> unit;
+  for (const auto& f : schema["fields"]) unit[f["name"]] = f["unit"];
+  EXPECT_EQ(unit["t"], "s");
+  EXPECT_EQ(unit["r1.x"], "m");
+  EXPECT_EQ(unit["r1.theta"], "rad");
+  EXPECT_EQ(unit["r2.v"], "m/s");
+  EXPECT_EQ(unit["r2.w"], "rad/s");
+  EXPECT_EQ(unit["r2.psi_err_true"], "rad");
+  EXPECT_EQ(unit["r2.psi_rate"], "rad/s");
+  EXPECT_EQ(unit["r3.l23_rate"], "m/s");
+  EXPECT_EQ(unit["r2.gamma_bar0"], "m/s");
+  EXPECT_EQ(unit["r2.u1"], "rad/s");
+  EXPECT_EQ(unit["r2.status"], "");
+  // The header the logger writes is the table's names.
+  const std::string text = CsvLogger(sim).text();
+  EXPECT_EQ(text, CsvHeader(columns));
+}
+
+TEST(RunOutputs, MeasuredColumnsAreEmptyUntilTheFirstSample) {
+  WorldSpec w = DefaultWorld();
+  w.duration = 0.2;
+  w.log_rate = 1000.0;
+  for (RobotSpec& r : w.robots)
+    if (r.sensor) {
+      *r.sensor = SensorConfig{};
+      r.sensor->latency = 0.05;  // a sample every step, delivered 50 ms later
+    }
+  const Table t = Parse(LogOf(w));
+  for (const std::string f : {"r2.l", "r2.psi", "r2.l_err", "r2.psi_err", "r3.l13", "r3.l23_err"}) {
+    for (std::size_t i = 0; i < t.rows.size(); ++i) {
+      const double time = std::stod(t.rows[i][0]);
+      EXPECT_EQ(t.rows[i][t.Column(f)].empty(), time < 0.05 - 1e-9) << f << " at " << time;
+    }
+  }
+  // Rates need two samples: one step later.
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    const double time = std::stod(t.rows[i][0]);
+    EXPECT_EQ(t.rows[i][t.Column("r2.l_rate")].empty(), time < 0.051 - 1e-9) << time;
+    EXPECT_NE(t.rows[i][t.Column("r2.l_err_true")], "");  // ground truth is always there
+  }
+}
+
+// The audit of q': at each new sample that follows the previous one by one
+// sample period, the logged rate is the difference of the logged
+// measurements over that period (the sensor's own differences, with no
+// filter), for l, psi (wrapped) and l13, l23. (Across a dropout of one of
+// an l-l link's two leaders the law holds while the sensor's track of the
+// other goes on, so there the rate spans the sensor's last sample, which
+// the log does not show.)
+TEST(RunOutputs, LoggedRatesAreFiniteDifferencesOfTheLoggedMeasurements) {
+  WorldSpec w = DefaultWorld();
+  w.duration = 6.0;
+  w.log_rate = 1000.0;  // every step
+  for (RobotSpec& r : w.robots)
+    if (r.sensor) {
+      r.sensor->rate_hz = 50.0;
+      r.sensor->latency = 0.02;
+      r.sensor->rate_filter_tau = 0.0;
+    }
+  const Table t = Parse(LogOf(w));
+  int audited = 0;
+  for (const std::string& q : {std::string("r2.l"), std::string("r2.psi"), std::string("r3.l13"), std::string("r3.l23")}) {
+    const std::size_t value = t.Column(q), rate = t.Column(q + "_rate");
+    double last_value = NAN, last_time = NAN;
+    for (const auto& row : t.rows) {
+      if (row[value].empty()) continue;
+      const double v = std::stod(row[value]), time = std::stod(row[0]);
+      if (std::isnan(last_value)) {
+        last_value = v;
+        last_time = time;
+        continue;
+      }
+      if (v == last_value) continue;  // between samples (or a dropout): held
+      double dv = v - last_value;
+      if (q == "r2.psi") dv = WrapAngle(dv);
+      const double dt = time - last_time;
+      last_value = v;
+      last_time = time;
+      ASSERT_FALSE(row[rate].empty()) << q << " at " << time;
+      if (std::abs(dt - 0.02) > 1e-9) continue;  // a dropout in between
+      EXPECT_NEAR(std::stod(row[rate]), dv / dt, 1e-6 * std::max(1.0, std::abs(dv / dt))) << q << " at " << time;
+      ++audited;
+    }
+  }
+  EXPECT_GT(audited, 4 * 250);  // 300 samples a quantity in 6 s at 50 Hz, 2 % dropped
+}
+
+TEST(RunOutputs, TheSettlingBandIsTheLargerOfAFractionOfTheInitialErrorAndATolerance) {
+  WorldSpec w = DefaultWorld();
+  w.duration = 5.0;
+  w.metrics.settling_fraction = 0.1;
+  w.metrics.settling_tolerance["l"] = 0.05;
+  Simulation sim(w);
+  MetricsObserver metrics(sim);
+  sim.Run({&metrics});
+  const nlohmann::json summary = metrics.Summary(sim);
+  const auto& r2 = summary["links"][0]["errors"];
+  EXPECT_DOUBLE_EQ(r2["l"]["tolerance"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(r2["l"]["band"].get<double>(), std::max(0.05, 0.1 * std::abs(r2["l"]["initial"].get<double>())));
+  // psi from the sensor's noise: 3 sigma of bearing and heading together.
+  const double psi_tolerance = 3.0 * std::hypot(0.005, 0.01);
+  EXPECT_NEAR(r2["psi"]["tolerance"].get<double>(), psi_tolerance, 1e-15);
+  EXPECT_DOUBLE_EQ(r2["psi"]["band"].get<double>(),
+                   std::max(psi_tolerance, 0.1 * std::abs(r2["psi"]["initial"].get<double>())));
+  // l13, l23: 3 sigma of the range noise (5 mm).
+  EXPECT_NEAR(summary["links"][1]["errors"]["l23"]["tolerance"].get<double>(), 0.015, 1e-15);
+  EXPECT_EQ(summary["metrics"]["settling_fraction"], 0.1);
+  EXPECT_EQ(summary["metrics"]["settling_tolerance"]["l"], 0.05);
+}
+
+// An ideal sensor: the floor, 0.1 % of the desired distance and 1 mrad.
+TEST(RunOutputs, AnIdealSensorsToleranceIsTheFloor) {
+  WorldSpec w = DefaultWorld();
+  w.duration = 0.1;
+  for (RobotSpec& r : w.robots)
+    if (r.sensor) *r.sensor = SensorConfig{};
+  Simulation sim(w);
+  MetricsObserver metrics(sim);
+  sim.Run({&metrics});
+  const nlohmann::json e = metrics.Summary(sim)["links"][0]["errors"];
+  EXPECT_DOUBLE_EQ(e["l"]["tolerance"].get<double>(), 0.5e-3);
+  EXPECT_DOUBLE_EQ(e["psi"]["tolerance"].get<double>(), 1e-3);
+}
+
+TEST(RunOutputs, SettlingTextSaysSettledOrWhatIsLeft) {
+  nlohmann::json link = {{"settled", true}, {"settling_time", 12.3456}};
+  EXPECT_EQ(SettlingText(link), "settled at 12.346 s");
+  link = {{"settled", false},
+          {"settling_time", nullptr},
+          {"errors",
+           {{"l13", {{"settling_time", 1.0}, {"final", 0.001}, {"band", 0.015}}},
+            {"l23", {{"settling_time", nullptr}, {"final", -0.0234}, {"band", 0.015}}}}}};
+  EXPECT_EQ(SettlingText(link), "not settled (error 0.0234 at the end, outside the l23 band of 0.015)");
+}
+
+}  // namespace
+}  // namespace formation
