@@ -1,6 +1,7 @@
 // formation render LOG_DIR: pictures, video and plots of a finished run,
-// re-rendered from DIR/log.csv and the world (DIR/world.yaml, a copy of the
-// world file that `formation run` leaves there) without re-simulating.
+// re-rendered from DIR/log.csv and the world (DIR/world.yaml, the world as
+// it ran, that `formation run` leaves there) without re-simulating. It holds
+// the run folder's lock while it adds its files (run_folder.h).
 //
 // Wiring (cli/formation_main.cc, cli/CMakeLists.txt):
 //   add render_command.cc to the formation executable, link formation::render;

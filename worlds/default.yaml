@@ -55,3 +55,6 @@ formation:
     leaders: [r1, r2]
     desired: {l13: 0.5, l23: 0.866}
     controller: {type: first_order, variant: lyapunov, lambda: [1, 1]}
+
+# The video plays the 40 s run at twice its speed (20 s).
+render: {speed: 2}

@@ -344,10 +344,13 @@ TEST_F(FormationCli, ASensorThatNeverDeliversEndsAsNeverSensed) {
     SCOPED_TRACE(sensor);
     const fs::path world = dir_ / "blind.yaml", out = dir_ / "out";
     std::ofstream(world) << TwoRobots(sensor);
+    // What can be known before running, check says (the range depends on the motion).
     const Result check = RunCli("check " + world.string());
     EXPECT_EQ(check.exit_code, 0) << check.output;
-    EXPECT_NE(check.output.find("formation: warning: " + world.string() + ":"), std::string::npos) << check.output;
-    EXPECT_NE(check.output.find("never_sensed"), std::string::npos) << check.output;
+    const bool foreseen = std::string(sensor).find("range_max") == std::string::npos;
+    EXPECT_EQ(check.output.find("formation: warning: " + world.string() + ":") != std::string::npos, foreseen)
+        << check.output;
+    EXPECT_EQ(check.output.find("never_sensed") != std::string::npos, foreseen) << check.output;
     const Result r = RunCli("run " + world.string() + " --out " + out.string());
     EXPECT_EQ(r.exit_code, 4) << r.output;
     const nlohmann::json summary = nlohmann::json::parse(Slurp(out / "summary.json"));
