@@ -68,8 +68,8 @@ void BM_PaperSim1EndToEnd(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperSim1EndToEnd)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
-// The same run through RunWorld: log.csv and summary.json written to a
-// temporary folder (each through a .tmp file and a rename), no progress line.
+// The same run through RunWorld: its run folder (log.csv, log.schema.json,
+// summary.json) written as one unit, each file flushed to disk, no progress line.
 void BM_PaperSim1RunWorldToFile(benchmark::State& state) {
   namespace fs = std::filesystem;
   std::string pattern = (fs::temp_directory_path() / "formation_bench_XXXXXX").string();

@@ -86,7 +86,7 @@ TEST_F(FormationCli, RunWritesLogAndSummary) {
   for (const auto& e : fs::directory_iterator(dir_ / "out")) files.insert(e.path().filename().string());
   EXPECT_EQ(files, (std::set<std::string>{"log.csv", "log.schema.json", "summary.json", "world.yaml"}));
   for (const auto& e : fs::directory_iterator(dir_)) beside.insert(e.path().filename().string());
-  EXPECT_EQ(beside, (std::set<std::string>{"out", ".out.lock"}));
+  EXPECT_EQ(beside, (std::set<std::string>{"out"}));
   // world.yaml is the world as it ran: with --duration 3.
   EXPECT_NE(Slurp(dir_ / "out" / "world.yaml").find("\nduration: 3\n"), std::string::npos);
   const nlohmann::json summary = nlohmann::json::parse(Slurp(dir_ / "out" / "summary.json"));

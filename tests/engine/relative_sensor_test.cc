@@ -256,6 +256,20 @@ TEST(RelativeSensorTest, DropoutFractionMatchesItsProbability) {
   EXPECT_NEAR(both_dropped / double(kSamples), p * p, 5.0 * std::sqrt(p * p * (1 - p * p) / kSamples));
 }
 
+// Dropout 1: a sensor that loses every sample (a legal value, for a
+// robustness sweep's extreme): every delivery is fresh and unusable.
+TEST(RelativeSensorTest, DropoutOneLosesEverySample) {
+  SensorConfig config;
+  config.dropout_probability = 1.0;
+  RelativeSensor sensor(config, kMount, 7);
+  for (int k = 0; k < 1000; ++k) {
+    const RelativeMeasurement m = SampleAndDeliver(sensor, 0.01 * k, kFollower, {kAheadLeft});
+    ASSERT_TRUE(m.fresh);
+    ASSERT_EQ(m.targets[0].status, SampleStatus::kDropout) << k;
+    ASSERT_FALSE(m.targets[0].rates_valid);
+  }
+}
+
 TEST(RelativeSensorTest, FieldOfViewIsCentredOnTheHeading) {
   SensorConfig config;
   config.fov = 0.5 * kPi;  // +-45 degrees

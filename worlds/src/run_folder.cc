@@ -74,22 +74,36 @@ void CleanUp(const fs::path& target) {
 
 RunFolderLock::RunFolderLock(const std::string& dir) {
   const fs::path target = Target(dir);
-  const fs::path lock = Beside(target, ".lock");
-  fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error(lock.string() + ": cannot create the lock file: " + Reason(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int error = errno;
+  path_ = Beside(target, ".lock").string();
+  // The holder removes the lock file when it is done; a file opened just
+  // before that is no longer the lock, so the lock is taken again on the file
+  // that is there.
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error(path_ + ": cannot create the lock file: " + Reason(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      ::close(fd_);
+      fd_ = -1;
+      if (error == EWOULDBLOCK)
+        throw RunFolderBusy(dir + ": another formation process is writing this folder; wait for it to finish, or "
+                                  "choose another --out");
+      throw std::runtime_error(path_ + ": cannot lock: " + Reason(error));
+    }
+    struct stat held {}, named {};
+    if (::fstat(fd_, &held) == 0 && ::stat(path_.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
+        held.st_dev == named.st_dev)
+      return;
     ::close(fd_);
     fd_ = -1;
-    if (error == EWOULDBLOCK)
-      throw RunFolderBusy(dir + ": another formation process is writing this folder; wait for it to finish, or "
-                                "choose another --out");
-    throw std::runtime_error(lock.string() + ": cannot lock: " + Reason(error));
   }
+  throw std::runtime_error(path_ + ": cannot lock: the lock file keeps changing");
 }
 
 RunFolderLock::~RunFolderLock() {
-  if (fd_ >= 0) ::close(fd_);  // releases the lock; the file stays (removing it would race with a waiting writer)
+  if (fd_ < 0) return;
+  ::unlink(path_.c_str());  // while still holding it (see the constructor)
+  ::close(fd_);
 }
 
 RunFolderWriter::RunFolderWriter(const std::string& dir, StepHook hook) : dir_(dir), hook_(std::move(hook)) {

@@ -7,8 +7,9 @@
 // complete previous result or the complete new one, never a mix; after the
 // writer has returned, a crash of the machine keeps the new one.
 //
-// An advisory lock (flock on PARENT/.NAME.lock) keeps two writers of the
-// same folder apart: the second is refused with a message saying so.
+// An advisory lock (flock on PARENT/.NAME.lock, removed when released) keeps
+// two writers of the same folder apart: the second is refused with a
+// message saying so.
 // Temporary folders of a killed writer are removed by the next writer.
 //
 // Only a folder that is empty or holds a run (summary.json) is replaced; any
@@ -41,6 +42,7 @@ class RunFolderLock {
   RunFolderLock& operator=(const RunFolderLock&) = delete;
 
  private:
+  std::string path_;
   int fd_ = -1;
 };
 
