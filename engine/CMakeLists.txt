@@ -26,6 +26,7 @@ add_library(formation_engine_bullet
   src/bullet_engine.cc
   src/internal/bullet_robot.cc
   src/internal/contact_solver.cc
+  src/internal/coulomb.cc
   src/internal/mass_matrix.cc)
 add_library(formation::engine_bullet ALIAS formation_engine_bullet)
 target_include_directories(formation_engine_bullet

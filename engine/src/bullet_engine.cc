@@ -43,6 +43,7 @@ void UnitInterval(const std::string& where, const char* field, double v) {
 
 void CheckSurface(const std::string& where, const SurfaceSpec& s) {
   AtLeastZero(where, "friction", s.friction);
+  if (s.lateral_friction) AtLeastZero(where, "lateral_friction", *s.lateral_friction);
   AtLeastZero(where, "rolling_friction", s.rolling_friction);
   AtLeastZero(where, "spinning_friction", s.spinning_friction);
   UnitInterval(where, "restitution", s.restitution);

@@ -64,7 +64,7 @@ BulletWorldSpec RollingBurger() {
 }
 
 // Measured with the default settings (4 iterations, contacts warm-started):
-// 0.19 mm and 0.33 mrad; bounds: 1 mm and 2 mrad.
+// 0.19 mm and 0.07 mrad; bounds: 1 mm and 2 mrad.
 TEST(BulletEngine, FollowsTheUnicycleModelOnHighFriction) {
   const BulletWorldSpec spec = RollingBurger();
   BulletEngine e(spec);
@@ -82,7 +82,7 @@ TEST(BulletEngine, FollowsTheUnicycleModelOnHighFriction) {
 // Warm starting the friction is what lets 4 iterations be accurate: each
 // step a turning robot leans on its wheels' friction as much as the last,
 // and from zero 4 iterations do not rebuild it (measured: 0.19 mm and
-// 0.33 mrad warm, 1.37 mm and 2.9 mrad cold, which is Bullet's default).
+// 0.07 mrad warm, 1.97 mm and 4.1 mrad cold, which is Bullet's default).
 TEST(BulletEngine, WarmStartedContactsKeepFewIterationsOnTheArc) {
   BulletWorldSpec spec = RollingBurger();
   spec.solver_iterations = 4;
@@ -100,7 +100,7 @@ TEST(BulletEngine, WarmStartedContactsKeepFewIterationsOnTheArc) {
 
 // From rest the robot needs a few tens of milliseconds to reach the
 // commanded speeds (friction-limited acceleration) and then tracks them:
-// measured 9 mm and 13 mrad behind the ideal unicycle after 10 s (all of it
+// measured 6 mm and 15 mrad behind the ideal unicycle after 10 s (all of it
 // from the start-up); bounds: 2 cm and 30 mrad.
 TEST(BulletEngine, FromRestLagsTheUnicycleOnlyByItsStartUp) {
   BulletEngine e(Burgers({{0, 0, 0}}));
@@ -127,7 +127,7 @@ TEST(BulletEngine, TurnsInPlace) {
   EXPECT_LT(max_offset, 3e-3);
   EXPECT_NEAR(e.State(0).w, 1.0, 0.02);
   EXPECT_NEAR(e.State(0).v, 0.0, 1e-3);
-  // About 3 rad turned, less the start-up lag (measured 3 mrad).
+  // About 3 rad turned, less the start-up lag (measured 2 mrad).
   EXPECT_NEAR(WrapAngle(e.State(0).pose.theta - 3.0), 0.0, 0.02);
 }
 
@@ -599,10 +599,12 @@ TEST(BulletEngine, DrivesAWheelWithANegativeAxis) {
 // contact: robots on the ground, into each other, into a static wall and
 // pushed by a moving box (that contact is Bullet's in both runs), one on a
 // patch with rolling friction (Bullet's too), a skid steer with four
-// wheels. The rows agree to rounding: by 2 s the runs differ by 2e-11 m at
-// most (measured); then the robot sliding along the wall starts to slip,
-// which amplifies that to 3e-7 m by 3 s, still far below any physical
-// scale. Bounds: 1e-8 m and 10 um.
+// wheels. Both build the friction rows in the same frames (each wheel's,
+// each other part's) and solve them the same way, so the rows agree to
+// rounding: the runs differ by 3e-12 m at most by 2 s and 4e-11 m by 3 s
+// (measured; the old solver's world-fixed rows reached 3e-7 m by 3 s, once
+// the robot sliding along the wall started to slip). Bounds: 1e-9 m and
+// 1e-8 m.
 TEST(BulletEngine, SharedInverseMassBuildsBulletsRowsToRounding) {
   BulletWorldSpec spec = Burgers({{-0.3, 0, 0}, {0.3, 0, std::numbers::pi}, {0, 0.6, 0}, {0, -0.6, 0}, {1, 1, 0}});
   ObstacleSpec wall;
@@ -644,10 +646,10 @@ TEST(BulletEngine, SharedInverseMassBuildsBulletsRowsToRounding) {
     for (int i = 0; i < shared_engine.num_bodies(); ++i)
       largest = std::max(largest, Distance(shared_engine.State(i).pose, per_row_engine.State(i).pose));
     if (k == 2000) {
-      EXPECT_LT(largest, 1e-8) << "by 2 s";
+      EXPECT_LT(largest, 1e-9) << "by 2 s";
     }
   }
-  EXPECT_LT(largest, 1e-5);
+  EXPECT_LT(largest, 1e-8);
   EXPECT_GT(shared_engine.State(3).pose.x, -0.55);  // the scene did what it says: the box reached robot 3
   EXPECT_GT(std::abs(shared_engine.State(5).pose.theta), 0.5);
 }

@@ -52,7 +52,10 @@ const SurfaceSpec& SurfaceAt(const ColliderTag& terrain, double x, double y) {
 }
 
 // Gives a robot-terrain contact the coefficients of the terrain's surface
-// under it (wheels) or of the robot part (casters, chassis).
+// under it (wheels) or of the robot part (casters, chassis). A wheel's
+// point also keeps that surface (m_userPersistentData, which Bullet carries
+// with the point and never reads while no contact-destroyed callback is
+// set), for the lateral coefficient the solver's wheel rows use.
 bool OnContactAdded(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int, int index0,
                     const btCollisionObjectWrapper* w1, int, int index1) {
   const auto* t0 = static_cast<const ColliderTag*>(w0->getCollisionObject()->getUserPointer());
@@ -77,16 +80,19 @@ bool OnContactAdded(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int
       cp.m_combinedFriction = s.friction;
       cp.m_combinedRollingFriction = s.rolling_friction;
       cp.m_combinedSpinningFriction = s.spinning_friction;
+      cp.m_userPersistentData = const_cast<SurfaceSpec*>(&s);  // lateral_friction, for the solver
       break;
     case PartKind::kCaster:
       cp.m_combinedFriction = robot->caster_friction;
       cp.m_combinedRollingFriction = 0.0;
       cp.m_combinedSpinningFriction = 0.0;
+      cp.m_userPersistentData = nullptr;
       break;
     case PartKind::kChassis:
       cp.m_combinedFriction = robot->chassis_friction;
       cp.m_combinedRollingFriction = 0.0;
       cp.m_combinedSpinningFriction = 0.0;
+      cp.m_userPersistentData = nullptr;
       break;
   }
   cp.m_combinedRestitution = s.restitution;

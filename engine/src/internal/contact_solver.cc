@@ -10,6 +10,8 @@
 #include <cmath>
 #include <vector>
 
+#include "internal/bullet_robot.h"
+#include "internal/coulomb.h"
 #include "internal/mass_matrix.h"
 
 namespace formation::internal {
@@ -28,18 +30,116 @@ bool JointMotor::Finalized() {
 
 namespace {
 
-// Bullet 3.24's multibody solver, with articulated warm starting on, starts
-// each step's normal contact impulses and motor impulses from the last
-// step's, but every friction impulse from zero, although it keeps the last
-// step's friction impulses on the contact point. A robot rolling in a turn
-// leans on its wheels' friction steadily (the centripetal force, the
-// casters' drag), so with few iterations that friction never builds up in
-// full: the wheels creep sideways and the robot turns short. This solver
-// also starts the friction rows from the last step's impulses, scaled like
-// the normals and kept inside the friction cone of the normal's warm start.
-// (The directions are the same from step to step: Bullet derives them from
-// the contact normal alone.)
+// ---- friction directions -----------------------------------------------------
 //
+// Coulomb friction is isotropic: the ground resists a sliding contact with
+// mu N against the slip, whichever way it slides. Bullet 3.24 lays each
+// multibody contact's two friction rows along btPlaneSpace1(normal), on flat
+// ground the world's x and y axes, and solves them as two rows from the same
+// velocity, each with its own effective mass, then scales the pair back into
+// the disc |f| <= mu N (resolveConeFrictionConstraintRows). The limit is a
+// disc, but the step inside it is not: a wheel is light along its rolling
+// direction (it spins) and heavy across it, so in world axes the per-row
+// steps point the friction off the slip, by an amount that depends on the
+// heading. A stopped burger pushed along the world's diagonal slid against
+// 0.71 mu N of friction, along an axis against mu N; a 4-wheel skid steer
+// commanded to spin turned at heading-dependent rates. Here, instead:
+// - a wheel's rows lie in the wheel's own frame: t1 its rolling direction
+//   (axle x normal; Gazebo and ODE's fdir1), t2 its axle projected on the
+//   tangent plane, with their own coefficients, mu along t1 and mu2 (the
+//   surface's lateral_friction) along t2; any other contact's rows (casters, chassis,
+//   robot-robot, obstacles) lie along the axes of the robot part's own frame
+//   projected on the tangent plane, with mu both ways;
+// - the pair is one 2-D block: each iteration solves the contact's 2x2
+//   system exactly and, when that impulse leaves the disc (ellipse), the
+//   boundary point where the slip left opposes the friction (maximal
+//   dissipation; CoulombImpulse, internal/coulomb.h).
+// The rows turn with the robot, and for an isotropic surface the block's
+// solution does not depend on the basis at all: the same scene at any
+// heading gives the same motion to rounding
+// (tests/engine/contact_solver_test.cc).
+//
+// Warm starting: Bullet 3.24's multibody solver, with articulated warm
+// starting on, starts each step's normal contact impulses and motor impulses
+// from the last step's, but every friction impulse from zero. A robot
+// rolling in a turn leans on its wheels' friction steadily (the centripetal
+// force, the casters' drag), so with few iterations that friction never
+// builds up in full. This solver also starts the friction pair from the last
+// step's, scaled like the normals and kept inside the friction ellipse of
+// the normal's warm start. Between steps a point keeps its friction impulse
+// as a world vector, stored in the point's btPlaneSpace1 axes (they depend
+// on the normal only, and Bullet keeps the lateral impulses, not the
+// directions, when it replaces a point): each step re-expresses it in the
+// rows' new directions.
+
+// The robot part of a collision object (its ColliderTag), for child `index`
+// of a compound, if it is a robot's.
+const PartKind* PartOf(const btCollisionObject* o, int index) {
+  const auto* tag = static_cast<const ColliderTag*>(o->getUserPointer());
+  if (!tag || tag->kind != ColliderTag::Kind::kRobot || !tag->parts || tag->parts->empty()) return nullptr;
+  const std::vector<PartKind>& parts = *tag->parts;
+  return index >= 0 && index < static_cast<int>(parts.size()) ? &parts[index] : &parts.front();
+}
+
+// The world axle of a wheel (a robot's wheel part on a revolute link), or
+// false.
+bool WheelAxle(const btCollisionObject* o, int index, btVector3& axle) {
+  const btMultiBodyLinkCollider* link = btMultiBodyLinkCollider::upcast(o);
+  const PartKind* part = PartOf(o, index);
+  if (!link || link->m_link < 0 || !part || *part != PartKind::kWheel) return false;
+  const btMultibodyLink& l = link->m_multiBody->getLink(link->m_link);
+  if (l.m_jointType != btMultibodyLink::eRevolute) return false;
+  axle = quatRotate(l.m_cachedWorldTransform.getRotation(), l.m_axes[0].m_topVec);
+  return true;
+}
+
+// The friction rows of a contact point: their directions and coefficients.
+struct FrictionFrame {
+  btVector3 t1, t2;  // unit, orthogonal, in the tangent plane
+  btScalar mu1 = 0.0, mu2 = 0.0;
+};
+
+FrictionFrame FrameOf(const btPersistentManifold& m, const btManifoldPoint& cp) {
+  const btVector3& n = cp.m_normalWorldOnB;
+  FrictionFrame f;
+  f.mu1 = f.mu2 = cp.m_combinedFriction;
+  btVector3 axle;
+  if (WheelAxle(m.getBody0(), cp.m_index0, axle) || WheelAxle(m.getBody1(), cp.m_index1, axle)) {
+    const btVector3 rolling = axle.cross(n);
+    if (rolling.length2() > 0.01) {  // the axle more than ~6 degrees off the normal
+      f.t1 = rolling.normalized();
+      f.t2 = n.cross(f.t1);
+      if (const auto* surface = static_cast<const SurfaceSpec*>(cp.m_userPersistentData))
+        f.mu2 = surface->lateral_friction.value_or(surface->friction);
+      return f;
+    }
+  }
+  // The axes of the moving side's frame (body 0 unless it is static),
+  // projected on the tangent plane: x, or y when x is within 30 degrees of
+  // the normal.
+  const btCollisionObject* side = m.getBody0()->isStaticOrKinematicObject() ? m.getBody1() : m.getBody0();
+  const btMatrix3x3& axes = side->getWorldTransform().getBasis();
+  btVector3 u = axes.getColumn(0) - n * n.dot(axes.getColumn(0));
+  if (u.length2() < 0.25) u = axes.getColumn(1) - n * n.dot(axes.getColumn(1));
+  f.t1 = u.normalized();
+  f.t2 = n.cross(f.t1);
+  return f;
+}
+
+// Sets a point's friction directions for this step and re-expresses its
+// last friction impulse (kept in its btPlaneSpace1 axes) along them.
+FrictionFrame OrientFriction(const btPersistentManifold& m, btManifoldPoint& cp) {
+  const FrictionFrame f = FrameOf(m, cp);
+  btVector3 p, q;
+  btPlaneSpace1(cp.m_normalWorldOnB, p, q);
+  const btVector3 last = cp.m_appliedImpulseLateral1 * p + cp.m_appliedImpulseLateral2 * q;
+  cp.m_appliedImpulseLateral1 = last.dot(f.t1);
+  cp.m_appliedImpulseLateral2 = last.dot(f.t2);
+  cp.m_lateralFrictionDir1 = f.t1;
+  cp.m_lateralFrictionDir2 = f.t2;
+  return f;
+}
+
 // Building the rows is most of a step: per row, Bullet solves the robot's
 // articulated-body equations once for the velocity change of a unit impulse
 // along the row's Jacobian J, M^-1 J^T, 11 times per burger and step (three
@@ -49,7 +149,8 @@ namespace {
 // one product with it per side of a row. Every other field of a row is
 // computed as Bullet's setupMultiBodyContactConstraint and
 // btMultiBodyJointMotor::createConstraintRows compute it. Manifolds and
-// constraints it does not cover go to Bullet's own code, in the same order.
+// constraints it does not cover go to Bullet's row setup, in the same order,
+// with the same friction directions.
 class ContactSolver final : public btMultiBodyConstraintSolver {
  public:
   explicit ContactSolver(bool shared_inverse_mass) : shared_(shared_inverse_mass) {}
@@ -60,12 +161,15 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
                                         const btContactSolverInfo& info, btIDebugDraw* debug) override {
     const btScalar r = btMultiBodyConstraintSolver::solveGroupCacheFriendlySetup(
         bodies, num_bodies, manifolds, num_manifolds, constraints, num_constraints, info, debug);
-    if (info.m_solverMode & SOLVER_USE_ARTICULATED_WARMSTARTING) WarmStartFriction(info);
+    if (info.m_solverMode & SOLVER_USE_2_FRICTION_DIRECTIONS) {
+      if (Pairs(info)) SetUpPairs(info);
+      if (info.m_solverMode & SOLVER_USE_ARTICULATED_WARMSTARTING) WarmStartFriction(info);
+    }
     return r;
   }
 
   void convertContacts(btPersistentManifold** manifolds, int num_manifolds, const btContactSolverInfo& info) override {
-    if (!shared_) {
+    if (!(info.m_solverMode & SOLVER_USE_2_FRICTION_DIRECTIONS)) {  // one friction row: Bullet's, as it is
       btMultiBodyConstraintSolver::convertContacts(manifolds, num_manifolds, info);
       return;
     }
@@ -76,18 +180,19 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
       btPersistentManifold* m = manifolds[i];
       if (!btMultiBodyLinkCollider::upcast(m->getBody0()) && !btMultiBodyLinkCollider::upcast(m->getBody1())) {
         convertContact(m, info);
-      } else if (CanBuild(*m, info)) {
+      } else if (shared_ && CanBuild(*m)) {
         ConvertManifold(*m, info);
       } else {
-        convertMultiBodyContact(m, info);
+        ConvertManifoldWithBullet(*m, info);
       }
     }
     m_data.m_solverBodyPool = &m_tmpSolverBodyPool;
     m_data.m_fixedBodyId = m_fixedBodyId;
     for (int i = 0; i < m_tmpNumMultiBodyConstraints; ++i) {
       btMultiBodyConstraint* c = m_tmpMultiBodyConstraints[i];
-      auto* motor = c->getConstraintType() == MULTIBODY_CONSTRAINT_1DOF_JOINT_MOTOR ? dynamic_cast<JointMotor*>(c)
-                                                                                   : nullptr;
+      auto* motor = shared_ && c->getConstraintType() == MULTIBODY_CONSTRAINT_1DOF_JOINT_MOTOR
+                        ? dynamic_cast<JointMotor*>(c)
+                        : nullptr;
       if (motor && InverseOf(*motor->getMultiBodyA()).ok) {
         AddMotorRow(*motor, info);
       } else {
@@ -97,36 +202,220 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
     WarmStartNonContact(info);
   }
 
+  // Bullet's multibody iteration (btMultiBodyConstraintSolver::
+  // solveSingleIteration: rigid bodies' rows, joint rows, normals, spinning
+  // and rolling friction, friction) with two changes. Each contact's
+  // friction pair is one block (SolveFrictionPair) instead of
+  // resolveConeFrictionConstraintRows. And the joint rows (wheel motors,
+  // limits, joint friction) come after the contacts, not before, so that a
+  // step ends with them met: both orders converge to the same impulses, but
+  // with few iterations the rows solved last are the ones met, and a wheel's
+  // rolling-direction friction and its motor both act on the wheel's light
+  // spin. Motors last, a burger turning at 0.5 rad/s stays within 0.19 mm
+  // of the unicycle arc over 10 s at 4 iterations; motors first, 1.2 mm.
+  btScalar solveSingleIteration(int iteration, btCollisionObject** bodies, int num_bodies,
+                                btPersistentManifold** manifolds, int num_manifolds, btTypedConstraint** constraints,
+                                int num_constraints, const btContactSolverInfo& info, btIDebugDraw* debug) override {
+    if (!Pairs(info))
+      return btMultiBodyConstraintSolver::solveSingleIteration(iteration, bodies, num_bodies, manifolds, num_manifolds,
+                                                               constraints, num_constraints, info, debug);
+    btScalar residual = btSequentialImpulseConstraintSolver::solveSingleIteration(
+        iteration, bodies, num_bodies, manifolds, num_manifolds, constraints, num_constraints, info, debug);
+    auto note = [&residual](btScalar r) { residual = std::max(residual, r * r); };
+    if (iteration < info.m_numIterations) SolveContacts(note);
+    const int non_contact = m_multiBodyNonContactConstraints.size();
+    for (int j = 0; j < non_contact; ++j) {
+      btMultiBodySolverConstraint& c = m_multiBodyNonContactConstraints[iteration & 1 ? j : non_contact - 1 - j];
+      note(resolveSingleConstraintRowGeneric(c));
+      Moved(c);
+    }
+    return residual;
+  }
+
+  template <class Note>
+  void SolveContacts(Note& note) {
+    for (int j = 0; j < m_multiBodyNormalContactConstraints.size(); ++j) {
+      btMultiBodySolverConstraint& c = m_multiBodyNormalContactConstraints[j];
+      note(resolveSingleConstraintRowGeneric(c));
+      Moved(c);
+    }
+    for (int j = 0; j < m_multiBodySpinningFrictionContactConstraints.size(); ++j) {
+      btMultiBodySolverConstraint& c = m_multiBodySpinningFrictionContactConstraints[j];
+      const btScalar normal = m_multiBodyNormalContactConstraints[c.m_frictionIndex].m_appliedImpulse;
+      if (!(normal > 0.0)) continue;
+      c.m_lowerLimit = -c.m_friction * normal;
+      c.m_upperLimit = c.m_friction * normal;
+      note(resolveSingleConstraintRowGeneric(c));
+      Moved(c);
+    }
+    for (int j = 0; j + 1 < m_multiBodyTorsionalFrictionContactConstraints.size(); j += 2) {
+      btMultiBodySolverConstraint& a = m_multiBodyTorsionalFrictionContactConstraints[j];
+      btMultiBodySolverConstraint& b = m_multiBodyTorsionalFrictionContactConstraints[j + 1];
+      const btScalar normal = m_multiBodyNormalContactConstraints[a.m_frictionIndex].m_appliedImpulse;
+      if (!(normal > 0.0) || a.m_frictionIndex != b.m_frictionIndex) continue;
+      for (btMultiBodySolverConstraint* c : {&a, &b}) {
+        c->m_lowerLimit = -c->m_friction * normal;
+        c->m_upperLimit = c->m_friction * normal;
+      }
+      note(resolveConeFrictionConstraintRows(a, b));
+      Moved(a);
+    }
+    for (std::size_t p = 0; p < pairs_.size(); ++p) note(SolveFrictionPair(p));
+  }
+
+  // Bullet's write-back, then each point's friction impulse into its
+  // btPlaneSpace1 axes (OrientFriction reads it from there next step).
+  btScalar solveGroupCacheFriendlyFinish(btCollisionObject** bodies, int num_bodies,
+                                         const btContactSolverInfo& info) override {
+    const btScalar r = btMultiBodyConstraintSolver::solveGroupCacheFriendlyFinish(bodies, num_bodies, info);
+    if (info.m_solverMode & SOLVER_USE_2_FRICTION_DIRECTIONS) {
+      for (int i = 0; i < m_multiBodyNormalContactConstraints.size(); ++i) {
+        auto* cp = static_cast<btManifoldPoint*>(m_multiBodyNormalContactConstraints[i].m_originalContactPoint);
+        const btVector3 impulse =
+            cp->m_appliedImpulseLateral1 * cp->m_lateralFrictionDir1 + cp->m_appliedImpulseLateral2 * cp->m_lateralFrictionDir2;
+        btPlaneSpace1(cp->m_normalWorldOnB, cp->m_lateralFrictionDir1, cp->m_lateralFrictionDir2);
+        cp->m_appliedImpulseLateral1 = impulse.dot(cp->m_lateralFrictionDir1);
+        cp->m_appliedImpulseLateral2 = impulse.dot(cp->m_lateralFrictionDir2);
+      }
+    }
+    return r;
+  }
+
  private:
-  // ---- friction warm start ------------------------------------------------
+  // Two friction rows per contact, solved as a pair (the engine's settings).
+  static bool Pairs(const btContactSolverInfo& info) {
+    return (info.m_solverMode & SOLVER_USE_2_FRICTION_DIRECTIONS) &&
+           !(info.m_solverMode & SOLVER_DISABLE_IMPLICIT_CONE_FRICTION);
+  }
+
+  static void Moved(const btMultiBodySolverConstraint& c) {
+    if (c.m_multiBodyA) c.m_multiBodyA->setPosUpdated(false);
+    if (c.m_multiBodyB) c.m_multiBodyB->setPosUpdated(false);
+  }
+
+  // ---- friction pairs -------------------------------------------------------
+
+  // A contact's two friction rows (m_multiBodyFrictionContactConstraints[2p],
+  // [2p + 1]) and their 2x2 inverse effective mass, cfm included.
+  struct FrictionPair {
+    Eigen::Matrix2d K = Eigen::Matrix2d::Identity();
+  };
+
+  void SetUpPairs(const btContactSolverInfo& info) {
+    const int rows = m_multiBodyFrictionContactConstraints.size();
+    pairs_.resize(static_cast<std::size_t>(rows / 2));
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const btMultiBodySolverConstraint& a = m_multiBodyFrictionContactConstraints[2 * static_cast<int>(p)];
+      const btMultiBodySolverConstraint& b = m_multiBodyFrictionContactConstraints[2 * static_cast<int>(p) + 1];
+      Eigen::Matrix2d& K = pairs_[p].K;
+      // Each row's diagonal as Bullet's row setup has it (J M^-1 J^T + cfm,
+      // times 1 / m_sor); 0 for a disabled row.
+      K(0, 0) = a.m_jacDiagABInv > 0.0 ? info.m_sor / a.m_jacDiagABInv : 0.0;
+      K(1, 1) = b.m_jacDiagABInv > 0.0 ? info.m_sor / b.m_jacDiagABInv : 0.0;
+      K(0, 1) = K(1, 0) = Coupling(a, b);
+    }
+  }
+
+  // J_a M^-1 J_b^T over both sides of two rows at the same contact point.
+  btScalar Coupling(const btMultiBodySolverConstraint& a, const btMultiBodySolverConstraint& b) const {
+    btScalar s = 0.0;
+    if (a.m_multiBodyA) {
+      s += Dot(&m_data.m_jacobians[a.m_jacAindex], &m_data.m_deltaVelocitiesUnitImpulse[b.m_jacAindex],
+               a.m_multiBodyA->getNumDofs() + 6);
+    } else if (a.m_solverBodyIdA >= 0) {
+      const btSolverBody& body = m_tmpSolverBodyPool[a.m_solverBodyIdA];
+      s += (a.m_contactNormal1 * body.internalGetInvMass()).dot(b.m_contactNormal1) +
+           a.m_relpos1CrossNormal.dot(b.m_angularComponentA);
+    }
+    if (a.m_multiBodyB) {
+      s += Dot(&m_data.m_jacobians[a.m_jacBindex], &m_data.m_deltaVelocitiesUnitImpulse[b.m_jacBindex],
+               a.m_multiBodyB->getNumDofs() + 6);
+    } else if (a.m_solverBodyIdB >= 0) {
+      const btSolverBody& body = m_tmpSolverBodyPool[a.m_solverBodyIdB];
+      s += (a.m_contactNormal2 * body.internalGetInvMass()).dot(b.m_contactNormal2) +
+           a.m_relpos2CrossNormal.dot(b.m_angularComponentB);
+    }
+    return s;
+  }
+
+  // The velocity a row's target leaves (positive: the contact still slips
+  // along the row), softened by the row's cfm: J v - target + cfm lambda.
+  btScalar Residual(const btMultiBodySolverConstraint& c) {
+    btScalar dv = 0.0;
+    if (c.m_multiBodyA) {
+      dv += Dot(&m_data.m_jacobians[c.m_jacAindex], &m_data.m_deltaVelocities[c.m_deltaVelAindex],
+                c.m_multiBodyA->getNumDofs() + 6);
+    } else if (c.m_solverBodyIdA >= 0) {
+      btSolverBody& body = m_tmpSolverBodyPool[c.m_solverBodyIdA];
+      dv += c.m_contactNormal1.dot(body.internalGetDeltaLinearVelocity()) +
+            c.m_relpos1CrossNormal.dot(body.internalGetDeltaAngularVelocity());
+    }
+    if (c.m_multiBodyB) {
+      dv += Dot(&m_data.m_jacobians[c.m_jacBindex], &m_data.m_deltaVelocities[c.m_deltaVelBindex],
+                c.m_multiBodyB->getNumDofs() + 6);
+    } else if (c.m_solverBodyIdB >= 0) {
+      btSolverBody& body = m_tmpSolverBodyPool[c.m_solverBodyIdB];
+      dv += c.m_contactNormal2.dot(body.internalGetDeltaLinearVelocity()) +
+            c.m_relpos2CrossNormal.dot(body.internalGetDeltaAngularVelocity());
+    }
+    // Bullet's row update is (rhs - lambda cfm - dv jacDiagABInv): this
+    // times -1 / jacDiagABInv.
+    return dv - (c.m_rhs - c.m_appliedImpulse * c.m_cfm) / c.m_jacDiagABInv;
+  }
+
+  // One contact's friction: the pair's impulse that stops its slip, or the
+  // point of the ellipse mu_i N where the slip left opposes it, with the
+  // other rows as they stand (CoulombImpulse); N the normal's impulse now.
+  btScalar SolveFrictionPair(std::size_t p) {
+    btMultiBodySolverConstraint& a = m_multiBodyFrictionContactConstraints[2 * static_cast<int>(p)];
+    btMultiBodySolverConstraint& b = m_multiBodyFrictionContactConstraints[2 * static_cast<int>(p) + 1];
+    const btScalar normal = m_multiBodyNormalContactConstraints[a.m_frictionIndex].m_appliedImpulse;
+    const btScalar limit_a = a.m_friction * std::max<btScalar>(normal, 0.0);
+    const btScalar limit_b = b.m_friction * std::max<btScalar>(normal, 0.0);
+    a.m_lowerLimit = -limit_a, a.m_upperLimit = limit_a;
+    b.m_lowerLimit = -limit_b, b.m_upperLimit = limit_b;
+    const Eigen::Vector2d now(a.m_appliedImpulse, b.m_appliedImpulse);
+    Eigen::Vector2d next = Eigen::Vector2d::Zero();  // no normal force (a point apart): no friction
+    if (limit_a > 0.0 || limit_b > 0.0) {
+      const Eigen::Matrix2d& K = pairs_[p].K;
+      // A disabled row (jacDiagABInv 0, no effective mass) gets no impulse.
+      const bool on_a = a.m_jacDiagABInv > 0.0, on_b = b.m_jacDiagABInv > 0.0;
+      const Eigen::Vector2d slip(on_a ? Residual(a) : 0.0, on_b ? Residual(b) : 0.0);
+      next = CoulombImpulse(K, slip - K * now, on_a ? limit_a : 0.0, on_b ? limit_b : 0.0);
+    }
+    const Eigen::Vector2d delta = next - now;
+    a.m_appliedImpulse = next(0);
+    b.m_appliedImpulse = next(1);
+    Apply(a, delta(0));
+    Apply(b, delta(1));
+    Moved(a);
+    // Bullet's measure of the change: the velocity it made along the rows.
+    return (a.m_jacDiagABInv > 0.0 ? delta(0) / a.m_jacDiagABInv : 0.0) +
+           (b.m_jacDiagABInv > 0.0 ? delta(1) / b.m_jacDiagABInv : 0.0);
+  }
+
+  // ---- warm starts ----------------------------------------------------------
 
   void WarmStartFriction(const btContactSolverInfo& info) {
-    const bool two = (info.m_solverMode & SOLVER_USE_2_FRICTION_DIRECTIONS) != 0;
     for (int i = 0; i < m_multiBodyNormalContactConstraints.size(); ++i) {
       const btMultiBodySolverConstraint& normal = m_multiBodyNormalContactConstraints[i];
       if (!(normal.m_appliedImpulse > 0.0)) continue;  // a new or changed contact: no warm start
       const auto* cp = static_cast<const btManifoldPoint*>(normal.m_originalContactPoint);
       btMultiBodySolverConstraint& f1 = m_multiBodyFrictionContactConstraints[normal.m_frictionIndex];
-      btScalar l1 = cp->m_appliedImpulseLateral1 * info.m_articulatedWarmstartingFactor;
-      btScalar l2 = two ? cp->m_appliedImpulseLateral2 * info.m_articulatedWarmstartingFactor : 0.0;
-      const btScalar cone = f1.m_friction * normal.m_appliedImpulse;
-      const btScalar size = std::sqrt(l1 * l1 + l2 * l2);
-      if (size > cone) {
-        l1 *= cone / size;
-        l2 *= cone / size;
-      }
-      f1.m_appliedImpulse = l1;
-      Apply(f1, l1);
-      if (two) {
-        btMultiBodySolverConstraint& f2 = m_multiBodyFrictionContactConstraints[normal.m_frictionIndex + 1];
-        f2.m_appliedImpulse = l2;
-        Apply(f2, l2);
-      }
+      btMultiBodySolverConstraint& f2 = m_multiBodyFrictionContactConstraints[normal.m_frictionIndex + 1];
+      const Eigen::Vector2d last(cp->m_appliedImpulseLateral1, cp->m_appliedImpulseLateral2);
+      const Eigen::Vector2d start = ScaleIntoEllipse(last * info.m_articulatedWarmstartingFactor,
+                                                     f1.m_friction * normal.m_appliedImpulse,
+                                                     f2.m_friction * normal.m_appliedImpulse);
+      f1.m_appliedImpulse = start(0);
+      f2.m_appliedImpulse = start(1);
+      Apply(f1, start(0));
+      Apply(f2, start(1));
     }
   }
 
   // An impulse on a row into the solver's velocity changes of both sides
-  // (and, for a multibody, its velocities), as Bullet warm-starts a row.
+  // (and, for a multibody, its velocities), as Bullet applies a row's.
   void Apply(const btMultiBodySolverConstraint& c, btScalar impulse) {
     if (impulse == 0.0) return;
     ApplySide(c.m_multiBodyA, c.m_jacAindex, c.m_deltaVelAindex, c.m_solverBodyIdA, c.m_contactNormal1,
@@ -166,12 +455,8 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
 
   // Contacts between robots, or a robot and a static object, with Coulomb
   // friction only: what ConvertManifold builds.
-  bool CanBuild(const btPersistentManifold& m, const btContactSolverInfo& info) {
-    if (info.m_solverMode & SOLVER_ENABLE_FRICTION_DIRECTION_CACHING) return false;
+  bool CanBuild(const btPersistentManifold& m) {
     for (const btCollisionObject* o : {m.getBody0(), m.getBody1()}) {
-      if (o->hasAnisotropicFriction(btCollisionObject::CF_ANISOTROPIC_FRICTION |
-                                    btCollisionObject::CF_ANISOTROPIC_ROLLING_FRICTION))
-        return false;
       const btMultiBodyLinkCollider* link = btMultiBodyLinkCollider::upcast(o);
       if (link ? !InverseOf(*link->m_multiBody).ok : btRigidBody::upcast(o) != nullptr) return false;
     }
@@ -362,14 +647,13 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
   }
 
   // A manifold's rows (Bullet's convertMultiBodyContact, for what CanBuild
-  // accepts): per point within the processing threshold a normal row and one
-  // or two friction rows along Bullet's fixed tangents of the normal.
+  // accepts): per point within the processing threshold a normal row and two
+  // friction rows along the point's FrictionFrame.
   void ConvertManifold(btPersistentManifold& m, const btContactSolverInfo& info) {
     auto* obj0 = const_cast<btCollisionObject*>(m.getBody0());
     auto* obj1 = const_cast<btCollisionObject*>(m.getBody1());
     const int body_a = btMultiBodyLinkCollider::upcast(obj0) ? -1 : getOrInitSolverBody(*obj0, info.m_timeStep);
     const int body_b = btMultiBodyLinkCollider::upcast(obj1) ? -1 : getOrInitSolverBody(*obj1, info.m_timeStep);
-    const bool two = (info.m_solverMode & SOLVER_USE_2_FRICTION_DIRECTIONS) != 0;
     for (int j = 0; j < m.getNumContacts(); ++j) {
       btManifoldPoint& cp = m.getContactPoint(j);
       if (!(cp.getDistance() <= m.getContactProcessingThreshold())) {
@@ -382,15 +666,68 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
       InitContactRow(normal, m, body_a, body_b, m_multiBodyFrictionContactConstraints.size(), cp);
       SetupContactRow(normal, cp.m_normalWorldOnB, cp, info, false);
 
-      btPlaneSpace1(cp.m_normalWorldOnB, cp.m_lateralFrictionDir1, cp.m_lateralFrictionDir2);
-      cp.m_lateralFrictionDir1.normalize();
-      cp.m_lateralFrictionDir2.normalize();
-      for (int k = 0; k < (two ? 2 : 1); ++k) {
+      const FrictionFrame frame = OrientFriction(m, cp);
+      for (int k = 0; k < 2; ++k) {
         btMultiBodySolverConstraint& f = m_multiBodyFrictionContactConstraints.expandNonInitializing();
         InitContactRow(f, m, body_a, body_b, normal_index, cp);
-        SetupContactRow(f, k == 0 ? cp.m_lateralFrictionDir1 : cp.m_lateralFrictionDir2, cp, info, true);
+        SetupContactRow(f, k == 0 ? frame.t1 : frame.t2, cp, info, true);
+        f.m_friction = k == 0 ? frame.mu1 : frame.mu2;
       }
-      if (two && (info.m_solverMode & SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION))
+      if (info.m_solverMode & SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION)
+        cp.m_contactPointFlags |= BT_CONTACT_FLAG_LATERAL_FRICTION_INITIALIZED;
+    }
+  }
+
+  // The same with Bullet's row setup (setupMultiBodyContactConstraint, an
+  // articulated-body pass per row), for every manifold ConvertManifold does
+  // not take: convertMultiBodyContact's rows in its order (normal, spinning
+  // and rolling friction on the manifold's first point, friction), the
+  // friction and rolling-friction rows along the point's FrictionFrame
+  // instead of btPlaneSpace1. (Collision objects' anisotropic-friction flags
+  // and friction direction caching, which the engine never sets, are not
+  // read: a surface's lateral_friction is the anisotropy.)
+  void ConvertManifoldWithBullet(btPersistentManifold& m, const btContactSolverInfo& info) {
+    auto* obj0 = const_cast<btCollisionObject*>(m.getBody0());
+    auto* obj1 = const_cast<btCollisionObject*>(m.getBody1());
+    const btMultiBodyLinkCollider* link0 = btMultiBodyLinkCollider::upcast(obj0);
+    const btMultiBodyLinkCollider* link1 = btMultiBodyLinkCollider::upcast(obj1);
+    const int body_a = link0 ? -1 : getOrInitSolverBody(*obj0, info.m_timeStep);
+    const int body_b = link1 ? -1 : getOrInitSolverBody(*obj1, info.m_timeStep);
+    bool rolling = true;  // Bullet: rolling and spinning friction on one point per manifold
+    for (int j = 0; j < m.getNumContacts(); ++j) {
+      btManifoldPoint& cp = m.getContactPoint(j);
+      if (!(cp.getDistance() <= m.getContactProcessingThreshold())) {
+        cp.m_appliedImpulse = 0;
+        cp.m_prevRHS = 0;
+        continue;
+      }
+      btScalar relaxation = info.m_sor;
+      const int normal_index = m_multiBodyNormalContactConstraints.size();
+      btMultiBodySolverConstraint& normal = m_multiBodyNormalContactConstraints.expandNonInitializing();
+      InitContactRow(normal, m, body_a, body_b, -1, cp);
+      setupMultiBodyContactConstraint(normal, cp.m_normalWorldOnB, cp.m_appliedImpulse, cp, info, relaxation, false);
+      normal.m_frictionIndex = m_multiBodyFrictionContactConstraints.size();
+
+      const FrictionFrame frame = OrientFriction(m, cp);
+      if (rolling) {
+        if (cp.m_combinedSpinningFriction > 0)
+          addMultiBodySpinningFrictionConstraint(cp.m_normalWorldOnB, &m, normal_index, cp,
+                                                 cp.m_combinedSpinningFriction, obj0, obj1, relaxation, info);
+        if (cp.m_combinedRollingFriction > 0) {
+          addMultiBodyTorsionalFrictionConstraint(frame.t1, &m, normal_index, cp, cp.m_combinedRollingFriction, obj0,
+                                                  obj1, relaxation, info);
+          addMultiBodyTorsionalFrictionConstraint(frame.t2, &m, normal_index, cp, cp.m_combinedRollingFriction, obj0,
+                                                  obj1, relaxation, info);
+        }
+        rolling = false;
+      }
+      addMultiBodyFrictionConstraint(frame.t1, cp.m_appliedImpulseLateral1, &m, normal_index, cp, obj0, obj1,
+                                     relaxation, info)
+          .m_friction = frame.mu1;
+      addMultiBodyFrictionConstraint(frame.t2, cp.m_appliedImpulseLateral2, &m, normal_index, cp, obj0, obj1,
+                                     relaxation, info)
+          .m_friction = frame.mu2;
+      if (info.m_solverMode & SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION)
         cp.m_contactPointFlags |= BT_CONTACT_FLAG_LATERAL_FRICTION_INITIALIZED;
     }
   }
@@ -451,6 +788,7 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
   std::vector<Inverse> inverses_;
   std::vector<double> storage_;    // what inverses_ point to, column-major
   std::vector<double> mass_;       // scratch: one M
+  std::vector<FrictionPair> pairs_;  // per contact point of this setup, in friction-row order
   MassScratch scratch_;
 };
 

@@ -1,6 +1,10 @@
 // Internal to formation_engine_bullet: the constraint solver of the engine's
-// worlds (Bullet's multibody solver with contact friction warm-started and,
-// optionally, its rows built from one inverse mass matrix per robot).
+// worlds: Bullet's multibody solver with each contact's friction in its
+// wheel's (or part's) frame, solved as one block inside the Coulomb disc or
+// ellipse, warm-started, and, optionally, its rows built from one inverse
+// mass matrix per robot. Needs two friction directions
+// (SOLVER_USE_2_FRICTION_DIRECTIONS, which MakeWorld sets); with one it is
+// Bullet's solver.
 #pragma once
 
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>

@@ -65,6 +65,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -76,8 +77,14 @@
 namespace formation {
 
 // How a surface touches a wheel.
+// Friction is Coulomb's, isotropic by default: a sliding contact is resisted
+// with friction x its normal force against the slip, whichever way it
+// slides. For a wheel, lateral_friction (ODE and Gazebo's mu2) may differ
+// from friction (mu): then friction is mu along the wheel's rolling
+// direction, mu2 along its axle, and the limit an ellipse.
 struct SurfaceSpec {
-  double friction = 1.0;           // lateral (Coulomb) friction coefficient, >= 0
+  double friction = 1.0;                  // Coulomb coefficient (mu), >= 0
+  std::optional<double> lateral_friction;  // mu2 across a wheel's rolling direction, >= 0; unset: friction
   double rolling_friction = 0.0;   // m: resisting torque = rolling_friction * normal force, >= 0
   double spinning_friction = 0.0;  // m: torsional, about the contact normal, >= 0
   double restitution = 0.0;        // [0, 1]
