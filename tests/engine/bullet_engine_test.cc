@@ -679,6 +679,11 @@ TEST(BulletEngine, BadSpecsNameTheFieldAndTheValue) {
   s = Burgers({{0, 0, 0}});
   s.ground.surface.restitution = 2.0;
   EXPECT_NE(InvalidArgument(s).find("ground.surface: restitution = 2"), std::string::npos);
+  s = Burgers({{0, 0, 0}});
+  s.ground.surface.lateral_friction = -0.1;
+  EXPECT_NE(InvalidArgument(s).find("ground.surface: lateral_friction = -0.1: expected a finite value >= 0"),
+            std::string::npos)
+      << InvalidArgument(s);
   s = Burgers({{0, 0, 0}, {1, 0, 0}});
   s.robots[1].body.name = "r0";
   EXPECT_NE(InvalidArgument(s).find("'r0' is used twice"), std::string::npos);

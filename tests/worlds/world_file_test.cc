@@ -170,3 +170,41 @@ TEST(WorldFile, NumbersMayBeWrittenWithPi) {
 
 }  // namespace
 }  // namespace formation
+
+namespace formation {
+namespace {
+
+// `lateral_friction` (mu2, across a wheel's rolling direction) on the
+// ground, its patches and bumps; a surface that gives `friction` without it
+// is isotropic, one that gives neither inherits the ground's pair.
+TEST(WorldFile, SurfacesTakeALateralFrictionCoefficient) {
+  const WorldSpec w = ParseWorld(R"(engine: bullet
+duration: 1
+ground:
+  friction: 0.9
+  lateral_friction: 0.4
+  patches:
+    - {name: wet, x_min: 0, y_min: 0, x_max: 1, y_max: 1, friction: 0.2}
+    - {name: grooved, x_min: 2, y_min: 0, x_max: 3, y_max: 1, lateral_friction: 0.1}
+bumps:
+  - {name: b, pose: [1, 0, 0], restitution: 0.5}
+robots:
+  - {name: a, urdf: turtlebot3_burger, pose: [0, 0, 0]}
+)",
+                                 "lateral.yaml");
+  EXPECT_DOUBLE_EQ(w.ground.surface.friction, 0.9);
+  EXPECT_EQ(w.ground.surface.lateral_friction, 0.4);
+  ASSERT_EQ(w.ground.patches.size(), 2u);
+  EXPECT_DOUBLE_EQ(w.ground.patches[0].surface.friction, 0.2);
+  EXPECT_FALSE(w.ground.patches[0].surface.lateral_friction.has_value());
+  EXPECT_DOUBLE_EQ(w.ground.patches[1].surface.friction, 0.9);
+  EXPECT_EQ(w.ground.patches[1].surface.lateral_friction, 0.1);
+  ASSERT_EQ(w.bumps.size(), 1u);
+  EXPECT_EQ(w.bumps[0].surface.lateral_friction, 0.4);
+  EXPECT_NE(ErrorOf("duration: 1\nground: {lateral_friction: 0.5}\nrobots: [{name: a, pose: [0, 0, 0]}]\n")
+                .find("bad.yaml:2: ground: only with engine: bullet"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace formation

@@ -41,8 +41,13 @@ DriveLimits ReadLimits(YamlReader& robot) {
   return limits;
 }
 
+// A surface's keys; the ones it leaves out come from `s` (a patch's or a
+// bump's from the ground's), except that a surface giving `friction` but not
+// `lateral_friction` is isotropic.
 SurfaceSpec ReadSurface(YamlReader& r, SurfaceSpec s = {}) {
+  if (r.Has("friction")) s.lateral_friction.reset();
   s.friction = r.Number("friction", s.friction);
+  if (r.Has("lateral_friction")) s.lateral_friction = r.Number("lateral_friction");
   s.rolling_friction = r.Number("rolling_friction", s.rolling_friction);
   s.spinning_friction = r.Number("spinning_friction", s.spinning_friction);
   s.restitution = r.Number("restitution", s.restitution);
