@@ -67,11 +67,9 @@ class BareWorld {
     for (const BulletRobotSpec& r : spec.robots) {
       robots_.push_back(internal::AddRobot(*parts_.world, *tmpl_, r.body.initial, 0.0, 0.0, spec.time_step, tag));
       const DriveModel& d = tmpl_->drive;
-      for (std::size_t k = 0; k < d.wheels.size(); ++k) {
-        const double side = d.wheels[k].side == WheelSide::kLeft ? -1.0 : 1.0;
+      for (std::size_t k = 0; k < d.wheels.size(); ++k)
         robots_.back().wheel_motors[k]->setVelocityTarget(
-            d.wheels[k].forward_sign * (bench::kV + side * bench::kW * d.track / 2) / d.wheels[k].radius);
-      }
+            d.wheels[k].forward_sign * d.RimSpeed(d.wheels[k], bench::kV, bench::kW) / d.wheels[k].radius);
     }
     dt_ = spec.time_step;
   }

@@ -97,7 +97,7 @@ std::string TemplateKey(const BulletRobotSpec& r) {
     for (const std::string& s : *o.casters) k << s << ',';
   }
   k << '|' << o.wheel_radius.value_or(-1) << '|' << o.track.value_or(-1) << '|' << o.wheel_effort.value_or(-1) << '|'
-    << o.wheel_speed_limit.value_or(-1);
+    << o.wheel_speed_limit.value_or(-1) << '|' << o.icr_expansion.value_or(-1) << '|' << o.effective_track.value_or(-1);
   return k.str();
 }
 
@@ -374,8 +374,7 @@ struct BulletEngine::Impl {
     double scale = 1.0;
     for (std::size_t k = 0; k < d.wheels.size(); ++k) {
       const WheelInfo& w = d.wheels[k];
-      const double side = w.side == WheelSide::kLeft ? -1.0 : 1.0;
-      r.target[k] = w.forward_sign * (r.v_ref + side * r.w_ref * d.track / 2) / w.radius;
+      r.target[k] = w.forward_sign * d.RimSpeed(w, r.v_ref, r.w_ref) / w.radius;
       if (std::abs(r.target[k]) > w.speed_limit) scale = std::min(scale, w.speed_limit / std::abs(r.target[k]));
     }
     if (scale < 1.0) {
@@ -528,7 +527,7 @@ Odometry BulletEngine::ReadOdometry(int body) const {
   }
   left /= n_left;
   right /= n_right;
-  return {(left + right) / 2, (right - left) / d.track};
+  return {(left + right) / 2, (right - left) / d.effective_track()};
 }
 
 bool BulletEngine::Saturated(int body) const { return impl_->robots.at(body).saturated; }

@@ -1,5 +1,7 @@
 #include "formation/robots/drive.h"
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -107,6 +109,17 @@ void CheckPositive(const std::optional<double>& v, const char* field, const std:
 
 }  // namespace
 
+bool DriveModel::skid_steer() const {
+  for (const WheelInfo& w : wheels)
+    if (std::abs(w.centre.x() - axle_centre.x()) > 1e-9) return true;
+  return false;
+}
+
+double DriveModel::RimSpeed(const WheelInfo& wheel, double v, double w) const {
+  const double side = wheel.side == WheelSide::kLeft ? -1.0 : 1.0;
+  return v + side * w * effective_track() / 2;
+}
+
 int DriveModel::num_wheels(WheelSide side) const {
   return static_cast<int>(std::count_if(wheels.begin(), wheels.end(), [side](const WheelInfo& w) { return w.side == side; }));
 }
@@ -117,6 +130,10 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
   CheckPositive(o.track, "track", src);
   CheckPositive(o.wheel_effort, "wheel_effort", src);
   CheckPositive(o.wheel_speed_limit, "wheel_speed_limit", src);
+  CheckPositive(o.icr_expansion, "icr_expansion", src);
+  CheckPositive(o.effective_track, "effective_track", src);
+  if (o.icr_expansion && o.effective_track)
+    throw RobotError(src + ": DriveOverrides: give icr_expansion or effective_track, not both");
   if (o.left_wheels.empty() != o.right_wheels.empty())
     throw RobotError(src + ": DriveOverrides: name both left_wheels and right_wheels, or neither");
 
@@ -237,6 +254,18 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
     throw RobotError(src + ": robot '" + model.name() + "': the left wheels are not to the left (+y) of the right wheels (track " +
                      Num(d.track) + " m): check DriveOverrides::left_wheels/right_wheels or set track");
 
+  if (o.effective_track) {
+    d.icr_expansion = *o.effective_track / d.track;
+  } else if (o.icr_expansion) {
+    d.icr_expansion = *o.icr_expansion;
+  } else {
+    d.icr_expansion = EstimateIcrExpansion(model, d);
+  }
+  if (d.icr_expansion < 1.0)
+    throw RobotError(src + ": robot '" + model.name() + "': ICR expansion " + Num(d.icr_expansion) +
+                     " (effective track " + Num(d.effective_track()) + " m, track " + Num(d.track) +
+                     " m): expected at least 1, an effective track at least the track");
+
   // Passive joints, and the casters: named links, and every link beyond a passive joint.
   std::vector<char> is_wheel_joint(model.joints().size(), 0), is_wheel_link(model.links().size(), 0);
   for (const WheelInfo& w : d.wheels) {
@@ -264,6 +293,122 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
     }
   }
   return d;
+}
+
+// ---- skid steer -------------------------------------------------------------
+
+std::vector<double> StaticWheelLoads(const DriveModel& drive, double weight, const Eigen::Vector3d& com) {
+  const int n = static_cast<int>(drive.wheels.size());
+  std::vector<double> loads(n, n > 0 ? weight / n : 0.0);
+  // Loads N with sum N = W, sum N x = W x_c, sum N y = W y_c and |N| least:
+  // N = A^T (A A^T)^-1 W (1, x_c, y_c), A's rows 1, x_i, y_i.
+  Eigen::MatrixXd A(3, n);
+  for (int i = 0; i < n; ++i) A.col(i) << 1.0, drive.wheels[i].centre.x(), drive.wheels[i].centre.y();
+  const Eigen::Matrix3d AAt = A * A.transpose();
+  Eigen::FullPivLU<Eigen::Matrix3d> lu(AAt);
+  if (lu.rank() < 3) return loads;
+  const Eigen::VectorXd N = A.transpose() * lu.solve(Eigen::Vector3d(weight, weight * com.x(), weight * com.y()));
+  for (int i = 0; i < n; ++i) loads[i] = std::max(N(i), 0.0);
+  return loads;
+}
+
+namespace {
+
+// The ground's pull on the wheels of a robot turning at w about the point
+// (x0, 0) (root frame, from the axle centre) with rim speeds -1 (left), +1
+// (right): each wheel's contact slips at s = (-w y - u, w (x - x0)) and is
+// pushed back with the force of the friction ellipse that dissipates most,
+// -N (mu^2 s_x, mu2^2 s_y) / |(mu s_x, mu2 s_y)|. The sideways sum of those
+// forces and their yaw moment about the spin centre; `torques` (if not
+// null): each wheel's motor torque, its friction along its rolling direction
+// times its radius.
+struct Pull {
+  double sideways = 0.0, moment = 0.0;
+};
+Pull GroundPull(const DriveModel& d, const std::vector<double>& loads, double mu, double mu2, double w, double x0,
+                std::vector<double>* torques = nullptr) {
+  if (torques) torques->assign(d.wheels.size(), 0.0);
+  Pull pull;
+  for (std::size_t i = 0; i < d.wheels.size(); ++i) {
+    const WheelInfo& wheel = d.wheels[i];
+    const double x = wheel.centre.x() - d.axle_centre.x() - x0, y = wheel.centre.y() - d.axle_centre.y();
+    const double u = wheel.side == WheelSide::kLeft ? -1.0 : 1.0;
+    const double sx = -w * y - u, sy = w * x;
+    const double norm = std::hypot(mu * sx, mu2 * sy);
+    if (!(norm > 0.0)) continue;  // rolling without slip: no friction needed
+    const double fx = -loads[i] * mu * mu * sx / norm, fy = -loads[i] * mu2 * mu2 * sy / norm;
+    pull.sideways += fy;
+    pull.moment += x * fy - y * fx;
+    if (torques) (*torques)[i] = std::abs(fx) * wheel.radius;
+  }
+  return pull;
+}
+
+// Bisection for the root of a function increasing from f(lo) <= 0 to
+// f(hi) >= 0.
+template <class F>
+double Root(F f, double lo, double hi) {
+  for (int it = 0; it < 200 && hi - lo > 1e-14 * std::max(std::abs(lo), std::abs(hi)); ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) < 0.0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+SkidSteerSpin QuasiStaticSpin(const DriveModel& d, const std::vector<double>& loads, double mu, double mu2) {
+  SkidSteerSpin s;
+  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
+  for (const WheelInfo& wheel : d.wheels) {
+    x_min = std::min(x_min, wheel.centre.x() - d.axle_centre.x());
+    x_max = std::max(x_max, wheel.centre.x() - d.axle_centre.x());
+  }
+  // For a turn rate w, the spin centre is where the wheels' sideways pulls
+  // cancel (they grow with x0, from all pulling one way with the centre at
+  // the rearmost axle to the other at the frontmost); the rate is where the
+  // yaw moment about it cancels (it falls from driving at w = 0, every wheel
+  // spinning in place, to resisting at w = 2 / track, the rims rolling and
+  // the wheels off the centre sliding sideways).
+  auto centre = [&](double w) {
+    return Root([&](double x0) { return GroundPull(d, loads, mu, mu2, w, x0).sideways; }, x_min, x_max);
+  };
+  const double w_max = 2.0 / d.track;
+  double w = w_max;
+  if (GroundPull(d, loads, mu, mu2, w_max, centre(w_max)).moment < 0.0)
+    w = Root([&](double rate) { return -GroundPull(d, loads, mu, mu2, rate, centre(rate)).moment; }, 0.0, w_max);
+  s.spin_centre_x = centre(w);
+  s.icr_expansion = w_max / w;
+  for (std::size_t i = 0; i < d.wheels.size(); ++i) {
+    const WheelInfo& wheel = d.wheels[i];
+    const Eigen::Vector2d r(wheel.centre.x() - d.axle_centre.x() - s.spin_centre_x,
+                            wheel.centre.y() - d.axle_centre.y());
+    s.drag_moment += mu * loads[i] * r.norm();
+    s.drive_moment += wheel.effort / wheel.radius * std::abs(r.y());
+  }
+  std::vector<double> torques;
+  GroundPull(d, loads, mu, mu2, w, s.spin_centre_x, &torques);
+  s.reachable = true;
+  for (std::size_t i = 0; i < d.wheels.size(); ++i) {
+    s.motor_torque = std::max(s.motor_torque, torques[i]);
+    if (!(d.wheels[i].effort >= torques[i])) s.reachable = false;  // an unknown (NaN) effort too
+  }
+  return s;
+}
+
+double EstimateIcrExpansion(const RobotModel& model, const DriveModel& drive) {
+  if (!drive.skid_steer()) return 1.0;
+  double mass = 0.0;
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (int l = 0; l < static_cast<int>(model.links().size()); ++l) {
+    const std::optional<Inertial>& in = model.link(l).inertial;
+    if (!in) continue;
+    mass += in->mass;
+    moment += in->mass * (model.rest_poses()[l] * in->origin.position);
+  }
+  if (!(mass > 0.0)) return 1.0;
+  const std::vector<double> loads = StaticWheelLoads(drive, mass, moment / mass);
+  return QuasiStaticSpin(drive, loads, 1.0, 1.0).icr_expansion;
 }
 
 }  // namespace formation

@@ -7,6 +7,7 @@
 
 #include "formation/core/geometry.h"
 #include "formation/engine/kinematic_engine.h"
+#include "formation/robots/shipped.h"
 #include "formation/robots/urdf.h"
 #include "../robots/test_urdfs.h"
 
@@ -569,13 +570,116 @@ TEST(BulletEngine, DrivesASkidSteerRobot) {
   EXPECT_NEAR(e.State(0).v, 0.2, 5e-3);
   EXPECT_NEAR(e.State(0).pose.x, 0.4, 0.02);
   EXPECT_NEAR(e.State(0).pose.y, 0.0, 0.01);
-  // Turning in place a skid steer drags its wheels sideways: it turns, but
-  // slower than the unicycle model says (measured 0.23 rad/s for 1 rad/s).
+  // Its centre of mass is 3 cm behind its centre: turning in place it
+  // pivots about its rear axle, whose wheels roll (the drive's estimate:
+  // chi = 1), and turns at about the commanded rate (measured 0.93 rad/s for
+  // 1 rad/s).
+  EXPECT_NEAR(e.drive(0).icr_expansion, 1.0, 1e-6);
   e.ApplyCommand(0, Vel(0.0, 1.0));
   RunFor(e, 1.0);
-  EXPECT_GT(e.State(0).w, 0.1);
-  EXPECT_LT(e.State(0).w, 1.0);
-  EXPECT_GT(e.State(0).pose.theta, 0.1);
+  EXPECT_NEAR(e.State(0).w, 1.0, 0.15);
+  EXPECT_GT(e.State(0).pose.theta, 0.5);
+}
+
+// ---- skid steer -------------------------------------------------------------------
+
+std::shared_ptr<const RobotModel> ShippedSkidSteer(const char* file) {
+  UrdfOptions o;
+  o.load_visual_meshes = false;
+  return LoadRobotModel(ShippedRobotsDir() + "/skid_steer/urdf/" + file, o);
+}
+
+// The robot of `file` from rest at the origin commanded (v, w) for 3 s,
+// then its mean speed and turn rate, true and from its encoders, over 2 s.
+struct Turn {
+  double v = 0.0, w = 0.0, odometry_w = 0.0, drift = 0.0;  // drift: largest distance from the start, m
+};
+Turn TurnOf(const char* file, double v, double w, const DriveOverrides& drive = {}, double stiffness = 0.0) {
+  BulletWorldSpec spec;
+  spec.ground.surface.contact_stiffness = stiffness;
+  spec.ground.surface.contact_damping = stiffness > 0.0 ? 1e3 : 0.0;
+  BulletRobotSpec r;
+  r.body.name = "skid";
+  r.model = ShippedSkidSteer(file);
+  r.drive = drive;
+  r.body.limits.v_max = r.body.limits.w_max = 10.0;
+  spec.robots.push_back(r);
+  BulletEngine e(spec);
+  e.ApplyCommand(0, Vel(v, w));
+  Turn t;
+  for (int k = 0; k < 5000; ++k) {
+    e.Step();
+    t.drift = std::max(t.drift, Distance(e.State(0).pose, {}));
+    if (k < 3000) continue;
+    t.v += e.State(0).v / 2000;
+    t.w += e.State(0).w / 2000;
+    t.odometry_w += e.ReadOdometry(0).w / 2000;
+  }
+  return t;
+}
+
+// The 10 kg 4-wheel base (robots/skid_steer) with its wheel speeds from the
+// ICR model, chi = 1.64 estimated from its layout: it turns in place, on a
+// circle of 0.8 m and on one of 0.3 m as commanded, and its encoders read
+// the true turn rate. Measured: 1.0000 rad/s; 0.5006 rad/s at 0.403 m/s
+// (radius 0.805 m); -1.0026 rad/s at 0.297 m/s (radius 0.296 m). Bounds:
+// 0.5 % in place, 1 % in rate and 1.5 % in radius on the circles.
+TEST(BulletEngine, ASkidSteerTurnsAsCommanded) {
+  const Turn spin = TurnOf("skid_steer_4wd.urdf", 0.0, 1.0);
+  EXPECT_NEAR(spin.w, 1.0, 5e-3);
+  EXPECT_LT(spin.drift, 1e-3);
+  EXPECT_NEAR(spin.odometry_w, spin.w, 5e-3);
+  for (const auto [v, w] : {std::pair{0.4, 0.5}, std::pair{0.3, -1.0}}) {
+    const Turn t = TurnOf("skid_steer_4wd.urdf", v, w);
+    EXPECT_NEAR(t.w, w, 0.01 * std::abs(w)) << v << ", " << w;
+    EXPECT_NEAR(t.v / t.w, v / w, 0.015 * std::abs(v / w)) << v << ", " << w;
+    EXPECT_NEAR(t.odometry_w, t.w, 0.01 * std::abs(w)) << v << ", " << w;
+  }
+}
+
+// The quasi-static Coulomb model (robots/drive.h, QuasiStaticSpin) against
+// the contact solver: rim speeds of the unicycle model (chi forced to 1)
+// turn the 4-wheel base in place at 1 / chi of the command with chi = 1.64
+// from the model: measured 0.60980 rad/s for 1 / 1.64 = 0.60976. Bound:
+// 0.5 %.
+TEST(BulletEngine, ASkidSteerSpinsAtTheRateOfTheQuasiStaticCoulombModel) {
+  const DriveModel d = FindDrive(*ShippedSkidSteer("skid_steer_4wd.urdf"));
+  const SkidSteerSpin model = QuasiStaticSpin(d, StaticWheelLoads(d, 98.1, Eigen::Vector3d::Zero()), 1.0, 1.0);
+  DriveOverrides unicycle;
+  unicycle.icr_expansion = 1.0;
+  const Turn t = TurnOf("skid_steer_4wd.urdf", 0.0, 1.0, unicycle);
+  EXPECT_NEAR(t.w, 1.0 / model.icr_expansion, 0.005 / model.icr_expansion);
+}
+
+// With 1 N m motors the turn needs more torque than the wheels have (the
+// model: 1.23 N m each, not reachable): the base does not turn at all
+// (measured 0 rad/s); with its 5 N m it does.
+TEST(BulletEngine, ASkidSteerWithWeakMotorsCannotTurnInPlace) {
+  DriveOverrides weak;
+  weak.wheel_effort = 1.0;
+  const DriveModel d = FindDrive(*ShippedSkidSteer("skid_steer_4wd.urdf"), weak);
+  EXPECT_FALSE(QuasiStaticSpin(d, StaticWheelLoads(d, 98.1, Eigen::Vector3d::Zero()), 1.0, 1.0).reachable);
+  EXPECT_LT(std::abs(TurnOf("skid_steer_4wd.urdf", 0.0, 1.0, weak).w), 0.05);
+}
+
+// Six wheels on three axles: on a compliant ground (contact springs, as
+// tyres are) the loads are equal and the base turns as commanded with the
+// estimate chi = 1.45 (measured 1.0000 rad/s in place; 0.4998 rad/s at
+// 0.401 m/s). On rigid ground the three axles' loads are not fixed by
+// statics: the solver loads the middle one less and the base turns slower,
+// between the estimate and the model with the middle axle unloaded
+// (chi = 2; measured 0.79 rad/s for 1 rad/s).
+TEST(BulletEngine, ASixWheelSkidSteerTurnsAsCommandedOnACompliantGround) {
+  const Turn spin = TurnOf("skid_steer_6wd.urdf", 0.0, 1.0, {}, 1e5);
+  EXPECT_NEAR(spin.w, 1.0, 5e-3);
+  EXPECT_LT(spin.drift, 1e-3);
+  const Turn circle = TurnOf("skid_steer_6wd.urdf", 0.4, 0.5, {}, 1e5);
+  EXPECT_NEAR(circle.w, 0.5, 0.005);
+  EXPECT_NEAR(circle.v / circle.w, 0.8, 0.012);
+  const double chi = FindDrive(*ShippedSkidSteer("skid_steer_6wd.urdf")).icr_expansion;
+  const Turn rigid = TurnOf("skid_steer_6wd.urdf", 0.0, 1.0);
+  EXPECT_LT(rigid.w, 1.0);
+  EXPECT_GT(rigid.w, chi / 2.0);
 }
 
 TEST(BulletEngine, DrivesAWheelWithANegativeAxis) {

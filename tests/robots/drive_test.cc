@@ -159,3 +159,107 @@ TEST(FindDrive, BadOverridesNameTheField) {
 
 }  // namespace
 }  // namespace formation
+
+namespace formation {
+namespace {
+
+std::shared_ptr<const RobotModel> ShippedSkidSteer(const char* file) {
+  UrdfOptions o;
+  o.load_visual_meshes = false;
+  return LoadRobotModel(ShippedRobotsDir() + "/skid_steer/urdf/" + file, o);
+}
+
+// Four wheels at (+-a, +-B/2) with equal loads turning in place: the yaw
+// moment of their sliding friction cancels at w = U (B/2) / (a^2 + (B/2)^2)
+// for rim speeds +-U, so chi = 1 + (2 a / B)^2 whatever mu: 1.64 for the
+// shipped base (a = 0.16 m, B = 0.40 m). A differential drive keeps chi = 1.
+TEST(SkidSteer, FourWheelsOnCoulombFrictionTurnWithChiOnePlusWheelbaseOverTrackSquared) {
+  auto m = ShippedSkidSteer("skid_steer_4wd.urdf");
+  const DriveModel d = FindDrive(*m);
+  ASSERT_EQ(d.wheels.size(), 4u);
+  EXPECT_TRUE(d.skid_steer());
+  EXPECT_NEAR(d.track, 0.40, 1e-12);
+  EXPECT_NEAR(d.icr_expansion, 1.0 + (0.32 / 0.40) * (0.32 / 0.40), 1e-9);
+  EXPECT_NEAR(d.effective_track(), 0.40 * 1.64, 1e-9);
+  EXPECT_NEAR(d.RimSpeed(d.wheels[0], 0.1, 1.0), 0.1 - 1.64 * 0.40 / 2, 1e-9);  // left
+  EXPECT_NEAR(d.RimSpeed(d.wheels[3], 0.1, 1.0), 0.1 + 1.64 * 0.40 / 2, 1e-9);  // right
+  // mu does not matter, a friction ellipse does (wheels gripping less
+  // sideways drag less: chi closer to 1).
+  const std::vector<double> loads = StaticWheelLoads(d, 98.1, Eigen::Vector3d::Zero());
+  EXPECT_NEAR(QuasiStaticSpin(d, loads, 0.3, 0.3).icr_expansion, 1.64, 1e-9);
+  EXPECT_LT(QuasiStaticSpin(d, loads, 1.0, 0.5).icr_expansion, 1.64 - 0.1);
+
+  UrdfOptions o;
+  o.load_visual_meshes = false;
+  const DriveModel burger = FindDrive(*LoadRobotModel(TurtleBot3UrdfPath(TurtleBot3Model::kBurger), o));
+  EXPECT_FALSE(burger.skid_steer());
+  EXPECT_EQ(burger.icr_expansion, 1.0);
+}
+
+// Six wheels at x = -a, 0, a with equal loads: the middle pair slips only
+// along its rolling direction, and the balance of the yaw moments,
+// 4 (w a^2 + h (w h - 1)) / |(w h - 1, w a)| = 2 h with h = B / 2 (rims
+// +-1), holds at the estimated chi (1.45 for the shipped 6-wheel base).
+TEST(SkidSteer, SixWheelsBalanceTheirYawMomentsAtTheEstimatedRate) {
+  const DriveModel d = FindDrive(*ShippedSkidSteer("skid_steer_6wd.urdf"));
+  ASSERT_EQ(d.wheels.size(), 6u);
+  const double a = 0.2, h = 0.2, w = 1.0 / (d.icr_expansion * h);
+  const double outer = 4.0 * (w * a * a + h * (w * h - 1.0)) / std::hypot(w * h - 1.0, w * a);
+  EXPECT_NEAR(outer, 2.0 * h, 1e-9);
+  EXPECT_NEAR(d.icr_expansion, 1.4514, 1e-4);
+}
+
+// The loads carry the weight at the centre of mass: for four wheels the
+// lever rule (centre of mass 4 cm ahead: the front pair carries
+// (0.16 + 0.04) / 0.32 of it).
+TEST(SkidSteer, StaticWheelLoadsCarryTheWeightAtTheCentreOfMass) {
+  const DriveModel d = FindDrive(*ShippedSkidSteer("skid_steer_4wd.urdf"));
+  const std::vector<double> loads = StaticWheelLoads(d, 100.0, Eigen::Vector3d(0.04, 0.0, 0.3));
+  ASSERT_EQ(loads.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const bool front = d.wheels[i].centre.x() > 0.0;
+    EXPECT_NEAR(loads[i], 50.0 * (front ? 0.20 : 0.12) / 0.32, 1e-9) << i;
+  }
+}
+
+// Spinning in place on mu = 1 the 10 kg base drags its wheels round with a
+// moment of sum mu N |r| = 98.1 N x 0.256 m = 25.1 N m; its motors could
+// push with 4 x (5 N m / 0.08 m) x 0.2 m = 50 N m; in the sliding turn each
+// needs (a / |r|) mu N r = 0.625 x 24.5 N x 0.08 m = 1.23 N m of its 5.
+// With 1 N m motors the turn is not reachable.
+TEST(SkidSteer, TurningInPlaceNeedsTorqueTheMotorsMayNotHave) {
+  const DriveModel d = FindDrive(*ShippedSkidSteer("skid_steer_4wd.urdf"));
+  const std::vector<double> loads = StaticWheelLoads(d, 10.0 * 9.81, Eigen::Vector3d::Zero());
+  const SkidSteerSpin s = QuasiStaticSpin(d, loads, 1.0, 1.0);
+  const double r = std::hypot(0.16, 0.20);
+  EXPECT_NEAR(s.drag_moment, 98.1 * r, 1e-9);
+  EXPECT_NEAR(s.drive_moment, 4.0 * (5.0 / 0.08) * 0.20, 1e-9);
+  EXPECT_NEAR(s.motor_torque, 0.16 / r * 24.525 * 0.08, 1e-9);
+  EXPECT_NEAR(s.spin_centre_x, 0.0, 1e-12);
+  EXPECT_TRUE(s.reachable);
+  DriveOverrides weak;
+  weak.wheel_effort = 1.0;
+  EXPECT_FALSE(QuasiStaticSpin(FindDrive(*ShippedSkidSteer("skid_steer_4wd.urdf"), weak), loads, 1.0, 1.0).reachable);
+}
+
+TEST(SkidSteer, TheExpansionCanBeGivenAndIsChecked) {
+  auto m = ShippedSkidSteer("skid_steer_4wd.urdf");
+  DriveOverrides chi;
+  chi.icr_expansion = 1.5;
+  EXPECT_DOUBLE_EQ(FindDrive(*m, chi).icr_expansion, 1.5);
+  DriveOverrides track;
+  track.effective_track = 0.6;
+  EXPECT_DOUBLE_EQ(FindDrive(*m, track).icr_expansion, 1.5);
+  DriveOverrides both = chi;
+  both.effective_track = 0.6;
+  EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*m, both); }), "give icr_expansion or effective_track, not both"));
+  DriveOverrides narrow;
+  narrow.effective_track = 0.3;
+  EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*m, narrow); }), "expected at least 1")) << ErrorOf([&] { FindDrive(*m, narrow); });
+  DriveOverrides negative;
+  negative.icr_expansion = -2.0;
+  EXPECT_TRUE(Contains(ErrorOf([&] { FindDrive(*m, negative); }), "DriveOverrides::icr_expansion = -2"));
+}
+
+}  // namespace
+}  // namespace formation

@@ -50,6 +50,46 @@ TEST_F(BulletWorld, ShippedTurtleBot3FormationConvergesAndLogsSlip) {
   EXPECT_GT(summary["engine_channels"]["r2.wheel0.slip_ratio"]["max_abs"].get<double>(), 0.0);
 }
 
+// Skid steers (robots/skid_steer, 10 kg, four wheels) in the default
+// formation's shape at twice its size, noisy sensors, across a grass patch:
+// the followers hold it within 2 cm and 0.05 rad at 25 s (measured over the
+// full 40 s: 2.1 mm and 4.7 mrad for r2, 1.4 mm and 0.7 mm for r3). On the
+// old contact solver, and with the unicycle's wheel speeds, they cannot turn
+// and end metres away.
+TEST_F(BulletWorld, ShippedSkidSteerFormationHoldsItsFormation) {
+  WorldSpec w = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/bullet/skid_steer_formation.yaml");
+  w.duration = 25.0;
+  Simulation sim(w);
+  sim.Run({});
+  for (const LinkRuntime& link : sim.links()) {
+    EXPECT_LT(std::abs(link.primary.error_true(0)), 0.02) << link.spec.follower;
+    EXPECT_LT(std::abs(link.primary.error_true(1)), link.spec.kind == FormationKind::kLPsi ? 0.05 : 0.02)
+        << link.spec.follower;
+  }
+}
+
+// A skid steer's ICR expansion, or its effective track, from the world
+// file (one of them).
+TEST_F(BulletWorld, ASkidSteersExpansionComesFromTheWorldFile) {
+  const std::string base = R"(engine: bullet
+duration: 1
+robots:
+  - name: a
+    urdf: ../../robots/skid_steer/urdf/skid_steer_4wd.urdf
+    pose: [0, 0, 0]
+)";
+  const std::string source = std::string(FORMATION_SOURCE_DIR) + "/worlds/bullet/inline.yaml";
+  const WorldSpec chi = ParseWorld(base + "    drive: {icr_expansion: 1.5}\n", source);
+  EXPECT_EQ(chi.robots[0].physical->icr_expansion, 1.5);
+  const WorldSpec track = ParseWorld(base + "    drive: {effective_track: 0.7}\n", source);
+  EXPECT_EQ(track.robots[0].physical->effective_track, 0.7);
+  EXPECT_NO_THROW(MakeBulletWorldEngine(track));
+  const std::string both = ErrorOf(base + "    drive: {icr_expansion: 1.5, effective_track: 0.7}\n");
+  EXPECT_NE(both.find("bad.yaml:7: robots[0].drive.effective_track: give icr_expansion or effective_track, not both"),
+            std::string::npos)
+      << both;
+}
+
 // A follower pushed by a sinusoidal sideways force (peaks above the
 // friction's mu m g = 2.9 N) and a torque on Bullet: the same world and seed
 // give the same log, byte for byte; the log and the summary carry the

@@ -146,6 +146,8 @@ std::unique_ptr<Engine> MakeBulletWorldEngine(const WorldSpec& world) {
     if (p.wheel_radius) robot.drive.wheel_radius = p.wheel_radius;
     if (p.track) robot.drive.track = p.track;
     if (p.wheel_effort) robot.drive.wheel_effort = p.wheel_effort;
+    if (p.icr_expansion) robot.drive.icr_expansion = p.icr_expansion;
+    if (p.effective_track) robot.drive.effective_track = p.effective_track;
     robot.payload_mass = p.payload_mass;
     robot.payload_offset = p.payload_offset;
     robot.caster_friction = p.caster_friction;

@@ -71,6 +71,10 @@ PhysicalRobotSpec ReadPhysical(YamlReader& r) {
     if (drive->Has("wheel_radius")) p.wheel_radius = drive->Number("wheel_radius");
     if (drive->Has("track")) p.track = drive->Number("track");
     if (drive->Has("wheel_effort")) p.wheel_effort = drive->Number("wheel_effort");
+    if (drive->Has("icr_expansion") && drive->Has("effective_track"))
+      drive->Fail("effective_track", "give icr_expansion or effective_track, not both");
+    if (drive->Has("icr_expansion")) p.icr_expansion = drive->Number("icr_expansion");
+    if (drive->Has("effective_track")) p.effective_track = drive->Number("effective_track");
     drive->Finish();
   }
   p.caster_friction = r.Number("caster_friction", p.caster_friction);

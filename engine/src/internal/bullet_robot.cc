@@ -420,8 +420,7 @@ RobotInstance AddRobot(btMultiBodyDynamicsWorld& world, const RobotTemplate& t, 
   mb->setBaseOmega(ToBt(omega));
   for (std::size_t k = 0; k < t.drive.wheels.size(); ++k) {
     const WheelInfo& w = t.drive.wheels[k];
-    const double side = w.side == WheelSide::kLeft ? -1.0 : 1.0;
-    mb->setJointVel(t.wheel_link[k], w.forward_sign * (v0 + side * w0 * t.drive.track / 2) / w.radius);
+    mb->setJointVel(t.wheel_link[k], w.forward_sign * t.drive.RimSpeed(w, v0, w0) / w.radius);
   }
 
   btAlignedObjectArray<btQuaternion> scratch_q;

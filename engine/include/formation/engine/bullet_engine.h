@@ -12,8 +12,10 @@
 //   DriveOverrides::wheel_effort. A command (v, w), or (v', w') integrated
 //   into (v, w), is clipped by the robot's DriveLimits (as the kinematic
 //   engine does) and turned into wheel speed targets
-//   w_wheel = (v -+ w track / 2) / r, scaled down together when a wheel would
-//   exceed its speed limit.
+//   w_wheel = (v -+ w chi track / 2) / r, scaled down together when a wheel
+//   would exceed its speed limit; chi is the drive's ICR expansion factor
+//   (DriveModel::icr_expansion: 1 for a differential drive, Mandow's skid
+//   steer model for several wheels a side, robots/drive.h).
 // - Contact: a wheel on the ground or a bump uses that surface's friction
 //   (lateral, rolling, spinning), restitution and stiffness; a caster uses
 //   the robot's caster_friction and any other robot part chassis_friction.
@@ -33,8 +35,9 @@
 // - Reading: State() is the ground truth of the axle centre
 //   (DriveModel::axle_centre) projected onto the ground plane, its heading
 //   the base's x axis projected onto the plane, (v, w) from the base's
-//   velocity; ReadOdometry() is what wheel encoders report,
-//   v = r (w_l + w_r) / 2, w = r (w_r - w_l) / track (means over each side).
+//   velocity; ReadOdometry() is what wheel encoders report through the same
+//   model, v = r (w_l + w_r) / 2, w = r (w_r - w_l) / (chi track) (means
+//   over each side).
 //
 // - Settings: contact impulses, friction included, start from the last
 //   step's (warm_start_contacts), and 4 solver iterations by default: over

@@ -34,6 +34,7 @@ struct PhysicalRobotSpec {
   double payload_mass = 0.0;  // kg
   std::array<double, 3> payload_offset = {0.0, 0.0, 0.05};  // m, in the root link frame
   std::optional<double> wheel_radius, track, wheel_effort;  // override what the URDF gives
+  std::optional<double> icr_expansion, effective_track;     // skid steer's chi, or chi track (robots/drive.h)
   double caster_friction = 0.01;
   double chassis_friction = 0.5;
 };
