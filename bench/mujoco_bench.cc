@@ -33,9 +33,12 @@
 #include <utility>
 #include <vector>
 
+#include "formation/core/format.h"
 #include "formation/core/geometry.h"
 #include "formation/engine/bullet_engine.h"
 #include "formation/engine/kinematic_engine.h"
+#include "formation/robots/shipped.h"
+#include "formation/robots/urdf.h"
 #include "grid_scene.h"
 
 namespace formation {
@@ -68,6 +71,8 @@ struct MuJoCoSettings {
   int iterations = 100;           // MuJoCo's default cap; Newton reaches the tolerance in about 2
   double tolerance = 1e-8;        // MuJoCo's default
   const char* cone = "pyramidal"; // MuJoCo's default
+  // Contact impedance (solimp: dmin, dmax, width in m); MuJoCo's default.
+  const char* impedance = "0.9 0.95 0.001";
   // Wheel armature, kg m^2 (the wheel's own inertia about its axle is
   // 2.1e-5): with it the explicit velocity servo is stable even with the
   // wheel off the ground, kv dt / (I + armature) = 0.83 < 1.
@@ -133,11 +138,10 @@ double LowestZ(const Geometry& g, const Pose3& pose, const std::string& where) {
   throw std::runtime_error(where + ": mesh collision geometry is not converted to MJCF here");
 }
 
-const Robot& Burger() {
-  static const Robot robot = [] {
-    Robot r;
-    r.spec = TurtleBot3RobotSpec("burger", {});
-    r.drive = FindDrive(*r.spec.model, r.spec.drive);
+Robot MakeRobot(const BulletRobotSpec& spec) {
+  Robot r;
+  r.spec = spec;
+  r.drive = FindDrive(*r.spec.model, r.spec.drive);
     r.groups = GroupRigidLinks(*r.spec.model);
     r.lowest_z = std::numeric_limits<double>::infinity();
     const RobotModel& m = *r.spec.model;
@@ -145,8 +149,11 @@ const Robot& Burger() {
       for (int l : g.links)
         for (const Collision& c : m.link(l).collisions)
           r.lowest_z = std::min(r.lowest_z, LowestZ(c.geometry, m.rest_poses()[l] * c.origin, m.WhereLink(l)));
-    return r;
-  }();
+  return r;
+}
+
+const Robot& Burger() {
+  static const Robot robot = MakeRobot(TurtleBot3RobotSpec("burger", {}));
   return robot;
 }
 
@@ -224,8 +231,8 @@ void AppendRobot(std::ostringstream& xml, const Robot& r, const std::string& nam
 
 // Contacts one robot can have with the ground: per wheel 2 (cylinder: the
 // tread's two edges) or 1 (sphere), the caster box 4 (its corners).
-int MaxContactsPerRobot(const MuJoCoSettings& s) {
-  return (s.wheels == WheelShape::kCylinder ? 2 : 1) * static_cast<int>(Burger().drive.wheels.size()) + 4;
+int MaxContactsPerRobot(const Robot& r, const MuJoCoSettings& s) {
+  return (s.wheels == WheelShape::kCylinder ? 2 : 1) * static_cast<int>(r.drive.wheels.size()) + 4;
 }
 
 // mjModel sizes for n robots: room for every contact and constraint row
@@ -235,10 +242,10 @@ int MaxContactsPerRobot(const MuJoCoSettings& s) {
 struct Sizes {
   int nconmax = 0, njmax = 0, nstack = 0;
 };
-Sizes SizesFor(int n, const MuJoCoSettings& s) {
-  const double nv = n * (6.0 + static_cast<double>(Burger().groups.size()) - 1.0);
+Sizes SizesFor(int n, const MuJoCoSettings& s, const Robot& r = Burger()) {
+  const double nv = n * (6.0 + static_cast<double>(r.groups.size()) - 1.0);
   Sizes z;
-  z.nconmax = MaxContactsPerRobot(s) * n;
+  z.nconmax = MaxContactsPerRobot(r, s) * n;
   z.njmax = z.nconmax * (std::strcmp(s.cone, "pyramidal") == 0 ? 4 : 3);
   const double nstack = (std::strcmp(s.solver, "PGS") == 0 ? 5 : 3) * nv * z.njmax + 100000;
   z.nstack = static_cast<int>(std::min(nstack, 2e9));
@@ -246,8 +253,8 @@ Sizes SizesFor(int n, const MuJoCoSettings& s) {
 }
 
 // The scene: a ground plane, the robots at `poses` and their wheel servos.
-std::string SceneXml(const std::vector<Pose2>& poses, const MuJoCoSettings& s, const Sizes& z) {
-  const Robot& r = Burger();
+std::string SceneXml(const std::vector<Pose2>& poses, const MuJoCoSettings& s, const Sizes& z,
+                     const Robot& r = Burger()) {
   const RobotModel& m = *r.spec.model;
   const int n = static_cast<int>(poses.size());
   std::ostringstream xml;
@@ -259,7 +266,7 @@ std::string SceneXml(const std::vector<Pose2>& poses, const MuJoCoSettings& s, c
       << "\"/>\n"
       << "  <size njmax=\"" << z.njmax << "\" nconmax=\"" << z.nconmax << "\" nstack=\"" << z.nstack << "\"/>\n"
       << "  <default><geom contype=\"0\" conaffinity=\"1\" condim=\"3\" solref=\"" << Num(s.contact_time_constant)
-      << " 1\"/></default>\n"
+      << " 1\" solimp=\"" << s.impedance << "\"/></default>\n"
       << "  <worldbody>\n"
       << "    <geom name=\"ground\" type=\"plane\" size=\"0 0 1\" contype=\"1\" conaffinity=\"0\" friction=\"0 0 0\"/>\n";
   for (int i = 0; i < n; ++i) AppendRobot(xml, r, "r" + std::to_string(i), poses[i], s);
@@ -303,14 +310,15 @@ class MuJoCoScene {
  public:
   // Robots with their axle centres at `poses`, rolling at (v0, w0), servos
   // set to (v0, w0). Throws std::runtime_error when MuJoCo cannot load it.
-  MuJoCoScene(const std::vector<Pose2>& poses, const MuJoCoSettings& s, double v0 = 0.0, double w0 = 0.0)
-      : robot_(Burger()) {
+  MuJoCoScene(const std::vector<Pose2>& poses, const MuJoCoSettings& s, double v0 = 0.0, double w0 = 0.0,
+              const Robot& robot = Burger())
+      : robot_(robot) {
     const int n = static_cast<int>(poses.size());
     try {
       for (int first = 0; first < n; first += s.max_robots_per_model) {
         const int count = std::min(s.max_robots_per_model, n - first);
         const std::vector<Pose2> part(poses.begin() + first, poses.begin() + first + count);
-        parts_.push_back({LoadFromString(SceneXml(part, s, SizesFor(count, s))), nullptr, {}});
+        parts_.push_back({LoadFromString(SceneXml(part, s, SizesFor(count, s, robot_), robot_)), nullptr, {}});
         parts_.back().data = mj_makeData(parts_.back().model);
         if (!parts_.back().data) throw std::runtime_error("mj_makeData failed");
         for (int i = 0; i < count; ++i) {
@@ -328,7 +336,8 @@ class MuJoCoScene {
   MuJoCoScene(const MuJoCoScene&) = delete;
   MuJoCoScene& operator=(const MuJoCoScene&) = delete;
 
-  // Wheel speed targets for (v, w): w_wheel = (v -+ w track / 2) / r.
+  // Wheel speed targets for (v, w): w_wheel = (v -+ w chi track / 2) / r
+  // (the drive model's, DriveModel::RimSpeed).
   void Command(int robot, double v, double w) {
     const auto [part, i] = robots_[robot];
     const int nw = static_cast<int>(robot_.drive.wheels.size());
@@ -349,6 +358,37 @@ class MuJoCoScene {
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * b);
     const Eigen::Vector3d a = p + R * robot_.drive.axle_centre;
     return {a.x(), a.y(), std::atan2(R(1, 0), R(0, 0))};
+  }
+  // Each wheel's rim speed, m/s, positive forward (joint speed x radius).
+  std::vector<double> RimSpeeds(int robot) const {
+    const auto [part, i] = robots_[robot];
+    const Part& p = parts_[part];
+    std::vector<double> rims;
+    for (const WheelInfo& w : robot_.drive.wheels) {
+      const std::string joint = "r" + std::to_string(i) + "_" + robot_.spec.model->joint(w.joint).name;
+      rims.push_back(w.forward_sign * w.radius * p.data->qvel[p.model->jnt_dofadr[mj_name2id(p.model, mjOBJ_JOINT, joint.c_str())]]);
+    }
+    return rims;
+  }
+  // The ground's normal force on each wheel, N (its contacts' sum).
+  std::vector<double> WheelLoads(int robot) const {
+    const auto [part, i] = robots_[robot];
+    const Part& p = parts_[part];
+    std::vector<double> loads;
+    for (const WheelInfo& w : robot_.drive.wheels) {
+      const std::string body = "r" + std::to_string(i) + "_" + robot_.spec.model->link(w.link).name;
+      const int id = mj_name2id(p.model, mjOBJ_BODY, body.c_str());
+      double load = 0.0;
+      for (int c = 0; c < p.data->ncon; ++c) {
+        const mjContact& contact = p.data->contact[c];
+        if (p.model->geom_bodyid[contact.geom1] != id && p.model->geom_bodyid[contact.geom2] != id) continue;
+        mjtNum f[6];
+        mj_contactForce(p.model, p.data, c, f);
+        load += f[0];
+      }
+      loads.push_back(load);
+    }
+    return loads;
   }
   // Solver iterations of the last step, summed over the models.
   int SolverIterations() const {
@@ -410,8 +450,7 @@ class MuJoCoScene {
   }
   double WheelRate(std::size_t k, double v, double w) const {
     const WheelInfo& wi = robot_.drive.wheels[k];
-    const double side = wi.side == WheelSide::kLeft ? -1.0 : 1.0;
-    return wi.forward_sign * (v + side * w * robot_.drive.track / 2) / wi.radius;
+    return wi.forward_sign * robot_.drive.RimSpeed(wi, v, w) / wi.radius;
   }
 
   const Robot& robot_;
@@ -669,6 +708,142 @@ BENCHMARK(BM_MuJoCoVariant)
     ->ArgsProduct({{6, 7, 8, 9, kModelsOf10}, {100}})
     ->Args({kModelsOf10, 1000})
     ->UseManualTime()->MinTime(1.0)->Repetitions(3)->ReportAggregatesOnly(true);
+
+// ---------------------------------------------------------------- skid steer
+
+// A skid steer turning, on three models of the same robot
+// (robots/skid_steer, from its URDF), with the same wheel speed targets (the
+// drive's ICR model, DriveModel::RimSpeed) on mu = 1: the testbed's engine
+// on rigid ground and on a compliant one (contact springs of 1e5 N/m), and
+// MuJoCo with elliptic friction cones (condim 3: the Coulomb disc), sphere
+// wheels (one contact on each wheel's mid-plane, where the engine has it),
+// the implicit integrator and stiff wheel servos (kv 50 N m s/rad: a speed
+// error of 0.025 rad/s at the 1.2 N m the turn takes). MuJoCo's contact
+// impedance starts at 0 at zero penetration (solimp 0 0.95 0.001): with its
+// default (0.9 at once) its convex contact model lifts sliding wheels off
+// the ground (the optimiser buys friction with normal force) and the robot
+// hops along, every wheel out of contact most of the time, turning at a
+// third of the rate; a small impratio stops the hopping but leaves the
+// friction far inside the cone, a creep law. Each from rest for 3 s, then
+// over 2 s: the turn rate w, the turning radius v / w, chi = (v_r - v_l) /
+// (w track) from the measured rim speeds, MuJoCo's wheel loads, and the
+// quasi-static Coulomb model's chi (QuasiStaticSpin) for the static loads
+// (the drive's estimate) and for MuJoCo's. Args: robot (0: 4 wheels, 1: 6
+// wheels), command (0: in place at 1 rad/s, 1: 0.4 m/s and 0.5 rad/s, 2:
+// 0.3 m/s and -1 rad/s).
+const Robot& SkidSteer(int wheels) {
+  static const auto make = [](const char* file) {
+    BulletRobotSpec spec;
+    spec.body.name = "skid";
+    spec.body.limits.v_max = spec.body.limits.w_max = 10.0;
+    UrdfOptions o;
+    o.load_visual_meshes = false;
+    spec.model = LoadRobotModel(ShippedRobotsDir() + "/skid_steer/urdf/" + file, o);
+    return MakeRobot(spec);
+  };
+  static const Robot four = make("skid_steer_4wd.urdf"), six = make("skid_steer_6wd.urdf");
+  return wheels == 4 ? four : six;
+}
+
+struct TurnMeasure {
+  double w = 0.0, v = 0.0, chi = 0.0;
+};
+
+// Mean turn rate and speed of the axle centre (finite differences of its
+// pose) and chi from the mean rim speeds, over the last `window` of `steps`.
+template <class Step, class Pose, class Rims>
+TurnMeasure MeasureTurn(const DriveModel& d, Step&& step, Pose&& pose, Rims&& rims, int steps, int window) {
+  TurnMeasure m;
+  Pose2 last = pose();
+  double left = 0.0, right = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    step();
+    const Pose2 p = pose();
+    if (k >= steps - window) {
+      m.w += WrapAngle(p.theta - last.theta) / kDt / window;
+      m.v += ((p.x - last.x) * std::cos(p.theta) + (p.y - last.y) * std::sin(p.theta)) / kDt / window;
+      const std::vector<double> r = rims();
+      for (std::size_t i = 0; i < r.size(); ++i)
+        (d.wheels[i].side == WheelSide::kLeft ? left : right) +=
+            r[i] / window / d.num_wheels(d.wheels[i].side);
+    }
+    last = p;
+  }
+  m.chi = (right - left) / (m.w * d.track);
+  return m;
+}
+
+void BM_SkidSteerTurn(benchmark::State& state) {
+  const Robot& robot = SkidSteer(state.range(0) == 0 ? 4 : 6);
+  static const std::pair<double, double> kCommands[] = {{0.0, 1.0}, {0.4, 0.5}, {0.3, -1.0}};
+  const auto [v, w] = kCommands[state.range(1)];
+  const DriveModel& d = robot.drive;
+  constexpr int kSteps = 5000, kWindow = 2000;
+  auto bullet = [&](double stiffness) {
+    BulletWorldSpec spec;
+    spec.ground.surface.contact_stiffness = stiffness;
+    spec.ground.surface.contact_damping = stiffness > 0.0 ? 1e3 : 0.0;
+    spec.robots = {robot.spec};
+    BulletEngine e(spec);
+    e.ApplyCommand(0, {Command::Mode::kVelocity, v, w});
+    return MeasureTurn(
+        d, [&] { e.Step(); }, [&] { return e.State(0).pose; },
+        [&] {
+          std::vector<double> r;
+          for (const WheelSlip& s : e.Slips(0)) r.push_back(s.rim_speed);
+          return r;
+        },
+        kSteps, kWindow);
+  };
+  TurnMeasure rigid, soft, mj;
+  std::vector<double> mj_loads;  // MuJoCo's mean wheel loads over the window
+  double airborne = 0.0;         // the fraction of wheel-steps without contact in it
+  std::string warnings;
+  for (auto _ : state) {
+    rigid = bullet(0.0);
+    soft = bullet(1e5);
+    MuJoCoSettings s = Settings(WheelShape::kSphere);
+    s.cone = "elliptic";
+    s.integrator = "implicit";
+    s.wheel_kv = 50.0;
+    s.impedance = "0 0.95 0.001";
+    MuJoCoScene scene({Pose2{}}, s, 0.0, 0.0, robot);
+    scene.Command(0, v, w);
+    mj_loads.assign(d.wheels.size(), 0.0);
+    airborne = 0.0;
+    int k = 0;
+    mj = MeasureTurn(
+        d,
+        [&] {
+          scene.Step();
+          if (++k <= kSteps - kWindow) return;
+          const std::vector<double> l = scene.WheelLoads(0);
+          for (std::size_t i = 0; i < l.size(); ++i) mj_loads[i] += l[i] / kWindow;
+          for (double load : l) airborne += load > 0.0 ? 0.0 : 1.0 / (kWindow * l.size());
+        },
+        [&] { return scene.AxlePose(0); }, [&] { return scene.RimSpeeds(0); }, kSteps, kWindow);
+    warnings = scene.Warnings();
+  }
+  if (!warnings.empty()) state.SkipWithError(warnings.c_str());
+  const std::vector<double> loads = StaticWheelLoads(d, 9.81 * robot.spec.model->total_mass(), Eigen::Vector3d::Zero());
+  state.counters["model_chi"] = QuasiStaticSpin(d, loads, 1.0, 1.0).icr_expansion;
+  state.counters["model_chi_mujoco_loads"] = QuasiStaticSpin(d, mj_loads, 1.0, 1.0).icr_expansion;
+  double low = mj_loads.empty() ? 0.0 : mj_loads[0], high = low;
+  for (double l : mj_loads) low = std::min(low, l), high = std::max(high, l);
+  state.counters["mujoco_wheels_off_ground"] = airborne;
+  state.counters["mujoco_load_min"] = low;
+  state.counters["mujoco_load_max"] = high;
+  state.counters["commanded_w"] = w;
+  state.counters["commanded_radius"] = v / w;
+  for (const auto& [name, m] : {std::pair{"engine", rigid}, std::pair{"engine_compliant", soft}, std::pair{"mujoco", mj}}) {
+    state.counters[std::string(name) + "_w"] = m.w;
+    state.counters[std::string(name) + "_radius"] = m.v / m.w;
+    state.counters[std::string(name) + "_chi"] = m.chi;
+  }
+  state.SetLabel(std::to_string(d.wheels.size()) + " wheels, (" + FormatNumber(v) + " m/s, " + FormatNumber(w) +
+                 " rad/s)");
+}
+BENCHMARK(BM_SkidSteerTurn)->ArgsProduct({{0, 1}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void DumpMjcf() {
   const char* dir = std::getenv("FORMATION_BENCH_DUMP");
