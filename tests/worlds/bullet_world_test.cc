@@ -54,8 +54,8 @@ TEST_F(BulletWorld, ShippedTurtleBot3FormationConvergesAndLogsSlip) {
 // formation's shape at twice its size, noisy sensors, across a grass patch:
 // the followers hold it within 2 cm and 0.05 rad at 25 s (measured over the
 // full 40 s: 2.1 mm and 4.7 mrad for r2, 1.4 mm and 0.7 mm for r3). On the
-// old contact solver, and with the unicycle's wheel speeds, they cannot turn
-// and end metres away.
+// old contact solver (world-fixed friction rows, the unicycle's wheel
+// speeds) r2 ended 1.14 m off and r3 9 cm.
 TEST_F(BulletWorld, ShippedSkidSteerFormationHoldsItsFormation) {
   WorldSpec w = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/bullet/skid_steer_formation.yaml");
   w.duration = 25.0;
