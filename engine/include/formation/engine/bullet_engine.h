@@ -17,10 +17,15 @@
 //   (DriveModel::icr_expansion: 1 for a differential drive, Mandow's skid
 //   steer model for several wheels a side, robots/drive.h).
 // - Contact: a wheel on the ground or a bump uses that surface's friction
-//   (lateral, rolling, spinning), restitution and stiffness; a caster uses
-//   the robot's caster_friction and any other robot part chassis_friction.
-//   Robot-robot and robot-obstacle contacts multiply the two parts'
-//   frictions (Bullet's rule).
+//   (Coulomb's mu and mu2, rolling, spinning), restitution and stiffness; a
+//   caster uses the robot's caster_friction and any other robot part
+//   chassis_friction. Robot-robot and robot-obstacle contacts multiply the
+//   two parts' frictions (Bullet's rule). Friction is isotropic (the
+//   Coulomb disc) or, for a wheel on a surface with lateral_friction, the
+//   ellipse mu along the rolling direction, mu2 along the axle; each
+//   contact's two friction rows lie in the wheel's (or the part's) frame
+//   and are solved as one block, so the same scene at any heading gives the
+//   same motion (internal/contact_solver.cc).
 // - Disturbance: a robot's body.disturbance forces are pushed on its base
 //   every step, before Bullet integrates (Bullet clears them after the
 //   step): force_x along the base's heading (its x axis projected onto the
@@ -42,9 +47,9 @@
 // - Settings: contact impulses, friction included, start from the last
 //   step's (warm_start_contacts), and 4 solver iterations by default: over
 //   10 s a TurtleBot3 at 0.2 m/s, 0.5 rad/s stays within 0.19 mm and
-//   0.33 mrad of the unicycle arc, and through steps of the command within
-//   0.45 mm and 1.2 mrad of the converged solver (BENCHMARKS.md, "Bullet
-//   engine", "Solver settings"). The rows of contacts and wheel motors are
+//   0.07 mrad of the unicycle arc, and through steps of the command within
+//   0.21 mm and 0.87 mrad of the converged solver (BENCHMARKS.md, "Bullet
+//   engine", "Solver settings", "Contact model"). The rows of contacts and wheel motors are
 //   built from one inverse mass matrix per robot and step
 //   (shared_inverse_mass; BENCHMARKS.md, "Row setup").
 //
