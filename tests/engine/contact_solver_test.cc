@@ -48,11 +48,13 @@ BulletRobotSpec RobotAt(Robot robot, const Pose2& pose) {
 // vertical through the origin and moved by `shift`, driven at (v, w) for
 // `seconds`; its poses rotated and moved back.
 std::vector<Pose2> RunRotated(Robot robot, const Pose2& start, double angle, const Eigen::Vector2d& shift, double v,
-                              double w, double seconds, bool shared_inverse_mass = true) {
+                              double w, double seconds, bool shared_inverse_mass = true,
+                              const SurfaceSpec& ground = {}) {
   const Eigen::Rotation2Dd rot(angle);
   const Eigen::Vector2d p = rot * Eigen::Vector2d(start.x, start.y) + shift;
   BulletWorldSpec spec;
   spec.shared_inverse_mass = shared_inverse_mass;
+  spec.ground.surface = ground;
   spec.robots.push_back(RobotAt(robot, {p.x(), p.y(), start.theta + angle}));
   BulletEngine e(spec);
   e.ApplyCommand(0, Vel(v, w));
@@ -88,7 +90,7 @@ struct Motion {
 // by (3.7, -2.1) m gives the same 10 s trajectories, turned and moved back,
 // as the scene itself: driving straight, on a circle and spinning in place,
 // from rest; and on the circle with Bullet's row setup (shared_inverse_mass
-// off). Measured: at most 3e-12 m and 1e-13 rad apart for the burger, 1e-11 m
+// off) and on a surface with lateral_friction (the ellipse). Measured: at most 3e-12 m and 1e-13 rad apart for the burger, 1e-11 m
 // and 3e-13 rad for the 4-wheel skid steer: rounding, amplified over 10 000
 // steps. Bound: 1e-9 m and 1e-9 rad. The old solver's world-fixed friction
 // rows gave up to 7 mm and 7 mrad for the burger, 1.3 m and 0.68 rad for the
@@ -111,6 +113,16 @@ void ExpectTheSameTurnedBack(Robot robot) {
   const Deviation d = Largest(reference, RunRotated(robot, start, 2.0, {3.7, -2.1}, motions[1].v, 0.5, 10.0, false));
   EXPECT_LT(d.position, 1e-9) << "with Bullet's rows";
   EXPECT_LT(d.heading, 1e-9) << "with Bullet's rows";
+  // An anisotropic surface (the ellipse mu = 0.8 along the wheels, mu2 = 0.3
+  // across): its frame turns with the wheels.
+  SurfaceSpec grooved;
+  grooved.friction = 0.8;
+  grooved.lateral_friction = 0.3;
+  const std::vector<Pose2> ellipse = RunRotated(robot, start, 0.0, {0, 0}, motions[1].v, 0.5, 10.0, true, grooved);
+  const Deviation e =
+      Largest(ellipse, RunRotated(robot, start, std::numbers::pi / 4, {3.7, -2.1}, motions[1].v, 0.5, 10.0, true, grooved));
+  EXPECT_LT(e.position, 1e-9) << "on the ellipse";
+  EXPECT_LT(e.heading, 1e-9) << "on the ellipse";
 }
 
 TEST(ContactSolver, TheSameSceneTurnedGivesTheSameTrajectoriesTurnedBackForABurger) {
