@@ -161,8 +161,8 @@ class ContactSolver final : public btMultiBodyConstraintSolver {
                                         const btContactSolverInfo& info, btIDebugDraw* debug) override {
     const btScalar r = btMultiBodyConstraintSolver::solveGroupCacheFriendlySetup(
         bodies, num_bodies, manifolds, num_manifolds, constraints, num_constraints, info, debug);
-    if (info.m_solverMode & SOLVER_USE_2_FRICTION_DIRECTIONS) {
-      if (Pairs(info)) SetUpPairs(info);
+    if (Pairs(info)) {
+      SetUpPairs(info);
       if (info.m_solverMode & SOLVER_USE_ARTICULATED_WARMSTARTING) WarmStartFriction(info);
     }
     return r;
