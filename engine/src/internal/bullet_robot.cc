@@ -337,7 +337,7 @@ std::shared_ptr<RobotTemplate> BuildRobotTemplate(std::shared_ptr<const RobotMod
       throw RobotError(m.WhereJoint(w.joint) + ": robot '" + who + "': wheel joint is not a movable joint of its own link");
     if (!(w.effort > 0.0))
       throw RobotError(m.WhereJoint(w.joint) + ": robot '" + who + "': wheel joint '" + j.name +
-                       "' has no effort limit (<limit effort=...>): give it one, or set the drive override wheel_effort (robots[N].drive.wheel_effort in a world file)");
+                       "' has no effort limit (<limit effort=...>): set DriveOverrides::wheel_effort");
     if (m.link(w.link).collisions.empty())
       throw RobotError(m.WhereLink(w.link) + ": robot '" + who + "': wheel link has no <collision> geometry, it cannot touch the ground");
     t->wheel_link.push_back(g - 1);
