@@ -51,6 +51,7 @@ const Range kPayloadOffset{-10.0, 10.0};      // m
 const Range kWheelSize{1e-4, 100.0};          // m
 const Range kEffort{1e-6, 1e6};               // N m
 const Range kWheelSpeed{1e-6, 1e5};           // rad/s
+const Range kIcrExpansion{1.0, 100.0};        // skid steer chi
 const Range kForce{-1e6, 1e6};                // N, N m
 const Range kFrequency{0.0, 1e6};             // Hz
 const Range kRadius{-1e7, 1e7};               // m (a circle's: the sign turns)
@@ -98,8 +99,13 @@ DriveLimits ReadLimits(YamlReader& robot) {
   return limits;
 }
 
+// A surface's keys; the ones it leaves out come from `s` (a patch's or a
+// bump's from the ground's), except that a surface giving `friction` but not
+// `lateral_friction` is isotropic.
 SurfaceSpec ReadSurface(YamlReader& r, SurfaceSpec s = {}) {
+  if (r.Has("friction")) s.lateral_friction.reset();
   s.friction = r.Number("friction", s.friction, kFriction);
+  if (r.Has("lateral_friction")) s.lateral_friction = r.Number("lateral_friction", kFriction);
   s.rolling_friction = r.Number("rolling_friction", s.rolling_friction, kFrictionLength);
   s.spinning_friction = r.Number("spinning_friction", s.spinning_friction, kFrictionLength);
   s.restitution = r.Number("restitution", s.restitution, kFraction);
@@ -131,6 +137,10 @@ PhysicalRobotSpec ReadPhysical(YamlReader& r) {
     optional("track", kWheelSize, d.track);
     optional("wheel_effort", kEffort, d.wheel_effort);
     optional("wheel_speed_limit", kWheelSpeed, d.wheel_speed_limit);
+    if (drive->Has("icr_expansion") && drive->Has("effective_track"))
+      drive->Fail("effective_track", "give icr_expansion or effective_track, not both");
+    optional("icr_expansion", kIcrExpansion, d.icr_expansion);
+    optional("effective_track", kWheelSize, d.effective_track);
     for (auto [key, out] : {std::pair{"left_wheels", &d.left_wheels}, std::pair{"right_wheels", &d.right_wheels}}) {
       if (!drive->Has(key)) continue;
       *out = drive->StringList(key, kMaxNames);
