@@ -1,6 +1,6 @@
 // formation: the testbed's command line.
-//   formation run WORLD --out DIR [--seed N] [--duration S]
-//   formation check WORLD
+//   formation run WORLD --out DIR [--seed N] [--duration S] [--allow-large]
+//   formation check WORLD [--allow-large]
 //   formation reproduce [--out DIR] [--report FILE]
 //   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
 //   formation render DIR (see cli/render_command.h)
@@ -13,6 +13,7 @@
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <optional>
 
 #include "exit_codes.h"
@@ -22,12 +23,20 @@
 #include "formation/worlds/reproduction.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/run_outputs.h"
+#include "formation/worlds/simulation.h"
 #include "formation/worlds/world_file.h"
 #include "render_command.h"
 #include "sweep_command.h"
 
 namespace formation {
 namespace {
+
+// A run beyond the large-run limit, allowed by --allow-large: say how large.
+void NoteLargeRun(const std::string& world_path, const WorldSpec& world) {
+  if (RunSteps(world) > kLargeRunSteps)
+    std::fprintf(stderr, "formation: note: %s: a large run (--allow-large): %s\n", world_path.c_str(),
+                 WorkText(world).c_str());
+}
 
 std::uint64_t ParseSeed(const std::string& text) {
   std::uint64_t seed = 0;
@@ -51,14 +60,17 @@ std::string Number3(const nlohmann::json& v) {
 }
 
 int RunCommand(const std::string& world_path, const std::string& out_dir, const std::optional<std::string>& seed_text,
-               std::optional<double> duration, bool quiet, bool render) {
+               std::optional<double> duration, bool quiet, bool render, const LoadOptions& load) {
   std::optional<std::uint64_t> seed;
   if (seed_text) seed = ParseSeed(*seed_text);
   if (duration && !(std::isfinite(*duration) && *duration > 0.0))
     throw UsageError("--duration " + FormatNumber(*duration) + ": expected a finite value > 0 (s)");
-  WorldSpec world = LoadWorldFile(world_path);
+  LoadOptions file_load = load;
+  if (duration) file_load.allow_large = true;  // the run's length is --duration's, checked below
+  WorldSpec world = LoadWorldFile(world_path, file_load);
   if (seed) world.seed = *seed;
-  if (duration) world.duration = *duration;
+  if (duration) SetDuration(world, *duration, load);
+  NoteLargeRun(world_path, world);
   RunOptions options;
   options.out_dir = out_dir;
   options.progress = !quiet;
@@ -142,6 +154,10 @@ int main(int argc, char** argv) {
   run->add_option("--seed", seed, "Override the world's random seed (0 to 18446744073709551615)");
   run->add_option("--duration", duration, "Override the world's duration, s");
   run->add_flag("--quiet,-q", quiet, "No progress line or summary on the terminal");
+  LoadOptions load;
+  const std::string allow_large_help = "Accept a run of more than " + std::to_string(kLargeRunSteps) +
+                                       " engine steps (the work is printed)";
+  run->add_flag("--allow-large", load.allow_large, allow_large_help);
   bool render_after = false;
   run->add_flag("--render", render_after,
                 "Also write snapshots, video.mp4 and plots/ (as `formation render DIR` with its defaults)");
@@ -153,8 +169,10 @@ int main(int argc, char** argv) {
   AddRenderOptions(*render, render_options);
 
   std::string check_path;
-  CLI::App* check = app.add_subcommand("check", "Validate a world file and exit");
+  CLI::App* check = app.add_subcommand(
+      "check", "Validate a world file, loading every robot, mesh and controller as run does, and exit");
   check->add_option("world", check_path, "World file (YAML)")->required();
+  check->add_flag("--allow-large", load.allow_large, allow_large_help);
 
   ReproductionOptions repro;
   CLI::App* reproduce = app.add_subcommand(
@@ -184,7 +202,7 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
   try {
-    if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet, render_after);
+    if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet, render_after, load);
     if (*render) return RenderCommand(render_dir, render_options);
     if (*sweep) return SweepCommand(sweep_options);
     if (*reproduce) {
@@ -194,15 +212,24 @@ int main(int argc, char** argv) {
       return kExitOk;
     }
     if (*check) {
-      const WorldSpec world = LoadWorldFile(check_path);
+      const WorldSpec world = LoadWorldFile(check_path, load);
+      // Everything `run` builds before its first step: robots from their
+      // URDFs and meshes, drives, the engine, the controllers.
+      const Simulation sim(world);
       for (const std::string& w : WorldWarnings(world)) std::fprintf(stderr, "formation: warning: %s\n", w.c_str());
-      std::printf("%s: ok (%zu robots, %zu formation links)\n", check_path.c_str(), world.robots.size(),
-                  world.links.size());
+      std::printf("%s: ok (%zu robots, %zu formation links; %s)\n", check_path.c_str(), world.robots.size(),
+                  world.links.size(), WorkText(world).c_str());
+      NoteLargeRun(check_path, world);
       return kExitOk;
     }
   } catch (const UsageError& e) {
     std::fprintf(stderr, "formation: error: %s\n", e.what());
     return kExitUsage;
+  } catch (const std::bad_alloc&) {
+    // Every size a file gives is checked before it is allocated; should one still be too large:
+    std::fprintf(stderr, "formation: error: out of memory: the input asks for more memory than this machine has "
+                         "(a world, sweep or log too large to hold)\n");
+    return kExitFailed;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "formation: error: %s\n", e.what());
     return kExitFailed;

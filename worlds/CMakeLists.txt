@@ -14,11 +14,14 @@ add_custom_target(formation_build_info
   BYPRODUCTS ${FORMATION_BUILD_INFO_DIR}/build_info_generated.h
   COMMENT "" VERBATIM)
 
+find_package(muparser REQUIRED)
 add_library(formation_worlds
   src/build_info.cc
   src/effective_world.cc
+  src/input.cc
   src/metrics_settings.cc
   src/reproduction.cc
+  src/robot_files.cc
   src/run_folder.cc
   src/run.cc
   src/run_outputs.cc
@@ -34,7 +37,7 @@ target_include_directories(formation_worlds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 add_dependencies(formation_worlds formation_build_info)
 target_link_libraries(formation_worlds
   PUBLIC formation::engine formation::controllers nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp)
+  PRIVATE yaml-cpp muparser::muparser)
 target_link_libraries(formation_worlds PUBLIC formation::robots)
 
 # engine: bullet for world files; links Bullet (through formation::engine_bullet).

@@ -7,6 +7,7 @@
 
 #include "formation/core/geometry.h"
 #include "formation/engine/kinematic_engine.h"
+#include "formation/robots/shipped.h"
 #include "formation/robots/urdf.h"
 #include "../robots/test_urdfs.h"
 
@@ -64,7 +65,7 @@ BulletWorldSpec RollingBurger() {
 }
 
 // Measured with the default settings (4 iterations, contacts warm-started):
-// 0.19 mm and 0.33 mrad; bounds: 1 mm and 2 mrad.
+// 0.19 mm and 0.07 mrad; bounds: 1 mm and 2 mrad.
 TEST(BulletEngine, FollowsTheUnicycleModelOnHighFriction) {
   const BulletWorldSpec spec = RollingBurger();
   BulletEngine e(spec);
@@ -82,7 +83,7 @@ TEST(BulletEngine, FollowsTheUnicycleModelOnHighFriction) {
 // Warm starting the friction is what lets 4 iterations be accurate: each
 // step a turning robot leans on its wheels' friction as much as the last,
 // and from zero 4 iterations do not rebuild it (measured: 0.19 mm and
-// 0.33 mrad warm, 1.37 mm and 2.9 mrad cold, which is Bullet's default).
+// 0.07 mrad warm, 1.97 mm and 4.1 mrad cold, which is Bullet's default).
 TEST(BulletEngine, WarmStartedContactsKeepFewIterationsOnTheArc) {
   BulletWorldSpec spec = RollingBurger();
   spec.solver_iterations = 4;
@@ -100,7 +101,7 @@ TEST(BulletEngine, WarmStartedContactsKeepFewIterationsOnTheArc) {
 
 // From rest the robot needs a few tens of milliseconds to reach the
 // commanded speeds (friction-limited acceleration) and then tracks them:
-// measured 9 mm and 13 mrad behind the ideal unicycle after 10 s (all of it
+// measured 6 mm and 15 mrad behind the ideal unicycle after 10 s (all of it
 // from the start-up); bounds: 2 cm and 30 mrad.
 TEST(BulletEngine, FromRestLagsTheUnicycleOnlyByItsStartUp) {
   BulletEngine e(Burgers({{0, 0, 0}}));
@@ -127,7 +128,7 @@ TEST(BulletEngine, TurnsInPlace) {
   EXPECT_LT(max_offset, 3e-3);
   EXPECT_NEAR(e.State(0).w, 1.0, 0.02);
   EXPECT_NEAR(e.State(0).v, 0.0, 1e-3);
-  // About 3 rad turned, less the start-up lag (measured 3 mrad).
+  // About 3 rad turned, less the start-up lag (measured 2 mrad).
   EXPECT_NEAR(WrapAngle(e.State(0).pose.theta - 3.0), 0.0, 0.02);
 }
 
@@ -569,13 +570,116 @@ TEST(BulletEngine, DrivesASkidSteerRobot) {
   EXPECT_NEAR(e.State(0).v, 0.2, 5e-3);
   EXPECT_NEAR(e.State(0).pose.x, 0.4, 0.02);
   EXPECT_NEAR(e.State(0).pose.y, 0.0, 0.01);
-  // Turning in place a skid steer drags its wheels sideways: it turns, but
-  // slower than the unicycle model says (measured 0.23 rad/s for 1 rad/s).
+  // Its centre of mass is 3 cm behind its centre: turning in place it
+  // pivots about its rear axle, whose wheels roll (the drive's estimate:
+  // chi = 1), and turns at about the commanded rate (measured 0.93 rad/s for
+  // 1 rad/s).
+  EXPECT_NEAR(e.drive(0).icr_expansion, 1.0, 1e-6);
   e.ApplyCommand(0, Vel(0.0, 1.0));
   RunFor(e, 1.0);
-  EXPECT_GT(e.State(0).w, 0.1);
-  EXPECT_LT(e.State(0).w, 1.0);
-  EXPECT_GT(e.State(0).pose.theta, 0.1);
+  EXPECT_NEAR(e.State(0).w, 1.0, 0.15);
+  EXPECT_GT(e.State(0).pose.theta, 0.5);
+}
+
+// ---- skid steer -------------------------------------------------------------------
+
+std::shared_ptr<const RobotModel> ShippedSkidSteer(const char* file) {
+  UrdfOptions o;
+  o.load_visual_meshes = false;
+  return LoadRobotModel(ShippedRobotsDir() + "/skid_steer/urdf/" + file, o);
+}
+
+// The robot of `file` from rest at the origin commanded (v, w) for 3 s,
+// then its mean speed and turn rate, true and from its encoders, over 2 s.
+struct Turn {
+  double v = 0.0, w = 0.0, odometry_w = 0.0, drift = 0.0;  // drift: largest distance from the start, m
+};
+Turn TurnOf(const char* file, double v, double w, const DriveOverrides& drive = {}, double stiffness = 0.0) {
+  BulletWorldSpec spec;
+  spec.ground.surface.contact_stiffness = stiffness;
+  spec.ground.surface.contact_damping = stiffness > 0.0 ? 1e3 : 0.0;
+  BulletRobotSpec r;
+  r.body.name = "skid";
+  r.model = ShippedSkidSteer(file);
+  r.drive = drive;
+  r.body.limits.v_max = r.body.limits.w_max = 10.0;
+  spec.robots.push_back(r);
+  BulletEngine e(spec);
+  e.ApplyCommand(0, Vel(v, w));
+  Turn t;
+  for (int k = 0; k < 5000; ++k) {
+    e.Step();
+    t.drift = std::max(t.drift, Distance(e.State(0).pose, {}));
+    if (k < 3000) continue;
+    t.v += e.State(0).v / 2000;
+    t.w += e.State(0).w / 2000;
+    t.odometry_w += e.ReadOdometry(0).w / 2000;
+  }
+  return t;
+}
+
+// The 10 kg 4-wheel base (robots/skid_steer) with its wheel speeds from the
+// ICR model, chi = 1.64 estimated from its layout: it turns in place, on a
+// circle of 0.8 m and on one of 0.3 m as commanded, and its encoders read
+// the true turn rate. Measured: 1.0000 rad/s; 0.5006 rad/s at 0.403 m/s
+// (radius 0.805 m); -1.0026 rad/s at 0.297 m/s (radius 0.296 m). Bounds:
+// 0.5 % in place, 1 % in rate and 1.5 % in radius on the circles.
+TEST(BulletEngine, ASkidSteerTurnsAsCommanded) {
+  const Turn spin = TurnOf("skid_steer_4wd.urdf", 0.0, 1.0);
+  EXPECT_NEAR(spin.w, 1.0, 5e-3);
+  EXPECT_LT(spin.drift, 1e-3);
+  EXPECT_NEAR(spin.odometry_w, spin.w, 5e-3);
+  for (const auto [v, w] : {std::pair{0.4, 0.5}, std::pair{0.3, -1.0}}) {
+    const Turn t = TurnOf("skid_steer_4wd.urdf", v, w);
+    EXPECT_NEAR(t.w, w, 0.01 * std::abs(w)) << v << ", " << w;
+    EXPECT_NEAR(t.v / t.w, v / w, 0.015 * std::abs(v / w)) << v << ", " << w;
+    EXPECT_NEAR(t.odometry_w, t.w, 0.01 * std::abs(w)) << v << ", " << w;
+  }
+}
+
+// The quasi-static Coulomb model (robots/drive.h, QuasiStaticSpin) against
+// the contact solver: rim speeds of the unicycle model (chi forced to 1)
+// turn the 4-wheel base in place at 1 / chi of the command with chi = 1.64
+// from the model: measured 0.60980 rad/s for 1 / 1.64 = 0.60976. Bound:
+// 0.5 %.
+TEST(BulletEngine, ASkidSteerSpinsAtTheRateOfTheQuasiStaticCoulombModel) {
+  const DriveModel d = FindDrive(*ShippedSkidSteer("skid_steer_4wd.urdf"));
+  const SkidSteerSpin model = QuasiStaticSpin(d, StaticWheelLoads(d, 98.1, Eigen::Vector3d::Zero()), 1.0, 1.0);
+  DriveOverrides unicycle;
+  unicycle.icr_expansion = 1.0;
+  const Turn t = TurnOf("skid_steer_4wd.urdf", 0.0, 1.0, unicycle);
+  EXPECT_NEAR(t.w, 1.0 / model.icr_expansion, 0.005 / model.icr_expansion);
+}
+
+// With 1 N m motors the turn needs more torque than the wheels have (the
+// model: 1.23 N m each, not reachable): the base does not turn at all
+// (measured 0 rad/s); with its 5 N m it does.
+TEST(BulletEngine, ASkidSteerWithWeakMotorsCannotTurnInPlace) {
+  DriveOverrides weak;
+  weak.wheel_effort = 1.0;
+  const DriveModel d = FindDrive(*ShippedSkidSteer("skid_steer_4wd.urdf"), weak);
+  EXPECT_FALSE(QuasiStaticSpin(d, StaticWheelLoads(d, 98.1, Eigen::Vector3d::Zero()), 1.0, 1.0).reachable);
+  EXPECT_LT(std::abs(TurnOf("skid_steer_4wd.urdf", 0.0, 1.0, weak).w), 0.05);
+}
+
+// Six wheels on three axles: on a compliant ground (contact springs, as
+// tyres are) the loads are equal and the base turns as commanded with the
+// estimate chi = 1.45 (measured 1.0000 rad/s in place; 0.4998 rad/s at
+// 0.401 m/s). On rigid ground the three axles' loads are not fixed by
+// statics: the solver loads the middle one less and the base turns slower,
+// between the estimate and the model with the middle axle unloaded
+// (chi = 2; measured 0.79 rad/s for 1 rad/s).
+TEST(BulletEngine, ASixWheelSkidSteerTurnsAsCommandedOnACompliantGround) {
+  const Turn spin = TurnOf("skid_steer_6wd.urdf", 0.0, 1.0, {}, 1e5);
+  EXPECT_NEAR(spin.w, 1.0, 5e-3);
+  EXPECT_LT(spin.drift, 1e-3);
+  const Turn circle = TurnOf("skid_steer_6wd.urdf", 0.4, 0.5, {}, 1e5);
+  EXPECT_NEAR(circle.w, 0.5, 0.005);
+  EXPECT_NEAR(circle.v / circle.w, 0.8, 0.012);
+  const double chi = FindDrive(*ShippedSkidSteer("skid_steer_6wd.urdf")).icr_expansion;
+  const Turn rigid = TurnOf("skid_steer_6wd.urdf", 0.0, 1.0);
+  EXPECT_LT(rigid.w, 1.0);
+  EXPECT_GT(rigid.w, chi / 2.0);
 }
 
 TEST(BulletEngine, DrivesAWheelWithANegativeAxis) {
@@ -599,10 +703,12 @@ TEST(BulletEngine, DrivesAWheelWithANegativeAxis) {
 // contact: robots on the ground, into each other, into a static wall and
 // pushed by a moving box (that contact is Bullet's in both runs), one on a
 // patch with rolling friction (Bullet's too), a skid steer with four
-// wheels. The rows agree to rounding: by 2 s the runs differ by 2e-11 m at
-// most (measured); then the robot sliding along the wall starts to slip,
-// which amplifies that to 3e-7 m by 3 s, still far below any physical
-// scale. Bounds: 1e-8 m and 10 um.
+// wheels. Both build the friction rows in the same frames (each wheel's,
+// each other part's) and solve them the same way, so the rows agree to
+// rounding: the runs differ by 3e-12 m at most by 2 s and 4e-11 m by 3 s
+// (measured; the old solver's world-fixed rows reached 3e-7 m by 3 s, once
+// the robot sliding along the wall started to slip). Bounds: 1e-9 m and
+// 1e-8 m.
 TEST(BulletEngine, SharedInverseMassBuildsBulletsRowsToRounding) {
   BulletWorldSpec spec = Burgers({{-0.3, 0, 0}, {0.3, 0, std::numbers::pi}, {0, 0.6, 0}, {0, -0.6, 0}, {1, 1, 0}});
   ObstacleSpec wall;
@@ -644,10 +750,10 @@ TEST(BulletEngine, SharedInverseMassBuildsBulletsRowsToRounding) {
     for (int i = 0; i < shared_engine.num_bodies(); ++i)
       largest = std::max(largest, Distance(shared_engine.State(i).pose, per_row_engine.State(i).pose));
     if (k == 2000) {
-      EXPECT_LT(largest, 1e-8) << "by 2 s";
+      EXPECT_LT(largest, 1e-9) << "by 2 s";
     }
   }
-  EXPECT_LT(largest, 1e-5);
+  EXPECT_LT(largest, 1e-8);
   EXPECT_GT(shared_engine.State(3).pose.x, -0.55);  // the scene did what it says: the box reached robot 3
   EXPECT_GT(std::abs(shared_engine.State(5).pose.theta), 0.5);
 }
@@ -677,6 +783,11 @@ TEST(BulletEngine, BadSpecsNameTheFieldAndTheValue) {
   s = Burgers({{0, 0, 0}});
   s.ground.surface.restitution = 2.0;
   EXPECT_NE(InvalidArgument(s).find("ground.surface: restitution = 2"), std::string::npos);
+  s = Burgers({{0, 0, 0}});
+  s.ground.surface.lateral_friction = -0.1;
+  EXPECT_NE(InvalidArgument(s).find("ground.surface: lateral_friction = -0.1: expected a finite value >= 0"),
+            std::string::npos)
+      << InvalidArgument(s);
   s = Burgers({{0, 0, 0}, {1, 0, 0}});
   s.robots[1].body.name = "r0";
   EXPECT_NE(InvalidArgument(s).find("'r0' is used twice"), std::string::npos);
