@@ -9,6 +9,7 @@
 
 #include "formation/robots/presets.h"
 #include "formation/worlds/input.h"
+#include "internal/metrics_settings.h"
 #include "internal/yaml_reader.h"
 
 namespace formation {
@@ -512,6 +513,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   YamlReader r(root, source_name, "");
   WorldSpec w;
   w.source = source_name;
+  w.document = yaml_text;
   w.engine = r.String("engine", w.engine);
   if (w.engine != "kinematic" && w.engine != "bullet")
     r.Fail("engine", "unknown engine '" + w.engine + "' (known: kinematic, bullet)");
@@ -624,6 +626,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
                             std::to_string(w.robots.size()));
   if (r.Has("formation"))
     for (YamlReader& link : r.List("formation", kMaxBodies)) w.links.push_back(ReadLink(link));
+  if (auto metrics = r.OptionalMap("metrics")) w.metrics = internal::ReadMetrics(*metrics);
   r.Finish();
   ValidateWorld(w);
   const int length_line = r.Has("duration") ? root["duration"].Mark().line + 1 : r.line();
