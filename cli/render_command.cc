@@ -18,6 +18,9 @@
 #include "formation/render/run_log.h"
 #include "formation/robots/shipped.h"
 #include "formation/robots/urdf.h"
+#include "formation/worlds/input.h"
+#include "formation/worlds/robot_files.h"
+#include "formation/worlds/run_folder.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
@@ -31,11 +34,11 @@ struct SummaryWorld {
   std::string as_given, absolute;
 };
 SummaryWorld ReadSummaryWorld(const fs::path& dir) {
-  std::ifstream in(dir / "summary.json");
   SummaryWorld w;
-  if (!in) return w;
+  const std::optional<std::string> text = TryReadInputFile((dir / "summary.json").string(), kMaxInputFileBytes, nullptr);
+  if (!text) return w;
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json j = nlohmann::json::parse(*text);
     if (j.contains("world") && j["world"].is_string()) w.as_given = j["world"].get<std::string>();
     if (j.contains("world_path") && j["world_path"].is_string()) w.absolute = j["world_path"].get<std::string>();
   } catch (const std::exception&) {
@@ -53,12 +56,6 @@ std::string Folder(const std::string& file) {
   return p.parent_path().string();
 }
 
-// A world-file path (a URDF, a package_path entry) against the world's folder.
-std::string Against(const std::string& base_dir, const std::string& path) {
-  const fs::path p(path);
-  if (p.is_absolute() || base_dir.empty()) return path;
-  return (fs::path(base_dir) / p).lexically_normal().string();
-}
 
 }  // namespace
 
@@ -158,24 +155,24 @@ std::map<std::string, std::vector<render::MeshPart>> RobotLooks(const render::Ru
   // visuals, its meshes found as the run found them (package_path, resolved
   // against the world file's folder; then FORMATION_PACKAGE_PATH, the URDF's
   // ancestors and the shipped packages).
-  UrdfOptions load;
+  // The world's paths as the run resolved them: against the original world
+  // file's folder (a run folder's world.yaml may be a verbatim copy).
+  WorldSpec located = *world;
+  located.source = (fs::path(base_dir) / fs::path(world->source).filename()).string();
+  UrdfOptions load = WorldUrdfOptions(located);
+  load.load_visual_meshes = true;
   load.load_collision_meshes = false;
-  for (const std::string& entry : world->package_path) {
-    const auto eq = entry.find('=');
-    if (eq == std::string::npos) load.package_path.roots.push_back(Against(base_dir, entry));
-    else load.package_path.packages.emplace_back(entry.substr(0, eq), Against(base_dir, entry.substr(eq + 1)));
-  }
   std::map<std::string, std::vector<render::MeshPart>> by_urdf;
-  for (const RobotSpec& r : world->robots) {
+  for (std::size_t index = 0; index < world->robots.size(); ++index) {
+    const RobotSpec& r = world->robots[index];
     if (r.obstacle || !r.physical || visuals.count(r.body.name)) continue;
     const std::string& urdf = r.physical->urdf;
     try {
       if (!by_urdf.count(urdf)) {
         std::string path;
-        if (urdf == "turtlebot3_waffle_pi") path = TurtleBot3UrdfPath(TurtleBot3Model::kWafflePi);
-        else if (urdf == "turtlebot3_burger") path = TurtleBot3UrdfPath(TurtleBot3Model::kBurger);
+        if (const auto shipped = FindShippedRobot(urdf)) path = TurtleBot3UrdfPath(*shipped);
         else if (urdf.rfind("package://", 0) == 0) path = ResolveResource(urdf, base_dir, load);
-        else path = Against(base_dir, urdf);  // as the run resolved it
+        else path = WorldUrdfPath(located, index);  // as the run resolved it
         const auto model = LoadRobotModel(path, load);
         by_urdf[urdf] = render::UrdfVisual(*model, FindDrive(*model));
       }
@@ -225,11 +222,15 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
   RenderOptions options = given_options;
   try {
     const fs::path dir(log_dir);
+    const std::string out = options.out_dir.empty() ? log_dir : options.out_dir;
+    // Each picture is written atomically on its own; the folder's lock keeps
+    // a run from replacing the folder while they are added to it.
+    const RunFolderLock lock(out);
     const render::RunLog log = render::ReadRunLog((dir / "log.csv").string());
     const RunWorldFile found = FindRunWorld(log_dir, options.world);
     std::optional<WorldSpec> world;
     if (!found.path.empty()) {
-      world = LoadWorldFile(found.path);
+      world = LoadWorldFile(found.path, LoadOptions{.allow_large = true});  // the run is done: its length is no work here
       options = WithWorldSettings(options, world->render);
     } else {
       std::fprintf(stderr,
@@ -262,7 +263,6 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
     if (!found.title.empty()) ro.title = found.title;
     ro.visuals = RobotLooks(log, world ? &*world : nullptr, found.base_dir, options.robot_model, options.robot_radius);
 
-    const std::string out = options.out_dir.empty() ? log_dir : options.out_dir;
     const render::ReplayResult result = render::ReplayLog(log, world ? &*world : nullptr, out, ro);
     if (!options.quiet) {
       std::printf("%s: %zu files in %.1f s (drawing %.1f s, video encoding %.1f s, plots %.1f s)\n", out.c_str(),

@@ -2,7 +2,7 @@
 // run in parallel, resumable, in Slurm shards if asked (docs/sweeps.md).
 //   formation sweep SWEEP --out DIR [--jobs N] [--shard I --shards N] [--keep-logs] [--quiet]
 //   formation sweep SWEEP --out DIR --emit-slurm [--shards N] [--cpus-per-task C] [--time T] [--partition P]
-//   formation sweep SWEEP --dry-run
+//   formation sweep SWEEP --dry-run [--allow-large]
 //   formation sweep --merge DIR1 DIR2 ... --out DIR
 //
 // Wiring (cli/formation_main.cc):
@@ -27,6 +27,7 @@ struct SweepCommandOptions {
   bool keep_logs = false;
   bool quiet = false;
   bool dry_run = false;
+  bool allow_large = false;  // more than kLargeSweepRuns runs, or large runs
   std::vector<std::string> merge;
   bool emit_slurm = false;
   int cpus_per_task = 2;
@@ -37,9 +38,12 @@ struct SweepCommandOptions {
 // Registers the `sweep` subcommand and its options; returns it.
 CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions& options);
 
-// Runs what the options ask. Returns 0 on success; 128 + the signal when
-// interrupted by SIGINT or SIGTERM (finished runs are kept: the same command
-// resumes); otherwise prints "formation: error: ..." and returns 1.
+// Runs what the options ask. Returns 0 when every run of the shard is done
+// (whether the runs passed or failed their criteria: the verdicts are the
+// sweep's results); 128 + the signal when interrupted by SIGINT or SIGTERM
+// (finished runs are kept: the same command resumes); otherwise prints
+// "formation: error: ..." and returns 2 for a usage error, 1 for others
+// (cli/exit_codes.h).
 int SweepCommand(const SweepCommandOptions& options);
 
 }  // namespace formation

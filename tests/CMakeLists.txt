@@ -21,7 +21,8 @@ formation_test(engine_test
   LIBS formation::engine formation::controllers)
 
 formation_test(worlds_test
-  SOURCES worlds/world_file_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc
+  SOURCES worlds/world_file_test.cc worlds/input_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc
+          worlds/robot_files_test.cc worlds/run_folder_test.cc worlds/run_outputs_test.cc worlds/effective_world_test.cc
   LIBS formation::worlds)
 
 formation_test(cli_test
@@ -46,6 +47,7 @@ formation_test(robots_test
 
 formation_test(bullet_test
   SOURCES engine/bullet_engine_test.cc engine/bullet_formation_test.cc engine/mass_matrix_test.cc
+          engine/contact_solver_test.cc
   LIBS formation::engine_bullet formation::worlds formation::bullet_sdk)
 target_include_directories(bullet_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)  # internal/ (mass_matrix_test)
 
@@ -59,3 +61,16 @@ add_dependencies(sweeps_test formation)
 formation_test(bullet_world_test
   SOURCES worlds/bullet_world_test.cc
   LIBS formation::worlds_bullet)
+
+# A bounded mutation test of the world and sweep parsers through the program:
+# 200 mutated files (scripts/mutate_worlds.py), no crash, hang or memory failure.
+# No address-space limit under the sanitizers (their shadow memory needs more).
+if(FORMATION_SANITIZE)
+  set(FORMATION_MUTATE_MEMORY 0)
+else()
+  set(FORMATION_MUTATE_MEMORY 4096)
+endif()
+add_test(NAME MutatedInputs.NoCrashHangOrMemoryFailure
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/mutate_worlds.py --count 200 --seed 7 --jobs 1 --timeout 30
+                 --memory ${FORMATION_MUTATE_MEMORY} --formation $<TARGET_FILE:formation>)
+set_tests_properties(MutatedInputs.NoCrashHangOrMemoryFailure PROPERTIES TIMEOUT 900)

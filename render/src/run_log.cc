@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "formation/render/render_error.h"
+#include "formation/worlds/input.h"
 
 namespace formation::render {
 namespace {
@@ -34,12 +35,12 @@ void SplitLine(std::string_view line, std::vector<std::string_view>& cells) {
   }
 }
 
-std::string ReadText(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RenderError(path + ": cannot open the " + what);
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
+// A regular file of at most `max_bytes`, or RenderError "PATH: cannot open the WHAT (why)".
+std::string ReadText(const std::string& path, const char* what, std::size_t max_bytes) {
+  std::string why;
+  std::optional<std::string> text = TryReadInputFile(path, max_bytes, &why);
+  if (!text) throw RenderError(path + ": cannot open the " + what + " (" + why + ")");
+  return std::move(*text);
 }
 
 }  // namespace
@@ -101,7 +102,7 @@ std::optional<TableSchema> ReadSchemaBeside(const std::string& csv_path) {
   const std::string path = SchemaPathFor(csv_path);
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
-  return ParseTableSchema(ReadText(path, "table schema"), path);
+  return ParseTableSchema(ReadText(path, "table schema", kMaxLogBytes), path);
 }
 
 int RunLog::Find(std::string_view name) const {
@@ -131,6 +132,7 @@ RunLog ParseRunLog(std::string_view text, const std::string& source, const Table
   auto is_missing = [&missing](std::string_view cell) {
     return std::find(missing.begin(), missing.end(), cell) != missing.end();
   };
+  const std::size_t lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
   std::vector<std::string_view> cells;
   std::size_t pos = 0;
   int line_no = 0;
@@ -146,6 +148,11 @@ RunLog ParseRunLog(std::string_view text, const std::string& source, const Table
     SplitLine(line, cells);
     const std::string where = source + ":" + std::to_string(line_no) + ": ";
     if (header) {
+      // What the columns will hold, checked before any is allocated.
+      if (cells.size() > kMaxLogColumns)
+        throw RenderError(where + std::to_string(cells.size()) + " columns, more than the limit of " +
+                          std::to_string(kMaxLogColumns));
+      double row_bytes = 0.0;
       for (std::string_view c : cells) {
         RunLog::Column col;
         col.name = std::string(c);
@@ -155,8 +162,17 @@ RunLog ParseRunLog(std::string_view text, const std::string& source, const Table
         } else {
           col.is_text = EndsWith(c, ".status") || EndsWith(c, ".mode");
         }
+        row_bytes += sizeof(double) + (col.is_text ? sizeof(std::string) : 0);
         if (field) col.unit = field->unit, col.description = field->description;
         log.columns.push_back(std::move(col));
+      }
+      if (row_bytes * static_cast<double>(lines) > static_cast<double>(kMaxLogMemoryBytes))
+        throw RenderError(source + ": " + std::to_string(lines) + " rows of " + std::to_string(cells.size()) +
+                          " columns would take more than " + std::to_string(kMaxLogMemoryBytes >> 30) +
+                          " GiB to hold");
+      for (RunLog::Column& col : log.columns) {
+        col.numbers.reserve(lines);
+        if (col.is_text) col.text.reserve(lines);
       }
       if (log.Find("t") != 0) throw RenderError(where + "expected a header starting with the time column t");
       if (log.columns[0].is_text) throw RenderError(where + "the time column t must be numeric");
@@ -196,7 +212,7 @@ RunLog ParseRunLog(std::string_view text, const std::string& source, const Table
 }
 
 RunLog ReadRunLog(const std::string& path) {
-  const std::string text = ReadText(path, "log");
+  const std::string text = ReadText(path, "log", kMaxLogBytes);
   const std::optional<TableSchema> schema = ReadSchemaBeside(path);
   return ParseRunLog(text, path, schema ? &*schema : nullptr);
 }

@@ -1,5 +1,8 @@
 #include "formation/robots/drive.h"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -100,12 +103,44 @@ Candidate MakeCandidate(const RobotModel& model, int joint) {
   return c;
 }
 
-void CheckPositive(const std::optional<double>& v, const char* field, const std::string& source) {
-  if (v && !(std::isfinite(*v) && *v > 0.0))
-    throw RobotError(source + ": DriveOverrides::" + field + " = " + Num(*v) + ": expected a finite value > 0");
+// An override's bad value: blamed on where it is set (a world file's key),
+// else on the model's file.
+[[noreturn]] void OverrideError(const DriveOverrides& o, const RobotModel& model, const std::string& field,
+                                const std::string& what) {
+  if (o.key_location.empty()) throw RobotError(model.source() + ": " + o.key_prefix + field + ": " + what);
+  throw RobotError(o.key_location + ": " + o.key_prefix + field + ": " + what + " (in " + model.source() + ")");
+}
+
+// "set robots[1].drive.wheel_effort in world.yaml:12"
+std::string SetHint(const DriveOverrides& o, const std::string& field) {
+  return "set " + o.key_prefix + field + (o.key_location.empty() ? "" : " in " + o.key_location);
+}
+
+void CheckPositive(const std::optional<double>& v, const char* field, const DriveOverrides& o,
+                   const RobotModel& model) {
+  if (v && !(std::isfinite(*v) && *v > 0.0)) OverrideError(o, model, field, Num(*v) + ": expected a finite value > 0");
+}
+
+// Names of the model's joints that could be wheels, for messages.
+std::string RotatingJoints(const RobotModel& model) {
+  std::string out;
+  for (const Joint& j : model.joints())
+    if (j.type == JointType::kContinuous || j.type == JointType::kRevolute) out += (out.empty() ? "" : ", ") + j.name;
+  return out.empty() ? "none" : out;
 }
 
 }  // namespace
+
+bool DriveModel::skid_steer() const {
+  for (const WheelInfo& w : wheels)
+    if (std::abs(w.centre.x() - axle_centre.x()) > 1e-9) return true;
+  return false;
+}
+
+double DriveModel::RimSpeed(const WheelInfo& wheel, double v, double w) const {
+  const double side = wheel.side == WheelSide::kLeft ? -1.0 : 1.0;
+  return v + side * w * effective_track() / 2;
+}
 
 int DriveModel::num_wheels(WheelSide side) const {
   return static_cast<int>(std::count_if(wheels.begin(), wheels.end(), [side](const WheelInfo& w) { return w.side == side; }));
@@ -113,12 +148,17 @@ int DriveModel::num_wheels(WheelSide side) const {
 
 DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
   const std::string& src = model.source();
-  CheckPositive(o.wheel_radius, "wheel_radius", src);
-  CheckPositive(o.track, "track", src);
-  CheckPositive(o.wheel_effort, "wheel_effort", src);
-  CheckPositive(o.wheel_speed_limit, "wheel_speed_limit", src);
+  CheckPositive(o.wheel_radius, "wheel_radius", o, model);
+  CheckPositive(o.track, "track", o, model);
+  CheckPositive(o.wheel_effort, "wheel_effort", o, model);
+  CheckPositive(o.wheel_speed_limit, "wheel_speed_limit", o, model);
+  CheckPositive(o.icr_expansion, "icr_expansion", o, model);
+  CheckPositive(o.effective_track, "effective_track", o, model);
+  if (o.icr_expansion && o.effective_track)
+    OverrideError(o, model, "effective_track", "give icr_expansion or effective_track, not both");
   if (o.left_wheels.empty() != o.right_wheels.empty())
-    throw RobotError(src + ": DriveOverrides: name both left_wheels and right_wheels, or neither");
+    OverrideError(o, model, o.left_wheels.empty() ? "left_wheels" : "right_wheels",
+                  "missing: name both left_wheels and right_wheels, or neither");
 
   std::vector<Candidate> left, right;
   std::string considered;  // for the "no drivable wheels" message
@@ -130,11 +170,15 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
     auto take = [&](const std::vector<std::string>& names, const char* field, std::vector<Candidate>& out) {
       for (const std::string& name : names) {
         const int j = model.FindJoint(name);
-        if (j < 0) throw RobotError(src + ": DriveOverrides::" + field + ": no joint named '" + name + "'");
+        if (j < 0)
+          OverrideError(o, model, field, "no joint named '" + name + "' (continuous and revolute joints: " +
+                                             RotatingJoints(model) + ")");
         const JointType t = model.joint(j).type;
         if (t != JointType::kContinuous && t != JointType::kRevolute)
-          throw RobotError(model.WhereJoint(j) + ": DriveOverrides::" + field + ": a wheel joint must be continuous or revolute, not " +
-                           std::string(ToString(t)));
+          OverrideError(o, model, field, "joint '" + name + "' (line " + std::to_string(model.joint(j).line) +
+                                             ") is " + std::string(ToString(t)) +
+                                             "; a wheel joint is continuous or revolute (these: " +
+                                             RotatingJoints(model) + ")");
         out.push_back(MakeCandidate(model, j));
       }
     };
@@ -181,7 +225,7 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
       throw RobotError(src + ": robot '" + model.name() + "': no drivable wheels " +
                        (left.empty() && right.empty() ? "" : left.empty() ? "on the left " : "on the right ") +
                        "(need continuous or revolute joints with a horizontal, lateral axis on each side): " +
-                       considered);
+                       considered + "; name them with " + SetHint(o, "left_wheels") + " and right_wheels");
     }
   }
 
@@ -196,7 +240,7 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
       w.radius = o.wheel_radius ? *o.wheel_radius : c.radius;
       if (!(w.radius > 0.0))
         throw RobotError(model.WhereJoint(c.joint) + ": no wheel radius (no coaxial collision cylinder, sphere or mesh on link '" +
-                         model.link(w.link).name + "'): set DriveOverrides::wheel_radius");
+                         model.link(w.link).name + "'): " + SetHint(o, "wheel_radius"));
       w.centre = c.centre;
       w.axis = c.axis;
       // A positive spin about `axis` rolls the wheel along axis x z.
@@ -235,7 +279,24 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
   d.track = o.track ? *o.track : mean_left.y() - mean_right.y();
   if (!(d.track > 0.0))
     throw RobotError(src + ": robot '" + model.name() + "': the left wheels are not to the left (+y) of the right wheels (track " +
-                     Num(d.track) + " m): check DriveOverrides::left_wheels/right_wheels or set track");
+                     Num(d.track) + " m): swap " + o.key_prefix + "left_wheels and right_wheels, or " +
+                     SetHint(o, "track"));
+
+  if (o.effective_track) {
+    d.icr_expansion = *o.effective_track / d.track;
+  } else if (o.icr_expansion) {
+    d.icr_expansion = *o.icr_expansion;
+  } else {
+    d.icr_expansion = EstimateIcrExpansion(model, d);
+  }
+  if (d.icr_expansion < 1.0) {
+    const std::string what = "ICR expansion " + Num(d.icr_expansion) + " (effective track " +
+                             Num(d.effective_track()) + " m, track " + Num(d.track) +
+                             " m): expected at least 1, an effective track at least the track";
+    if (o.effective_track || o.icr_expansion)
+      OverrideError(o, model, o.effective_track ? "effective_track" : "icr_expansion", what);
+    throw RobotError(src + ": robot '" + model.name() + "': " + what);
+  }
 
   // Passive joints, and the casters: named links, and every link beyond a passive joint.
   std::vector<char> is_wheel_joint(model.joints().size(), 0), is_wheel_link(model.links().size(), 0);
@@ -248,7 +309,12 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
   if (o.casters) {
     for (const std::string& name : *o.casters) {
       const int l = model.FindLink(name);
-      if (l < 0) throw RobotError(src + ": DriveOverrides::casters: no link named '" + name + "'");
+      if (l < 0) {
+        std::string links;
+        for (const Link& link : model.links()) links += (links.empty() ? "" : ", ") + link.name;
+        OverrideError(o, model, "casters", "no link named '" + name + "' (links: " + links + ")");
+      }
+      if (is_wheel_link[l]) OverrideError(o, model, "casters", "link '" + name + "' is a wheel, not a caster");
       d.casters.push_back(l);
     }
   } else {
@@ -264,6 +330,158 @@ DriveModel FindDrive(const RobotModel& model, const DriveOverrides& o) {
     }
   }
   return d;
+}
+
+// ---- skid steer -------------------------------------------------------------
+
+std::vector<double> StaticWheelLoads(const DriveModel& drive, double weight, const Eigen::Vector3d& com) {
+  const int n = static_cast<int>(drive.wheels.size());
+  std::vector<double> loads(n, n > 0 ? weight / n : 0.0);
+  // Loads N with sum N = W, sum N x = W x_c, sum N y = W y_c and |N| least:
+  // N = A^T (A A^T)^-1 W (1, x_c, y_c), A's rows 1, x_i, y_i.
+  Eigen::MatrixXd A(3, n);
+  for (int i = 0; i < n; ++i) A.col(i) << 1.0, drive.wheels[i].centre.x(), drive.wheels[i].centre.y();
+  const Eigen::Matrix3d AAt = A * A.transpose();
+  Eigen::FullPivLU<Eigen::Matrix3d> lu(AAt);
+  if (lu.rank() < 3) return loads;
+  const Eigen::VectorXd N = A.transpose() * lu.solve(Eigen::Vector3d(weight, weight * com.x(), weight * com.y()));
+  for (int i = 0; i < n; ++i) loads[i] = std::max(N(i), 0.0);
+  return loads;
+}
+
+namespace {
+
+// The ground's pull on the wheels of a robot turning at w about the point
+// (x0, 0) (root frame, from the axle centre) with rim speeds -1 (left), +1
+// (right): each wheel's contact slips at s = (-w y - u, w (x - x0)) and is
+// pushed back with the force of the friction ellipse that dissipates most,
+// -N (mu^2 s_x, mu2^2 s_y) / |(mu s_x, mu2 s_y)|. The sideways sum of those
+// forces and their yaw moment about the spin centre; `torques` (if not
+// null): each wheel's motor torque, its friction along its rolling direction
+// times its radius.
+struct Pull {
+  double sideways = 0.0, moment = 0.0;
+};
+Pull GroundPull(const DriveModel& d, const std::vector<double>& loads, double mu, double mu2, double w, double x0,
+                std::vector<double>* torques = nullptr) {
+  if (torques) torques->assign(d.wheels.size(), 0.0);
+  Pull pull;
+  for (std::size_t i = 0; i < d.wheels.size(); ++i) {
+    const WheelInfo& wheel = d.wheels[i];
+    const double x = wheel.centre.x() - d.axle_centre.x() - x0, y = wheel.centre.y() - d.axle_centre.y();
+    const double u = wheel.side == WheelSide::kLeft ? -1.0 : 1.0;
+    const double sx = -w * y - u, sy = w * x;
+    const double norm = std::hypot(mu * sx, mu2 * sy);
+    if (!(norm > 0.0)) continue;  // rolling without slip: no friction needed
+    const double fx = -loads[i] * mu * mu * sx / norm, fy = -loads[i] * mu2 * mu2 * sy / norm;
+    pull.sideways += fy;
+    pull.moment += x * fy - y * fx;
+    if (torques) (*torques)[i] = std::abs(fx) * wheel.radius;
+  }
+  return pull;
+}
+
+// Bisection for the root of a function increasing from f(lo) <= 0 to
+// f(hi) >= 0.
+template <class F>
+double Root(F f, double lo, double hi) {
+  for (int it = 0; it < 200 && hi - lo > 1e-14 * std::max(std::abs(lo), std::abs(hi)); ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) < 0.0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+SkidSteerSpin QuasiStaticSpin(const DriveModel& d, const std::vector<double>& loads, double mu, double mu2) {
+  SkidSteerSpin s;
+  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
+  for (const WheelInfo& wheel : d.wheels) {
+    x_min = std::min(x_min, wheel.centre.x() - d.axle_centre.x());
+    x_max = std::max(x_max, wheel.centre.x() - d.axle_centre.x());
+  }
+  // For a turn rate w, the spin centre is where the wheels' sideways pulls
+  // cancel (they grow with x0, from all pulling one way with the centre at
+  // the rearmost axle to the other at the frontmost); the rate is where the
+  // yaw moment about it cancels (it falls from driving at w = 0, every wheel
+  // spinning in place, to resisting at w = 2 / track, the rims rolling and
+  // the wheels off the centre sliding sideways).
+  auto centre = [&](double w) {
+    return Root([&](double x0) { return GroundPull(d, loads, mu, mu2, w, x0).sideways; }, x_min, x_max);
+  };
+  const double w_max = 2.0 / d.track;
+  double w = w_max;
+  if (GroundPull(d, loads, mu, mu2, w_max, centre(w_max)).moment < 0.0)
+    w = Root([&](double rate) { return -GroundPull(d, loads, mu, mu2, rate, centre(rate)).moment; }, 0.0, w_max);
+  s.spin_centre_x = centre(w);
+  s.icr_expansion = w_max / w;
+  for (std::size_t i = 0; i < d.wheels.size(); ++i) {
+    const WheelInfo& wheel = d.wheels[i];
+    const Eigen::Vector2d r(wheel.centre.x() - d.axle_centre.x() - s.spin_centre_x,
+                            wheel.centre.y() - d.axle_centre.y());
+    s.drag_moment += mu * loads[i] * r.norm();
+    s.drive_moment += wheel.effort / wheel.radius * std::abs(r.y());
+  }
+  std::vector<double> torques;
+  GroundPull(d, loads, mu, mu2, w, s.spin_centre_x, &torques);
+  s.reachable = true;
+  for (std::size_t i = 0; i < d.wheels.size(); ++i) {
+    s.motor_torque = std::max(s.motor_torque, torques[i]);
+    if (!(d.wheels[i].effort >= torques[i])) s.reachable = false;  // an unknown (NaN) effort too
+  }
+  return s;
+}
+
+double EstimateIcrExpansion(const RobotModel& model, const DriveModel& drive) {
+  if (!drive.skid_steer()) return 1.0;
+  double mass = 0.0;
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (int l = 0; l < static_cast<int>(model.links().size()); ++l) {
+    const std::optional<Inertial>& in = model.link(l).inertial;
+    if (!in) continue;
+    mass += in->mass;
+    moment += in->mass * (model.rest_poses()[l] * in->origin.position);
+  }
+  if (!(mass > 0.0)) return 1.0;
+  const std::vector<double> loads = StaticWheelLoads(drive, mass, moment / mass);
+  return QuasiStaticSpin(drive, loads, 1.0, 1.0).icr_expansion;
+}
+
+void CheckPhysicalDrive(const RobotModel& model, const DriveModel& drive, const DriveOverrides& o) {
+  for (const WheelInfo& w : drive.wheels) {
+    if (!(w.effort > 0.0))
+      throw RobotError(model.WhereJoint(w.joint) + ": wheel joint has no effort limit (<limit effort=...>): " +
+                       SetHint(o, "wheel_effort") + " (N m per wheel)");
+    if (model.link(w.link).collisions.empty())
+      throw RobotError(model.WhereLink(w.link) +
+                       ": wheel link has no <collision> geometry, it cannot touch the ground: give it a <collision>");
+  }
+  const std::vector<RigidGroup> groups = GroupRigidLinks(model);
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const RigidGroup& group = groups[g];
+    const Eigen::Vector3d eig = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(group.inertia).eigenvalues();
+    const std::string moments = Num(eig(0)) + ", " + Num(eig(1)) + ", " + Num(eig(2)) + " kg m^2";
+    if (g == 0) {
+      if (!(group.mass > 0.0))
+        throw RobotError(model.WhereLink(group.root_link) +
+                         ": the base (this root link and the links fixed to it) has no mass: give one of them an "
+                         "<inertial> with a mass > 0");
+      if (!(eig(0) > 1e-12 * eig(2)))
+        throw RobotError(model.WhereLink(group.root_link) + ": the base's principal moments are " + moments +
+                         ": a free body needs three positive moments: check the <inertia> of its links");
+      continue;
+    }
+    const Joint& joint = model.joint(group.joint);
+    const std::string where = model.WhereLink(group.root_link) + ": moves on joint '" + joint.name + "' (line " +
+                              std::to_string(joint.line) + ")";
+    if (!(group.mass > 0.0))
+      throw RobotError(where + " but has no mass: give it (or a link fixed to it) an <inertial> with a mass > 0");
+    const double about_axis = joint.axis.dot(group.inertia * joint.axis);
+    if (joint.type != JointType::kPrismatic && !(about_axis > 1e-12 * std::max(eig(2), 1e-300)))
+      throw RobotError(where + " but has no moment of inertia about its axis (principal moments " + moments +
+                       "): check the <inertia>");
+  }
 }
 
 }  // namespace formation

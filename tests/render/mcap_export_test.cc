@@ -74,7 +74,7 @@ const BulletRun& MadeBulletRun() {
     BulletRun r;
     r.dir = fs::temp_directory_path() / ("formation_mcap_export_test_bullet_" + std::to_string(getpid()));
     fs::remove_all(r.dir);
-    const std::string world = std::string(FORMATION_SOURCE_DIR) + "/worlds/bullet/default_turtlebot3.yaml";
+    const std::string world = std::string(FORMATION_SOURCE_DIR) + "/worlds/default.yaml";
     std::string output;
     if (RunCli("run " + world + " --duration 3 --quiet --mcap --out " + r.dir.string(), &output) != 0) {
       r.error = "formation run failed: " + output;
@@ -353,7 +353,7 @@ formation:
 TEST(McapExport, TheShippedLayoutIsTheDefaultWorldsLayout) {
   const fs::path dir = TestDir();
   fs::remove_all(dir);
-  WorldSpec world = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/default.yaml");
+  WorldSpec world = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/default_kinematic.yaml");
   world.duration = 0.5;
   RunOptions run;
   run.out_dir = dir.string();

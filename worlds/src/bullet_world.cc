@@ -1,5 +1,6 @@
 #include "formation/worlds/bullet_world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -8,6 +9,7 @@
 #include "formation/robots/shipped.h"
 #include "formation/robots/urdf.h"
 #include "formation/worlds/engines.h"
+#include "formation/worlds/robot_files.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
@@ -24,14 +26,18 @@ class BulletWorldEngine final : public Engine {
     for (int r = 0; r < engine_.num_bodies(); ++r)
       for (int k = 0; k < engine_.num_wheels(r); ++k) {
         const std::string prefix = robot_names_[r] + ".wheel" + std::to_string(k);
-        channel_names_.push_back(prefix + ".slip_ratio");
-        channel_names_.push_back(prefix + ".lateral_slip");
+        const std::string wheel = robot_names_[r] + "'s wheel " + std::to_string(k);
+        channels_.push_back({prefix + ".slip_ratio", "1",
+                             wheel + ": (commanded rim speed - ground-truth wheel-centre speed) / the larger of the two"});
+        channels_.push_back({prefix + ".lateral_slip", "m/s", wheel + ": ground-truth speed of the wheel centre across the wheel"});
       }
     for (int r = 0; r < engine_.num_bodies(); ++r)
       if (spec.robots[r].body.disturbance.has_forces()) {
         pushed_.push_back(r);
-        for (const char* c : {".disturbance.force_x", ".disturbance.force_y", ".disturbance.torque"})
-          channel_names_.push_back(robot_names_[r] + c);
+        const std::string on = " pushed on " + robot_names_[r] + "'s base over the last step, body frame";
+        channels_.push_back({robot_names_[r] + ".disturbance.force_x", "N", "disturbance force along the heading" + on});
+        channels_.push_back({robot_names_[r] + ".disturbance.force_y", "N", "disturbance force to the left" + on});
+        channels_.push_back({robot_names_[r] + ".disturbance.torque", "N m", "disturbance torque about the vertical" + on});
       }
   }
 
@@ -53,7 +59,12 @@ class BulletWorldEngine final : public Engine {
     return {s.v, s.w};
   }
   bool Saturated(int body) const override { return body < engine_.num_bodies() && engine_.Saturated(body); }
-  std::vector<std::string> ChannelNames() const override { return channel_names_; }
+  std::vector<EngineChannel> Channels() const override { return channels_; }
+  double Tilt(int body) const override {
+    if (body >= engine_.num_bodies()) return 0.0;  // obstacles do not tip
+    const Eigen::Vector3d up = engine_.RootPose(body).rotation * Eigen::Vector3d::UnitZ();
+    return std::acos(std::clamp(up.z(), -1.0, 1.0));
+  }
   void ReadChannels(std::vector<double>& values) const override {
     values.clear();
     for (int r = 0; r < engine_.num_bodies(); ++r)
@@ -70,16 +81,10 @@ class BulletWorldEngine final : public Engine {
  private:
   BulletEngine engine_;
   std::vector<std::string> robot_names_;
-  std::vector<std::string> channel_names_;
+  std::vector<EngineChannel> channels_;
   std::vector<int> pushed_;  // robots with a disturbance force, logged after the slip channels
 };
 
-std::string Resolve(const WorldSpec& world, const std::string& path) {
-  const fs::path p(path);
-  if (p.is_absolute()) return path;
-  const fs::path base = fs::path(world.source).parent_path();
-  return (base / p).lexically_normal().string();
-}
 
 }  // namespace
 
@@ -95,13 +100,7 @@ std::unique_ptr<Engine> MakeBulletWorldEngine(const WorldSpec& world) {
   spec.ground = world.ground;
   spec.bumps = world.bumps;
 
-  UrdfOptions urdf;
-  urdf.load_visual_meshes = false;  // physics needs collision geometry only
-  for (const std::string& entry : world.package_path) {
-    const auto eq = entry.find('=');
-    if (eq == std::string::npos) urdf.package_path.roots.push_back(Resolve(world, entry));
-    else urdf.package_path.packages.emplace_back(entry.substr(0, eq), Resolve(world, entry.substr(eq + 1)));
-  }
+  const UrdfOptions urdf = WorldUrdfOptions(world);
   std::map<std::string, std::shared_ptr<const RobotModel>> models;  // one load per URDF
 
   std::vector<std::string> names;
@@ -132,20 +131,21 @@ std::unique_ptr<Engine> MakeBulletWorldEngine(const WorldSpec& world) {
     if (!r.physical || r.physical->urdf.empty())
       fail(r.line, "robot '" + r.body.name + "': engine: bullet needs a 'urdf' (e.g. turtlebot3_burger)");
     const PhysicalRobotSpec& p = *r.physical;
+    const std::size_t index = names.size();  // robots come first: the index in world.robots
     BulletRobotSpec robot;
-    if (p.urdf == "turtlebot3_burger" || p.urdf == "turtlebot3_waffle_pi") {
-      const TurtleBot3Model which = p.urdf == "turtlebot3_burger" ? TurtleBot3Model::kBurger : TurtleBot3Model::kWafflePi;
-      robot = TurtleBot3RobotSpec(r.body.name, r.body.initial, which);
+    if (const auto shipped = FindShippedRobot(p.urdf)) {
+      robot = TurtleBot3RobotSpec(r.body.name, r.body.initial, *shipped);
     } else {
-      const std::string path = Resolve(world, p.urdf);
+      const std::string path = WorldUrdfPath(world, index);
       auto& model = models[path];
       if (!model) model = LoadRobotModel(path, urdf);
       robot.model = model;
     }
+    ReportRobotWarnings(*robot.model);
     robot.body = r.body;  // name, pose, speeds, limits and disturbance as the world says
-    if (p.wheel_radius) robot.drive.wheel_radius = p.wheel_radius;
-    if (p.track) robot.drive.track = p.track;
-    if (p.wheel_effort) robot.drive.wheel_effort = p.wheel_effort;
+    robot.drive = WorldDriveOverrides(world, index, robot.drive);
+    // What the engine will need, checked here so that messages name the world's keys.
+    CheckPhysicalDrive(*robot.model, FindDrive(*robot.model, robot.drive), robot.drive);
     robot.payload_mass = p.payload_mass;
     robot.payload_offset = p.payload_offset;
     robot.caster_friction = p.caster_friction;

@@ -52,7 +52,10 @@ const SurfaceSpec& SurfaceAt(const ColliderTag& terrain, double x, double y) {
 }
 
 // Gives a robot-terrain contact the coefficients of the terrain's surface
-// under it (wheels) or of the robot part (casters, chassis).
+// under it (wheels) or of the robot part (casters, chassis). A wheel's
+// point also keeps that surface (m_userPersistentData, which Bullet carries
+// with the point and never reads while no contact-destroyed callback is
+// set), for the lateral coefficient the solver's wheel rows use.
 bool OnContactAdded(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int, int index0,
                     const btCollisionObjectWrapper* w1, int, int index1) {
   const auto* t0 = static_cast<const ColliderTag*>(w0->getCollisionObject()->getUserPointer());
@@ -77,16 +80,19 @@ bool OnContactAdded(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int
       cp.m_combinedFriction = s.friction;
       cp.m_combinedRollingFriction = s.rolling_friction;
       cp.m_combinedSpinningFriction = s.spinning_friction;
+      cp.m_userPersistentData = const_cast<SurfaceSpec*>(&s);  // lateral_friction, for the solver
       break;
     case PartKind::kCaster:
       cp.m_combinedFriction = robot->caster_friction;
       cp.m_combinedRollingFriction = 0.0;
       cp.m_combinedSpinningFriction = 0.0;
+      cp.m_userPersistentData = nullptr;
       break;
     case PartKind::kChassis:
       cp.m_combinedFriction = robot->chassis_friction;
       cp.m_combinedRollingFriction = 0.0;
       cp.m_combinedSpinningFriction = 0.0;
+      cp.m_userPersistentData = nullptr;
       break;
   }
   cp.m_combinedRestitution = s.restitution;
@@ -414,8 +420,7 @@ RobotInstance AddRobot(btMultiBodyDynamicsWorld& world, const RobotTemplate& t, 
   mb->setBaseOmega(ToBt(omega));
   for (std::size_t k = 0; k < t.drive.wheels.size(); ++k) {
     const WheelInfo& w = t.drive.wheels[k];
-    const double side = w.side == WheelSide::kLeft ? -1.0 : 1.0;
-    mb->setJointVel(t.wheel_link[k], w.forward_sign * (v0 + side * w0 * t.drive.track / 2) / w.radius);
+    mb->setJointVel(t.wheel_link[k], w.forward_sign * t.drive.RimSpeed(w, v0, w0) / w.radius);
   }
 
   btAlignedObjectArray<btQuaternion> scratch_q;

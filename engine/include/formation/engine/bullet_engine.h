@@ -12,13 +12,20 @@
 //   DriveOverrides::wheel_effort. A command (v, w), or (v', w') integrated
 //   into (v, w), is clipped by the robot's DriveLimits (as the kinematic
 //   engine does) and turned into wheel speed targets
-//   w_wheel = (v -+ w track / 2) / r, scaled down together when a wheel would
-//   exceed its speed limit.
+//   w_wheel = (v -+ w chi track / 2) / r, scaled down together when a wheel
+//   would exceed its speed limit; chi is the drive's ICR expansion factor
+//   (DriveModel::icr_expansion: 1 for a differential drive, Mandow's skid
+//   steer model for several wheels a side, robots/drive.h).
 // - Contact: a wheel on the ground or a bump uses that surface's friction
-//   (lateral, rolling, spinning), restitution and stiffness; a caster uses
-//   the robot's caster_friction and any other robot part chassis_friction.
-//   Robot-robot and robot-obstacle contacts multiply the two parts'
-//   frictions (Bullet's rule).
+//   (Coulomb's mu and mu2, rolling, spinning), restitution and stiffness; a
+//   caster uses the robot's caster_friction and any other robot part
+//   chassis_friction. Robot-robot and robot-obstacle contacts multiply the
+//   two parts' frictions (Bullet's rule). Friction is isotropic (the
+//   Coulomb disc) or, for a wheel on a surface with lateral_friction, the
+//   ellipse mu along the rolling direction, mu2 along the axle; each
+//   contact's two friction rows lie in the wheel's (or the part's) frame
+//   and are solved as one block, so the same scene at any heading gives the
+//   same motion (internal/contact_solver.cc).
 // - Disturbance: a robot's body.disturbance forces are pushed on its base
 //   every step, before Bullet integrates (Bullet clears them after the
 //   step): force_x along the base's heading (its x axis projected onto the
@@ -33,15 +40,16 @@
 // - Reading: State() is the ground truth of the axle centre
 //   (DriveModel::axle_centre) projected onto the ground plane, its heading
 //   the base's x axis projected onto the plane, (v, w) from the base's
-//   velocity; ReadOdometry() is what wheel encoders report,
-//   v = r (w_l + w_r) / 2, w = r (w_r - w_l) / track (means over each side).
+//   velocity; ReadOdometry() is what wheel encoders report through the same
+//   model, v = r (w_l + w_r) / 2, w = r (w_r - w_l) / (chi track) (means
+//   over each side).
 //
 // - Settings: contact impulses, friction included, start from the last
 //   step's (warm_start_contacts), and 4 solver iterations by default: over
 //   10 s a TurtleBot3 at 0.2 m/s, 0.5 rad/s stays within 0.19 mm and
-//   0.33 mrad of the unicycle arc, and through steps of the command within
-//   0.45 mm and 1.2 mrad of the converged solver (BENCHMARKS.md, "Bullet
-//   engine", "Solver settings"). The rows of contacts and wheel motors are
+//   0.07 mrad of the unicycle arc, and through steps of the command within
+//   0.21 mm and 0.87 mrad of the converged solver (BENCHMARKS.md, "Bullet
+//   engine", "Solver settings", "Contact model"). The rows of contacts and wheel motors are
 //   built from one inverse mass matrix per robot and step
 //   (shared_inverse_mass; BENCHMARKS.md, "Row setup").
 //
@@ -65,6 +73,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -76,8 +85,14 @@
 namespace formation {
 
 // How a surface touches a wheel.
+// Friction is Coulomb's, isotropic by default: a sliding contact is resisted
+// with friction x its normal force against the slip, whichever way it
+// slides. For a wheel, lateral_friction (ODE and Gazebo's mu2) may differ
+// from friction (mu): then friction is mu along the wheel's rolling
+// direction, mu2 along its axle, and the limit an ellipse.
 struct SurfaceSpec {
-  double friction = 1.0;           // lateral (Coulomb) friction coefficient, >= 0
+  double friction = 1.0;                  // Coulomb coefficient (mu), >= 0
+  std::optional<double> lateral_friction;  // mu2 across a wheel's rolling direction, >= 0; unset: friction
   double rolling_friction = 0.0;   // m: resisting torque = rolling_friction * normal force, >= 0
   double spinning_friction = 0.0;  // m: torsional, about the contact normal, >= 0
   double restitution = 0.0;        // [0, 1]

@@ -9,6 +9,7 @@
 // kept with the columns; without one, the rules above apply.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -56,10 +57,20 @@ struct RunLog {
   std::string Unit(std::string_view name, const std::string& fallback) const;
 };
 
+// Bounds on what is read: log.csv must be a regular file of at most 1 GiB,
+// with at most 100,000 columns and at most 4 GiB of values once parsed
+// (8 bytes a cell, 40 a text cell), checked before the columns are allocated.
+inline constexpr std::size_t kMaxLogBytes = std::size_t{1} << 30;
+inline constexpr std::size_t kMaxLogColumns = 100000;
+inline constexpr std::size_t kMaxLogMemoryBytes = std::size_t{4} << 30;
+
 // Throws RenderError "FILE:LINE: ..." for a ragged row, a bad number, an
-// empty file or a time column that goes backwards (or is blank).
+// empty file, a time column that goes backwards (or is blank) or a log
+// beyond the bounds.
 RunLog ParseRunLog(std::string_view text, const std::string& source, const TableSchema* schema = nullptr);
-// With the schema beside the file when there is one.
+// With the schema beside the file when there is one. Throws RenderError
+// "PATH: cannot open the log (why)" for a missing file, a folder, a FIFO, a
+// device or a file larger than kMaxLogBytes.
 RunLog ReadRunLog(const std::string& path);
 
 }  // namespace formation::render
