@@ -4,6 +4,7 @@
 //   formation reproduce [--out DIR] [--report FILE]
 //   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
 //   formation render DIR (see cli/render_command.h)
+//   formation export DIR --mcap (see cli/export_command.h)
 //   formation --version
 // Exit codes: cli/exit_codes.h.
 #include <CLI/CLI.hpp>
@@ -25,6 +26,7 @@
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/simulation.h"
 #include "formation/worlds/world_file.h"
+#include "export_command.h"
 #include "render_command.h"
 #include "sweep_command.h"
 
@@ -60,7 +62,8 @@ std::string Number3(const nlohmann::json& v) {
 }
 
 int RunCommand(const std::string& world_path, const std::string& out_dir, const std::optional<std::string>& seed_text,
-               std::optional<double> duration, bool quiet, bool render, const LoadOptions& load) {
+               std::optional<double> duration, bool quiet, bool render, RenderOptions render_options, bool mcap,
+               const LoadOptions& load) {
   std::optional<std::uint64_t> seed;
   if (seed_text) seed = ParseSeed(*seed_text);
   if (duration && !(std::isfinite(*duration) && *duration > 0.0))
@@ -109,10 +112,15 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, const 
     std::fprintf(stderr, "formation: %s: %s (outputs in %s/)\n", world_path.c_str(), ending.c_str(), out_dir.c_str());
   if (render) {
     // Pictures, video and plots of the run just written, from its log.
-    RenderOptions render_options;
     render_options.quiet = quiet;
-    const int rendered = RenderCommand(out_dir, render_options);
-    if (rendered != kExitOk) return rendered;
+    if (const int rendered = RenderCommand(out_dir, render_options); rendered != kExitOk) return rendered;
+  }
+  if (mcap) {
+    // The run as an MCAP file for Foxglove, from its log.
+    ExportOptions export_options;
+    export_options.mcap = true;
+    export_options.quiet = quiet;
+    if (const int exported = ExportCommand(out_dir, export_options); exported != kExitOk) return exported;
   }
   return code;
 }
@@ -161,12 +169,22 @@ int main(int argc, char** argv) {
   bool render_after = false;
   run->add_flag("--render", render_after,
                 "Also write snapshots, video.mp4 and plots/ (as `formation render DIR` with its defaults)");
+  formation::RenderOptions run_render_options;
+  formation::AddRunRenderOptions(*run, run_render_options);
+  bool mcap_after = false;
+  run->add_flag("--mcap", mcap_after, "Also write DIR/run.mcap for Foxglove (as `formation export DIR --mcap`)");
 
   std::string render_dir;
   RenderOptions render_options;
   CLI::App* render = app.add_subcommand("render", "Snapshots, video and plots of a finished run, from its log");
   render->add_option("dir", render_dir, "Run folder (holds log.csv and world.yaml)")->required();
   AddRenderOptions(*render, render_options);
+
+  std::string export_dir;
+  formation::ExportOptions export_options;
+  CLI::App* export_run = app.add_subcommand("export", "A finished run as a file other tools open (--mcap: Foxglove)");
+  export_run->add_option("dir", export_dir, "Run folder (holds log.csv and world.yaml)")->required();
+  formation::AddExportOptions(*export_run, export_options);
 
   std::string check_path;
   CLI::App* check = app.add_subcommand(
@@ -202,8 +220,11 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
   try {
-    if (*run) return RunCommand(world_path, out_dir, seed, duration, quiet, render_after, load);
+    if (*run)
+      return RunCommand(world_path, out_dir, seed, duration, quiet, render_after, run_render_options, mcap_after,
+                        load);
     if (*render) return RenderCommand(render_dir, render_options);
+    if (*export_run) return ExportCommand(export_dir, export_options);
     if (*sweep) return SweepCommand(sweep_options);
     if (*reproduce) {
       repro.progress = !quiet;

@@ -541,7 +541,7 @@ TEST_F(FormationCli, EveryCommandFollowsOneExitCodeTable) {
       {"run " + ok + " --duration 1" + out, 0, ""},
       {"check " + ok, 0, "ok"},
       {"", 2, "formation: error: "},
-      {"fly", 2, "formation: error: unknown command 'fly' (commands: run, render, check, reproduce, sweep)"},
+      {"fly", 2, "formation: error: unknown command 'fly' (commands: run, render, export, check, reproduce, sweep)"},
       {"run " + ok, 2, "formation: error: --out is required"},
       {"run" + out, 2, "formation: error: world is required"},
       {"run " + ok + " --bogus" + out, 2, "formation: error: "},

@@ -14,6 +14,7 @@ constexpr const char* kWorld = R"(engine: bullet
 duration: 10
 seed: 1
 package_path: [pkgs, turtlebot3_description=../tb3]
+allowed_folders: [../shared_meshes]
 robots:
   - name: r1
     urdf: turtlebot3_burger
@@ -51,6 +52,7 @@ TEST(EffectiveWorld, SeedDurationAndPathsAreWrittenIn) {
   EXPECT_EQ(back.duration, 2.5);
   EXPECT_EQ(back.robots[1].physical->urdf, "/home/u/worlds/robots/mine.urdf");
   EXPECT_EQ(back.package_path, (std::vector<std::string>{"/home/u/worlds/pkgs", "turtlebot3_description=/home/u/tb3"}));
+  EXPECT_EQ(back.allowed_folders, (std::vector<std::string>{"/home/u/shared_meshes"}));
   EXPECT_EQ(back.robots[2].sensor->rate_hz, 30.0);  // the alias, expanded
   EXPECT_EQ(back.robots[2].sensor->noise_sigma.range, 0.005);
   EXPECT_EQ(back.links[0].desired(1), w.links[0].desired(1));

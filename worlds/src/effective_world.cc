@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "formation/core/format.h"
+#include "formation/robots/shipped.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
@@ -46,7 +47,7 @@ void SetStyle(YAML::Node node) {
   node.SetStyle(leaves && node.size() <= 4 ? YAML::EmitterStyle::Flow : YAML::EmitterStyle::Block);
 }
 
-bool Shipped(const std::string& urdf) { return urdf == "turtlebot3_burger" || urdf == "turtlebot3_waffle_pi"; }
+bool Shipped(const std::string& urdf) { return FindShippedRobot(urdf).has_value(); }
 
 }  // namespace
 
@@ -87,6 +88,10 @@ std::string EffectiveWorldText(const WorldSpec& world, const std::string& commen
     root["package_path"] = eq == std::string::npos ? ResolveWorldPath(world, text)
                                                    : text.substr(0, eq + 1) + ResolveWorldPath(world, text.substr(eq + 1));
   }
+  if (root["allowed_folders"] && root["allowed_folders"].IsSequence())
+    for (std::size_t i = 0; i < root["allowed_folders"].size(); ++i)
+      if (root["allowed_folders"][i].IsScalar())
+        root["allowed_folders"][i] = ResolveWorldPath(world, root["allowed_folders"][i].Scalar());
   SetStyle(root);
   YAML::Emitter out;
   out << root;

@@ -391,6 +391,9 @@ nlohmann::json MetricsObserver::Summary(const Simulation& sim) const {
     summary["detail"] = "";
   }
   summary["world"] = w.source;
+  // Where the world file is, so its relative paths resolve from any working directory later (formation render).
+  if (std::error_code ec; std::filesystem::is_regular_file(w.source, ec))
+    summary["world_path"] = std::filesystem::absolute(w.source, ec).lexically_normal().string();
   summary["engine"] = w.engine;
   summary["seed"] = std::to_string(w.seed);  // a string: JSON readers that use doubles would lose bits
   summary["time_step"] = w.time_step;

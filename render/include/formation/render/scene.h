@@ -134,7 +134,18 @@ struct RenderScene {
   std::string title;                                        // top left, above the time stamp
   std::vector<LegendEntry> legend;                          // top right
   bool scale_bar = true;                                    // top-down views only
+  std::string length_unit = "m";                            // the scale bar's unit
 };
+
+// A robot keeps its body (role) colour in every view whatever its mesh
+// says. RoleTint: how much to tint a mesh robot's own colours towards its
+// body colour, kRoleTint when its parts in the body colour cover less than a
+// quarter of its surface (a URDF that colours every link, or all but its
+// wheels), else 0. TintParts: the parts with their colours (vertex colours
+// too, in copies of the meshes) mixed towards `body` by `amount`.
+inline constexpr float kRoleTint = 0.6f;
+float RoleTint(const std::vector<MeshPart>& parts);
+std::vector<MeshPart> TintParts(const std::vector<MeshPart>& parts, const Colour& body, float amount);
 
 // The colours the replay gives robots in order (a qualitative palette that
 // stays distinct on the light ground).
