@@ -35,7 +35,11 @@ class PythonController final : public Controller {
 
   FormationKind kind() const override { return kind_; }
   Command::Mode command_mode() const override { return mode_; }
-  std::vector<std::string> AdaptiveNames() const override { return names_; }
+  std::vector<AdaptiveParameter> AdaptiveParameters() const override {
+    std::vector<AdaptiveParameter> params;
+    for (const std::string& name : names_) params.push_back({name, "", "an adaptive state of the Python law"});
+    return params;
+  }
   ControllerState InitialState() const override {
     ControllerState s;
     s.last_command.mode = mode_;

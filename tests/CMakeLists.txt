@@ -21,7 +21,8 @@ formation_test(engine_test
   LIBS formation::engine formation::controllers)
 
 formation_test(worlds_test
-  SOURCES worlds/world_file_test.cc worlds/input_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc worlds/robot_files_test.cc
+  SOURCES worlds/world_file_test.cc worlds/input_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc
+          worlds/robot_files_test.cc worlds/run_folder_test.cc worlds/run_outputs_test.cc worlds/effective_world_test.cc
   LIBS formation::worlds)
 
 formation_test(cli_test
@@ -32,9 +33,12 @@ add_dependencies(cli_test formation)
 formation_test(render_test
   SOURCES render/camera_test.cc render/image_test.cc render/log_replay_test.cc render/mesh_loader_test.cc
           render/offscreen_renderer_test.cc render/plots_test.cc render/run_log_test.cc render/video_writer_test.cc
-          render/render_command_test.cc render/robot_visuals_test.cc ${PROJECT_SOURCE_DIR}/cli/render_command.cc
+          render/render_command_test.cc render/robot_visuals_test.cc render/mcap_writer_test.cc
+          render/mcap_export_test.cc render/robustness_report_test.cc ${PROJECT_SOURCE_DIR}/cli/render_command.cc
+          ${PROJECT_SOURCE_DIR}/cli/export_command.cc
   LIBS formation::render formation::worlds CLI11::CLI11)
 target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+add_dependencies(render_test formation)  # mcap_export_test runs the program
 
 formation_test(robots_test
   SOURCES robots/robot_model_test.cc robots/urdf_test.cc robots/mesh_test.cc robots/drive_test.cc
@@ -43,6 +47,7 @@ formation_test(robots_test
 
 formation_test(bullet_test
   SOURCES engine/bullet_engine_test.cc engine/bullet_formation_test.cc engine/mass_matrix_test.cc
+          engine/contact_solver_test.cc
   LIBS formation::engine_bullet formation::worlds formation::bullet_sdk)
 target_include_directories(bullet_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)  # internal/ (mass_matrix_test)
 

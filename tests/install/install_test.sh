@@ -84,6 +84,6 @@ grep -q '"links"' "$tmp/work/run/summary.json" || fail "summary.json has no link
 "$cmake" -S "$source_dir/tests/install/consumer" -B "$tmp/consumer" -DCMAKE_PREFIX_PATH="$prefix" \
          -DCMAKE_BUILD_TYPE=Release >/dev/null
 "$cmake" --build "$tmp/consumer" -j2 >/dev/null
-(cd "$tmp/work" && "$tmp/consumer/consumer" "$prefix/share/formation/worlds/default.yaml" consumer_run)
+(cd "$tmp/work" && "$tmp/consumer/consumer" "$prefix/share/formation/worlds/default_kinematic.yaml" consumer_run)
 test -s "$tmp/work/consumer_run/log.csv" || fail "the consumer's run left no log"
 echo "install_test: installed, moved to $prefix, ran, rendered and built against (source hidden: $hidden)"

@@ -13,4 +13,4 @@ import formation  # noqa: E402
 
 @pytest.fixture(scope="session")
 def default_world_path():
-    return os.path.join(formation.data_dir(), "worlds", "default.yaml")
+    return os.path.join(formation.data_dir(), "worlds", "default_kinematic.yaml")

@@ -45,7 +45,7 @@ def test_run_in_memory_gives_log_arrays_and_summary(default_world_path):
     radius = np.hypot(log["r1.x"], log["r1.y"] - 3.0)
     assert np.allclose(radius, 3.0, atol=1e-6)
     assert [link["follower"] for link in summary["links"]] == ["r2", "r3"]
-    assert summary["steps"] == 4000 and summary["seed"] == 7
+    assert summary["steps"] == 4000 and summary["seed"] == "7"  # a string: 64-bit seeds survive JSON readers
 
 
 def test_run_to_folder_matches_memory_and_is_deterministic(tmp_path, default_world_path):
@@ -58,10 +58,11 @@ def test_run_to_folder_matches_memory_and_is_deterministic(tmp_path, default_wor
     from_file = formation.read_log(str(tmp_path / "a" / "log.csv"))
     assert from_file.keys() == a["log"].keys() == b["log"].keys()
     for k, v in a["log"].items():
-        assert np.array_equal(v, b["log"][k]) and np.array_equal(v, from_file[k]), k
+        same = dict(equal_nan=True) if v.dtype.kind == "f" else {}  # a blank cell (not yet measured) is NaN
+        assert np.array_equal(v, b["log"][k], **same) and np.array_equal(v, from_file[k], **same), k
     w.seed = 8
     c = formation.run(w)
-    assert not np.array_equal(c["log"]["r2.l"], a["log"]["r2.l"])  # another seed, other sensor noise
+    assert not np.array_equal(c["log"]["r2.l"], a["log"]["r2.l"], equal_nan=True)  # another seed, other sensor noise
 
 
 def test_sweep_runs_every_point_and_resumes(tmp_path, default_world_path):

@@ -306,3 +306,108 @@ TEST(RendererSetup, ABadSizeIsRejected) {
 
 }  // namespace
 }  // namespace formation::render
+
+namespace formation::render {
+namespace {
+
+TEST(RendererBackends, AMissingEglIsAClearErrorAndAutoPrefersOsMesa) {
+  if (!GlBackendBuilt(GlBackend::kOsMesa) || !GlBackendBuilt(GlBackend::kEgl))
+    GTEST_SKIP() << "this build lacks a GL backend (FORMATION_GL_OSMESA, FORMATION_GL_EGL)";
+  RendererOptions o;
+  o.width = 64;
+  o.height = 64;
+  o.backend = GlBackend::kEgl;
+  o.egl_library = "/nonexistent/libEGL.so.1";
+  try {
+    OffscreenRenderer r(o);
+    FAIL() << "expected a RenderError";
+  } catch (const RenderError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("EGL"), std::string::npos) << what;
+    EXPECT_NE(what.find("libegl1"), std::string::npos) << what;
+    EXPECT_NE(what.find("--gl osmesa"), std::string::npos) << what;
+  }
+  o.egl_library.clear();
+  o.backend = GlBackend::kAuto;
+  unsetenv("FORMATION_GL");
+  unsetenv("FORMATION_OSMESA");
+  EXPECT_EQ(OffscreenRenderer(o).backend(), GlBackend::kOsMesa);  // Debian 12: OSMesa is there
+  setenv("FORMATION_GL", "egl", 1);
+  EXPECT_EQ(OffscreenRenderer(o).backend(), GlBackend::kEgl);
+  unsetenv("FORMATION_GL");
+  EXPECT_EQ(ParseGlBackend("egl"), GlBackend::kEgl);
+  EXPECT_STREQ(GlBackendName(GlBackend::kOsMesa), "osmesa");
+  EXPECT_THROW(ParseGlBackend("vulkan"), RenderError);
+}
+
+// The same frames through OSMesa and through EGL (surfaceless, llvmpipe):
+// the same pictures, pixel by pixel, within a small tolerance.
+struct Difference {
+  int max = 0;             // largest channel difference
+  double over_2 = 0.0;     // fraction of pixels differing by more than 2 in a channel
+};
+Difference Compare(const Image& a, const Image& b) {
+  Difference d;
+  long long over = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const int k = Distance(a.At(x, y), b.At(x, y));
+      d.max = std::max(d.max, k);
+      over += k > 2;
+    }
+  d.over_2 = static_cast<double>(over) / (static_cast<double>(a.width) * a.height);
+  return d;
+}
+
+TEST(RendererBackends, OsMesaAndEglGiveTheSameFrame) {
+  if (!GlBackendBuilt(GlBackend::kOsMesa) || !GlBackendBuilt(GlBackend::kEgl))
+    GTEST_SKIP() << "this build lacks a GL backend (FORMATION_GL_OSMESA, FORMATION_GL_EGL)";
+  RendererOptions o;
+  o.width = kW;
+  o.height = kH;
+  o.backend = GlBackend::kOsMesa;
+  OffscreenRenderer osmesa(o);
+  o.backend = GlBackend::kEgl;
+  OffscreenRenderer egl(o);
+  EXPECT_EQ(osmesa.backend(), GlBackend::kOsMesa);
+  EXPECT_EQ(egl.backend(), GlBackend::kEgl);
+  EXPECT_EQ(egl.samples(), osmesa.samples());
+  std::printf("OSMesa: %s; EGL: %s\n", osmesa.gl_renderer().c_str(), egl.gl_renderer().c_str());
+  BodyShape shape = SimpleShape{0.09, 0.05};
+  if (const std::string dir = FindTurtlebot3Dir(); !dir.empty()) shape = MeshShape{Turtlebot3BurgerVisual(dir)};
+  for (double t : {3.0, 11.0}) {
+    const RenderScene scene = ThreeRobotScene(shape, t);
+    for (const Camera& camera : {Camera{TopDownCamera{}}, Camera{ChaseCamera{}}}) {
+      const Image a = osmesa.Render(scene, camera), b = egl.Render(scene, camera);
+      const Difference d = Compare(a, b);
+      std::printf("t = %g, %s: max difference %d, %.4f %% of pixels over 2\n", t,
+                  std::holds_alternative<TopDownCamera>(camera) ? "top-down" : "chase", d.max, 100.0 * d.over_2);
+      EXPECT_LE(d.max, 8);
+      EXPECT_LE(d.over_2, 1e-3);
+    }
+  }
+}
+
+// A build with one backend says so when asked for the other, and auto uses the one it has.
+TEST(RendererBackends, ABuildWithOneBackendUsesIt) {
+  const bool osmesa = GlBackendBuilt(GlBackend::kOsMesa), egl = GlBackendBuilt(GlBackend::kEgl);
+  ASSERT_TRUE(osmesa || egl);
+  EXPECT_TRUE(GlBackendBuilt(GlBackend::kAuto));
+  if (osmesa && egl) GTEST_SKIP() << "both backends are built";
+  RendererOptions o;
+  o.width = 64;
+  o.height = 64;
+  o.backend = osmesa ? GlBackend::kEgl : GlBackend::kOsMesa;
+  try {
+    OffscreenRenderer r(o);
+    FAIL() << "expected a RenderError";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("this build has no"), std::string::npos) << e.what();
+  }
+  unsetenv("FORMATION_GL");
+  o.backend = GlBackend::kAuto;
+  EXPECT_EQ(OffscreenRenderer(o).backend(), osmesa ? GlBackend::kOsMesa : GlBackend::kEgl);
+}
+
+}  // namespace
+}  // namespace formation::render

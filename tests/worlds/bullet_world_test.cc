@@ -32,7 +32,7 @@ class BulletWorld : public ::testing::Test {
 };
 
 TEST_F(BulletWorld, ShippedTurtleBot3FormationConvergesAndLogsSlip) {
-  WorldSpec w = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/bullet/default_turtlebot3.yaml");
+  WorldSpec w = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/default.yaml");
   w.duration = 25.0;
   Simulation sim(w);
   CsvLogger logger(sim);
@@ -50,6 +50,46 @@ TEST_F(BulletWorld, ShippedTurtleBot3FormationConvergesAndLogsSlip) {
   const nlohmann::json summary = metrics.Summary(sim);
   ASSERT_TRUE(summary.contains("engine_channels"));
   EXPECT_GT(summary["engine_channels"]["r2.wheel0.slip_ratio"]["max_abs"].get<double>(), 0.0);
+}
+
+// Skid steers (robots/skid_steer, 10 kg, four wheels) in the default
+// formation's shape at twice its size, noisy sensors, across a grass patch:
+// the followers hold it within 2 cm and 0.05 rad at 25 s (measured over the
+// full 40 s: 2.1 mm and 4.7 mrad for r2, 1.4 mm and 0.7 mm for r3). On the
+// old contact solver (world-fixed friction rows, the unicycle's wheel
+// speeds) r2 ended 1.14 m off and r3 9 cm.
+TEST_F(BulletWorld, ShippedSkidSteerFormationHoldsItsFormation) {
+  WorldSpec w = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/bullet/skid_steer_formation.yaml");
+  w.duration = 25.0;
+  Simulation sim(w);
+  sim.Run({});
+  for (const LinkRuntime& link : sim.links()) {
+    EXPECT_LT(std::abs(link.primary.error_true(0)), 0.02) << link.spec.follower;
+    EXPECT_LT(std::abs(link.primary.error_true(1)), link.spec.kind == FormationKind::kLPsi ? 0.05 : 0.02)
+        << link.spec.follower;
+  }
+}
+
+// A skid steer's ICR expansion, or its effective track, from the world
+// file (one of them).
+TEST_F(BulletWorld, ASkidSteersExpansionComesFromTheWorldFile) {
+  const std::string base = R"(engine: bullet
+duration: 1
+robots:
+  - name: a
+    urdf: ../../robots/skid_steer/urdf/skid_steer_4wd.urdf
+    pose: [0, 0, 0]
+)";
+  const std::string source = std::string(FORMATION_SOURCE_DIR) + "/worlds/bullet/inline.yaml";
+  const WorldSpec chi = ParseWorld(base + "    drive: {icr_expansion: 1.5}\n", source);
+  EXPECT_EQ(chi.robots[0].physical->drive.icr_expansion, 1.5);
+  const WorldSpec track = ParseWorld(base + "    drive: {effective_track: 0.7}\n", source);
+  EXPECT_EQ(track.robots[0].physical->drive.effective_track, 0.7);
+  EXPECT_NO_THROW(MakeBulletWorldEngine(track));
+  const std::string both = ErrorOf(base + "    drive: {icr_expansion: 1.5, effective_track: 0.7}\n");
+  EXPECT_NE(both.find("bad.yaml:7: robots[0].drive.effective_track: give icr_expansion or effective_track, not both"),
+            std::string::npos)
+      << both;
 }
 
 // A follower pushed by a sinusoidal sideways force (peaks above the
@@ -150,6 +190,41 @@ robots:
   const std::string message = ErrorOf(kinematic_ground);
   EXPECT_NE(message.find("bad.yaml:2:"), std::string::npos) << message;
   EXPECT_NE(message.find("only with engine: bullet"), std::string::npos) << message;
+}
+
+
+// A follower pushed sideways hard on a grippy ground rolls over: the run
+// stops there as tipped_over, with the robot and its tilt named, and the
+// channels and states it logged are finite.
+TEST_F(BulletWorld, ARobotThatTipsOverStopsTheRun) {
+  const std::string text = R"(engine: bullet
+control_rate: 100
+duration: 3
+ground: {friction: 3}
+robots:
+  - {name: r1, urdf: turtlebot3_burger, pose: [0, 0, 0], trajectory: {type: constant, v: 0.1}}
+  - {name: r2, urdf: turtlebot3_burger, pose: [-0.5, 0, 0], d: 0.05, sensor: {}, disturbance: {force_y: 40}}
+formation:
+  - {follower: r2, leader: r1, desired: {l: 0.5, psi: pi}, controller: {type: first_order}}
+)";
+  WorldSpec w = ParseWorld(text, "tip.yaml");
+  Simulation sim(w);
+  MetricsObserver metrics(sim);
+  sim.Run({&metrics});
+  EXPECT_EQ(sim.outcome().status, RunStatus::kTippedOver);
+  EXPECT_LT(sim.outcome().t, 1.0);
+  EXPECT_EQ(sim.outcome().detail.rfind("r2: tilted ", 0), 0u) << sim.outcome().detail;
+  EXPECT_GT(sim.engine().Tilt(1), w.metrics.max_tilt);
+  EXPECT_LT(sim.engine().Tilt(0), 0.1);  // the leader is still upright
+  const nlohmann::json summary = metrics.Summary(sim);
+  EXPECT_EQ(summary["status"], "tipped_over");
+  EXPECT_DOUBLE_EQ(summary["stopped_at"].get<double>(), sim.outcome().t);
+  // Unpushed, the same world runs to its end upright.
+  w.robots[1].body.disturbance = {};
+  Simulation calm(w);
+  calm.Run({});
+  EXPECT_EQ(calm.outcome().status, RunStatus::kCompleted);
+  EXPECT_LT(calm.engine().Tilt(1), 0.1);
 }
 
 // One robot from `d` on Bullet, driven at (v, w) for `duration` s: its

@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <numbers>
+#include <vector>
 #include <string>
 
 namespace formation {
@@ -264,7 +266,7 @@ TEST(WorldFile, MissingFileIsAClearError) {
 }
 
 TEST(WorldFile, ShippedWorldsLoad) {
-  for (const char* path : {"worlds/default.yaml", "worlds/paper/sim1_first_order.yaml",
+  for (const char* path : {"worlds/default_kinematic.yaml", "worlds/paper/sim1_first_order.yaml",
                            "worlds/paper/sim1_first_order_turtlebot3.yaml"}) {
     SCOPED_TRACE(path);
     EXPECT_NO_THROW(LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/" + path));
@@ -287,6 +289,80 @@ TEST(WorldFile, NumbersMayBeWrittenWithPi) {
   EXPECT_DOUBLE_EQ(*ParseNumberText("2*pi/3 - 0.05"), 2 * kPi / 3 - 0.05);
   EXPECT_DOUBLE_EQ(*ParseNumberText("pi + 1e-2"), kPi + 1e-2);
   for (const char* bad : {"", "pie", "2**pi", "1 -", "two"}) EXPECT_FALSE(ParseNumberText(bad)) << bad;
+}
+
+}  // namespace
+}  // namespace formation
+
+namespace formation {
+namespace {
+
+// `lateral_friction` (mu2, across a wheel's rolling direction) on the
+// ground, its patches and bumps; a surface that gives `friction` without it
+// is isotropic, one that gives neither inherits the ground's pair.
+TEST(WorldFile, SurfacesTakeALateralFrictionCoefficient) {
+  const WorldSpec w = ParseWorld(R"(engine: bullet
+duration: 1
+ground:
+  friction: 0.9
+  lateral_friction: 0.4
+  patches:
+    - {name: wet, x_min: 0, y_min: 0, x_max: 1, y_max: 1, friction: 0.2}
+    - {name: grooved, x_min: 2, y_min: 0, x_max: 3, y_max: 1, lateral_friction: 0.1}
+bumps:
+  - {name: b, pose: [1, 0, 0], restitution: 0.5}
+robots:
+  - {name: a, urdf: turtlebot3_burger, pose: [0, 0, 0]}
+)",
+                                 "lateral.yaml");
+  EXPECT_DOUBLE_EQ(w.ground.surface.friction, 0.9);
+  EXPECT_EQ(w.ground.surface.lateral_friction, 0.4);
+  ASSERT_EQ(w.ground.patches.size(), 2u);
+  EXPECT_DOUBLE_EQ(w.ground.patches[0].surface.friction, 0.2);
+  EXPECT_FALSE(w.ground.patches[0].surface.lateral_friction.has_value());
+  EXPECT_DOUBLE_EQ(w.ground.patches[1].surface.friction, 0.9);
+  EXPECT_EQ(w.ground.patches[1].surface.lateral_friction, 0.1);
+  ASSERT_EQ(w.bumps.size(), 1u);
+  EXPECT_EQ(w.bumps[0].surface.lateral_friction, 0.4);
+  EXPECT_NE(ErrorOf("duration: 1\nground: {lateral_friction: 0.5}\nrobots: [{name: a, pose: [0, 0, 0]}]\n")
+                .find("bad.yaml:2: ground: only with engine: bullet"),
+            std::string::npos);
+}
+
+
+// `metrics:` holds the summary's settling and divergence settings, each
+// range-checked at its line.
+TEST(WorldFile, MetricsSettingsAreReadAndChecked) {
+  const std::string good = std::string(kGood) +
+                           "metrics:\n  settling_fraction: 0.05\n  settling_tolerance: {l: 0.01, psi: 0.02}\n"
+                           "  max_error: {l: 5}\n  max_tilt: pi/4\n";
+  const WorldSpec w = ParseWorld(good, "good.yaml");
+  EXPECT_EQ(w.metrics.settling_fraction, 0.05);
+  EXPECT_EQ(w.metrics.settling_tolerance, (std::map<std::string, double>{{"l", 0.01}, {"psi", 0.02}}));
+  EXPECT_EQ(w.metrics.max_error, (std::map<std::string, double>{{"l", 5.0}}));
+  EXPECT_DOUBLE_EQ(w.metrics.max_tilt, std::numbers::pi / 4);
+  const WorldSpec defaults = ParseWorld(kGood, "good.yaml");
+  EXPECT_EQ(defaults.metrics.settling_fraction, 0.02);
+  EXPECT_TRUE(defaults.metrics.settling_tolerance.empty());
+  EXPECT_TRUE(defaults.metrics.max_error.empty());
+  EXPECT_DOUBLE_EQ(defaults.metrics.max_tilt, std::numbers::pi / 3);
+  const int line = 18;  // the line after kGood's last
+  struct Case {
+    std::string metrics, expected;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"{settling_fraction: 1}", ":18: metrics.settling_fraction: expected a fraction in [0, 1), got 1"},
+           {"{settling_fraction: -0.1}", "metrics.settling_fraction: expected a value in [0, 1], got -0.1"},
+           {"{settling_tolerance: {l: 0}}", "metrics.settling_tolerance.l: expected a value in [1e-09, 1000000], got 0"},
+           {"{settling_tolerance: {x: 1}}", "metrics.settling_tolerance.x: unknown key (known here: l, l13, l23, psi)"},
+           {"{max_error: {psi: -1}}", "metrics.max_error.psi: expected a value in [1e-09, 1000000]"},
+           {"{max_tilt: 4}", "metrics.max_tilt: expected a value in [1e-06, 3.141592653589793], got 4"},
+           {"{settle: 1}", "metrics.settle: unknown key"},
+       }) {
+    const std::string e = ErrorOf(std::string(kGood) + "metrics: " + c.metrics + "\n");
+    EXPECT_NE(e.find(c.expected), std::string::npos) << c.metrics << ": " << e;
+    EXPECT_EQ(e.rfind("bad.yaml:" + std::to_string(line) + ":", 0), 0u) << e;
+  }
 }
 
 }  // namespace

@@ -111,6 +111,8 @@ DriveOverrides WorldDriveOverrides(const WorldSpec& world, std::size_t index, Dr
   if (w.track) base.track = w.track;
   if (w.wheel_effort) base.wheel_effort = w.wheel_effort;
   if (w.wheel_speed_limit) base.wheel_speed_limit = w.wheel_speed_limit;
+  if (w.icr_expansion) base.icr_expansion = w.icr_expansion;
+  if (w.effective_track) base.effective_track = w.effective_track;
   base.key_prefix = w.key_prefix;
   base.key_location = w.key_location;
   if (base.key_location.empty()) {

@@ -9,6 +9,7 @@
 
 #include "formation/robots/presets.h"
 #include "formation/worlds/input.h"
+#include "internal/metrics_settings.h"
 #include "internal/yaml_reader.h"
 
 namespace formation {
@@ -51,6 +52,7 @@ const Range kPayloadOffset{-10.0, 10.0};      // m
 const Range kWheelSize{1e-4, 100.0};          // m
 const Range kEffort{1e-6, 1e6};               // N m
 const Range kWheelSpeed{1e-6, 1e5};           // rad/s
+const Range kIcrExpansion{1.0, 100.0};        // skid steer chi
 const Range kForce{-1e6, 1e6};                // N, N m
 const Range kFrequency{0.0, 1e6};             // Hz
 const Range kRadius{-1e7, 1e7};               // m (a circle's: the sign turns)
@@ -98,8 +100,13 @@ DriveLimits ReadLimits(YamlReader& robot) {
   return limits;
 }
 
+// A surface's keys; the ones it leaves out come from `s` (a patch's or a
+// bump's from the ground's), except that a surface giving `friction` but not
+// `lateral_friction` is isotropic.
 SurfaceSpec ReadSurface(YamlReader& r, SurfaceSpec s = {}) {
+  if (r.Has("friction")) s.lateral_friction.reset();
   s.friction = r.Number("friction", s.friction, kFriction);
+  if (r.Has("lateral_friction")) s.lateral_friction = r.Number("lateral_friction", kFriction);
   s.rolling_friction = r.Number("rolling_friction", s.rolling_friction, kFrictionLength);
   s.spinning_friction = r.Number("spinning_friction", s.spinning_friction, kFrictionLength);
   s.restitution = r.Number("restitution", s.restitution, kFraction);
@@ -131,6 +138,10 @@ PhysicalRobotSpec ReadPhysical(YamlReader& r) {
     optional("track", kWheelSize, d.track);
     optional("wheel_effort", kEffort, d.wheel_effort);
     optional("wheel_speed_limit", kWheelSpeed, d.wheel_speed_limit);
+    if (drive->Has("icr_expansion") && drive->Has("effective_track"))
+      drive->Fail("effective_track", "give icr_expansion or effective_track, not both");
+    optional("icr_expansion", kIcrExpansion, d.icr_expansion);
+    optional("effective_track", kWheelSize, d.effective_track);
     for (auto [key, out] : {std::pair{"left_wheels", &d.left_wheels}, std::pair{"right_wheels", &d.right_wheels}}) {
       if (!drive->Has(key)) continue;
       *out = drive->StringList(key, kMaxNames);
@@ -502,6 +513,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   YamlReader r(root, source_name, "");
   WorldSpec w;
   w.source = source_name;
+  w.document = yaml_text;
   w.engine = r.String("engine", w.engine);
   if (w.engine != "kinematic" && w.engine != "bullet")
     r.Fail("engine", "unknown engine '" + w.engine + "' (known: kinematic, bullet)");
@@ -614,6 +626,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
                             std::to_string(w.robots.size()));
   if (r.Has("formation"))
     for (YamlReader& link : r.List("formation", kMaxBodies)) w.links.push_back(ReadLink(link));
+  if (auto metrics = r.OptionalMap("metrics")) w.metrics = internal::ReadMetrics(*metrics);
   r.Finish();
   ValidateWorld(w);
   const int length_line = r.Has("duration") ? root["duration"].Mark().line + 1 : r.line();
