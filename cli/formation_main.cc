@@ -13,12 +13,14 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <new>
 #include <optional>
 
 #include "exit_codes.h"
 #include "formation/core/format.h"
+#include "formation/robots/shipped.h"
 #include "formation/worlds/build_info.h"
 #include "formation/worlds/bullet_world.h"
 #include "formation/worlds/reproduction.h"
@@ -228,6 +230,9 @@ int main(int argc, char** argv) {
     if (*sweep) return SweepCommand(sweep_options);
     if (*reproduce) {
       repro.progress = !quiet;
+      // The paper's worlds below the working folder, else the installed ones.
+      if (reproduce->count("--worlds") == 0 && !std::filesystem::is_directory(repro.worlds_dir))
+        repro.worlds_dir = (std::filesystem::path(ShippedWorldsDir()) / "paper").string();
       Reproduce(repro);
       std::printf("wrote %s (runs in %s/)\n", repro.report_path.c_str(), repro.out_dir.c_str());
       return kExitOk;

@@ -65,7 +65,7 @@ add_library(formation_render
   ${CMAKE_CURRENT_BINARY_DIR}/foxglove_schemas.cc)
 add_library(formation::render ALIAS formation_render)
 target_include_directories(formation_render
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${FORMATION_GLEXT_INCLUDE_DIR} ${FORMATION_ZSTD_INCLUDE_DIR})
 if(FORMATION_OSMESA_INCLUDE_DIR)
   target_include_directories(formation_render PRIVATE ${FORMATION_OSMESA_INCLUDE_DIR})
@@ -79,9 +79,6 @@ target_link_libraries(formation_render
   PUBLIC formation::worlds Eigen3::Eigen
   PRIVATE PNG::PNG Freetype::Freetype assimp::assimp meshoptimizer::meshoptimizer ZLIB::ZLIB
           ${FORMATION_ZSTD_LIBRARY} ${CMAKE_DL_LIBS})
-target_compile_definitions(formation_render PRIVATE
-  FORMATION_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plots/plot_run.py"
-  FORMATION_RENDER_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 
 # The foxglove message schemas (JSON Schema) written into MCAP files, compiled in.
 set(FORMATION_FOXGLOVE_SCHEMAS FrameTransform PoseInFrame SceneUpdate)

@@ -16,6 +16,10 @@ PACKAGES=(
   libmeshoptimizer-dev ffmpeg python3 python3-matplotlib libzstd-dev zlib1g-dev
   # MuJoCo, for the comparison benchmark (bench/mujoco_bench.cc)
   libmujoco-dev
+  # the Python module (python/) and its tests (tests/python/)
+  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest
+  # the .deb (cpack -G DEB: dpkg-shlibdeps)
+  dpkg-dev
 )
 
 # The tests read MCAP files back with node (Debian's nodejs and npm, unless a node is installed already).

@@ -74,3 +74,21 @@ add_test(NAME MutatedInputs.NoCrashHangOrMemoryFailure
          COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/mutate_worlds.py --count 200 --seed 7 --jobs 1 --timeout 30
                  --memory ${FORMATION_MUTATE_MEMORY} --formation $<TARGET_FILE:formation>)
 set_tests_properties(MutatedInputs.NoCrashHangOrMemoryFailure PROPERTIES TIMEOUT 900)
+
+# The installed package: installed into a temporary prefix and moved, run and
+# rendered with the source and build folders hidden, and built against by a
+# project of its own (tests/install/). Alone: ctest -L install.
+if(NOT FORMATION_SANITIZE AND NOT FORMATION_FUZZ)
+  add_test(NAME Install.RelocatedPackageRunsRendersAndBuilds
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/install/install_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(Install.RelocatedPackageRunsRendersAndBuilds PROPERTIES
+                       LABELS install TIMEOUT 900 ENVIRONMENT "CMAKE_COMMAND=${CMAKE_COMMAND}")
+endif()
+
+# The Python module's tests (tests/python/, pytest). Alone: ctest -L python.
+if(TARGET formation_python)
+  add_test(NAME Python.Pytest
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(Python.Pytest PROPERTIES LABELS python TIMEOUT 600
+                       ENVIRONMENT "FORMATION_PYTHON_DIR=${PROJECT_BINARY_DIR}/python")
+endif()

@@ -32,7 +32,7 @@ add_library(formation_worlds
   src/world_spec.cc
   src/yaml_reader.cc)
 add_library(formation::worlds ALIAS formation_worlds)
-target_include_directories(formation_worlds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(formation_worlds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${FORMATION_BUILD_INFO_DIR})
 add_dependencies(formation_worlds formation_build_info)
 target_link_libraries(formation_worlds

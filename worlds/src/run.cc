@@ -51,6 +51,7 @@ class ProgressLine final : public TickObserver {
 RunResult RunWorld(const WorldSpec& world, const RunOptions& options) {
   const auto start = Clock::now();
   Simulation sim(world);  // validates before anything is written
+  if (options.prepare) options.prepare(sim);
   RunFolderWriter out(options.out_dir, options.after_step);
 
   RunResult result;

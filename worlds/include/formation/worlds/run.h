@@ -7,6 +7,7 @@
 // An interrupted or failed run leaves DIR as it was.
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -16,12 +17,16 @@
 
 namespace formation {
 
+class Simulation;
 class TickObserver;
 
 struct RunOptions {
   std::string out_dir;
   bool progress = true;  // a progress line on stderr for runs longer than ~2 s of wall time
   std::vector<TickObserver*> observers;  // more observers of every tick (after logging and metrics)
+  // Called on the assembled simulation before anything is written (e.g. to
+  // replace a law: Simulation::ReplaceController).
+  std::function<void(Simulation&)> prepare;
   std::string world_comment;  // more lines for the head of DIR/world.yaml
   RunFolderWriter::StepHook after_step;  // test seam (run_folder.h)
 };
