@@ -22,7 +22,8 @@ formation_test(engine_test
   LIBS formation::engine formation::controllers)
 
 formation_test(worlds_test
-  SOURCES worlds/world_file_test.cc worlds/input_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc worlds/robot_files_test.cc
+  SOURCES worlds/world_file_test.cc worlds/input_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc
+          worlds/robot_files_test.cc worlds/run_folder_test.cc worlds/run_outputs_test.cc worlds/effective_world_test.cc
           controllers/law_registry_test.cc
   LIBS formation::worlds)
 
@@ -34,9 +35,12 @@ add_dependencies(cli_test formation)
 formation_test(render_test
   SOURCES render/camera_test.cc render/image_test.cc render/log_replay_test.cc render/mesh_loader_test.cc
           render/offscreen_renderer_test.cc render/plots_test.cc render/run_log_test.cc render/video_writer_test.cc
-          render/render_command_test.cc render/robot_visuals_test.cc ${PROJECT_SOURCE_DIR}/cli/render_command.cc
+          render/render_command_test.cc render/robot_visuals_test.cc render/mcap_writer_test.cc
+          render/mcap_export_test.cc render/robustness_report_test.cc ${PROJECT_SOURCE_DIR}/cli/render_command.cc
+          ${PROJECT_SOURCE_DIR}/cli/export_command.cc
   LIBS formation::render formation::worlds CLI11::CLI11)
 target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+add_dependencies(render_test formation)  # mcap_export_test runs the program
 
 formation_test(robots_test
   SOURCES robots/robot_model_test.cc robots/urdf_test.cc robots/mesh_test.cc robots/drive_test.cc
@@ -45,6 +49,7 @@ formation_test(robots_test
 
 formation_test(bullet_test
   SOURCES engine/bullet_engine_test.cc engine/bullet_formation_test.cc engine/mass_matrix_test.cc
+          engine/contact_solver_test.cc
   LIBS formation::engine_bullet formation::worlds formation::bullet_sdk)
 target_include_directories(bullet_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)  # internal/ (mass_matrix_test)
 
@@ -107,3 +112,20 @@ add_test(NAME CustomLawExample.BuildsAgainstTheBuildTreeAndRuns
                  "-DEXTRA=${FORMATION_EXAMPLE_FLAGS}"
                  -P ${PROJECT_SOURCE_DIR}/cmake/TestCustomLaw.cmake)
 set_tests_properties(CustomLawExample.BuildsAgainstTheBuildTreeAndRuns PROPERTIES TIMEOUT 600)
+# The installed package: installed into a temporary prefix and moved, run and
+# rendered with the source and build folders hidden, and built against by a
+# project of its own (tests/install/). Alone: ctest -L install.
+if(NOT FORMATION_SANITIZE AND NOT FORMATION_FUZZ)
+  add_test(NAME Install.RelocatedPackageRunsRendersAndBuilds
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/install/install_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(Install.RelocatedPackageRunsRendersAndBuilds PROPERTIES
+                       LABELS install TIMEOUT 900 ENVIRONMENT "CMAKE_COMMAND=${CMAKE_COMMAND}")
+endif()
+
+# The Python module's tests (tests/python/, pytest). Alone: ctest -L python.
+if(TARGET formation_python)
+  add_test(NAME Python.Pytest
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(Python.Pytest PROPERTIES LABELS python TIMEOUT 600
+                       ENVIRONMENT "FORMATION_PYTHON_DIR=${PROJECT_BINARY_DIR}/python")
+endif()

@@ -15,6 +15,9 @@ class DistanceGradientLaw final : public Controller {
   FormationKind kind() const override { return FormationKind::kGraph; }
   Command::Mode command_mode() const override { return Command::Mode::kVelocity; }
   ControllerState InitialState() const override { return {}; }
+  std::vector<AdaptiveParameter> AdaptiveParameters() const override {
+    return {};
+  }
 
   ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
     ControlOutput out;

@@ -29,6 +29,10 @@ class PiLaw final : public Controller {
   FormationKind kind() const override { return link_.kind; }
   Command::Mode command_mode() const override { return Command::Mode::kVelocity; }
   ControllerState InitialState() const override { return {}; }
+  std::vector<AdaptiveParameter> AdaptiveParameters() const override {
+    return {{"z0", "mixed", "integral of the first error component (anti-wind-up at z_max)"},
+            {"z1", "mixed", "integral of the second error component (anti-wind-up at z_max)"}};
+  }
 
   ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
     ControlOutput out;

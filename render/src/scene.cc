@@ -22,6 +22,56 @@ Colour PaletteColour(int index) {
   return kPalette[((index % n) + n) % n];
 }
 
+namespace {
+
+// Surface area of a part's mesh (its origin is a rigid motion).
+double Area(const MeshPart& part) {
+  if (!part.mesh) return 0.0;
+  const std::vector<float>& p = part.mesh->positions;
+  const std::vector<std::uint32_t>& idx = part.mesh->indices;
+  double area = 0.0;
+  for (std::size_t k = 0; k + 2 < idx.size(); k += 3) {
+    const Eigen::Vector3d a(p[3 * idx[k]], p[3 * idx[k] + 1], p[3 * idx[k] + 2]);
+    const Eigen::Vector3d b(p[3 * idx[k + 1]], p[3 * idx[k + 1] + 1], p[3 * idx[k + 1] + 2]);
+    const Eigen::Vector3d c(p[3 * idx[k + 2]], p[3 * idx[k + 2] + 1], p[3 * idx[k + 2] + 2]);
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  return area;
+}
+
+}  // namespace
+
+float RoleTint(const std::vector<MeshPart>& parts) {
+  // Untinted when the parts in the body colour are a fair share of the robot's surface.
+  double body = 0.0, total = 0.0;
+  for (const MeshPart& part : parts) {
+    const double a = Area(part);
+    total += a;
+    if (part.use_body_colour) body += a;
+  }
+  return total > 0.0 && body < 0.25 * total ? kRoleTint : 0.0f;
+}
+
+std::vector<MeshPart> TintParts(const std::vector<MeshPart>& parts, const Colour& body, float amount) {
+  if (amount <= 0.0f) return parts;
+  auto mix = [&](float c, float b) { return c + (b - c) * amount; };
+  std::vector<MeshPart> out = parts;
+  for (MeshPart& p : out) {
+    if (p.use_body_colour) continue;
+    p.colour = {mix(p.colour.r, body.r), mix(p.colour.g, body.g), mix(p.colour.b, body.b), p.colour.a};
+    if (p.mesh && !p.mesh->colours.empty()) {
+      auto tinted = std::make_shared<TriangleMesh>(*p.mesh);
+      for (std::size_t i = 0; i + 2 < tinted->colours.size(); i += 3) {
+        tinted->colours[i] = mix(tinted->colours[i], body.r);
+        tinted->colours[i + 1] = mix(tinted->colours[i + 1], body.g);
+        tinted->colours[i + 2] = mix(tinted->colours[i + 2], body.b);
+      }
+      p.mesh = std::move(tinted);
+    }
+  }
+  return out;
+}
+
 namespace internal {
 namespace {
 

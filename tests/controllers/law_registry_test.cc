@@ -36,6 +36,9 @@ class Proportional final : public Controller {
   FormationKind kind() const override { return link_.kind; }
   Command::Mode command_mode() const override { return Command::Mode::kVelocity; }
   ControllerState InitialState() const override { return {}; }
+  std::vector<AdaptiveParameter> AdaptiveParameters() const override {
+    return {{"error_integral", "mixed", "integral of |q~| over time"}};
+  }
   ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
     ControlOutput out;
     if (HoldIfNoFreshSample(in, link_.kind, state, out)) return out;

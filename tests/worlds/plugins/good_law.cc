@@ -10,6 +10,7 @@ class Still final : public formation::Controller {
   formation::FormationKind kind() const override { return link_.kind; }
   formation::Command::Mode command_mode() const override { return formation::Command::Mode::kVelocity; }
   formation::ControllerState InitialState() const override { return {}; }
+  std::vector<formation::AdaptiveParameter> AdaptiveParameters() const override { return {}; }
   formation::ControlOutput Update(const formation::ControlInput& in, formation::ControllerState& state) const override {
     formation::ControlOutput out;
     if (formation::HoldIfNoFreshSample(in, link_.kind, state, out)) return out;

@@ -77,10 +77,12 @@ inline bool HoldIfNoFreshSample(const ControlInput& in, int needed, const Contro
                                 ControlOutput& out) {
   bool usable = in.measurement.num_targets >= needed;
   for (int i = 0; usable && i < needed; ++i) usable = in.measurement.targets[i].ok();
-  if (!in.measurement.fresh) {
-    out.status = ControlStatus::kHold;
-  } else if (!usable) {
+  // hold_no_sample while the newest sample is unusable or none has arrived
+  // yet (fresh or not), hold between usable samples.
+  if (!usable) {
     out.status = ControlStatus::kHoldNoSample;
+  } else if (!in.measurement.fresh) {
+    out.status = ControlStatus::kHold;
   } else {
     return false;
   }
@@ -91,6 +93,14 @@ inline bool HoldIfNoFreshSample(const ControlInput& in, int needed, const Contro
 inline bool HoldIfNoFreshSample(const ControlInput& in, FormationKind kind, const ControllerState& state,
                                 ControlOutput& out) {
   return HoldIfNoFreshSample(in, kind == FormationKind::kLPsi ? 1 : 2, state, out);
+}
+
+// Marks an output whose command is not finite (kNonFinite), so that no law
+// reports ok with NaN or infinite outputs. Returns true if it did.
+inline bool FlagNonFinite(ControlOutput& out) {
+  if (std::isfinite(out.command.a) && std::isfinite(out.command.b)) return false;
+  out.status = ControlStatus::kNonFinite;
+  return true;
 }
 
 // The formation state and model matrix G as the follower measures them

@@ -104,8 +104,8 @@ std::string KnownLaws();
 // library, whose Laws() is not the program's). The version changes whenever
 // this header, controller.h, law_api.h, formation_model.h or core/ change
 // in a way a compiled law would notice.
-inline constexpr int kLawAbiVersion = 1;
-#define FORMATION_LAW_ABI_VERSION 1
+inline constexpr int kLawAbiVersion = 2;
+#define FORMATION_LAW_ABI_VERSION 2
 #define FORMATION_LAW_PLUGIN(register_function)                                                      \
   extern "C" __attribute__((visibility("default"))) int formation_law_abi_version() {                \
     return FORMATION_LAW_ABI_VERSION;                                                                \
