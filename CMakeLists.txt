@@ -69,6 +69,7 @@ if(FORMATION_PYTHON AND NOT FORMATION_SANITIZE AND NOT FORMATION_FUZZ)
   endif()
 endif()
 include(cmake/FormationInstall.cmake)
+include(cmake/FormationBuildTree.cmake)
 
 if(FORMATION_BUILD_TESTS)
   enable_testing()

@@ -95,9 +95,10 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, const 
     std::printf("%s: %.1f of %.1f s simulated in %.3f s of wall time -> %s/ (log.csv, summary.json, world.yaml)\n",
                 world_path.c_str(), simulated, world.duration, result.wall_seconds, out_dir.c_str());
     for (const auto& link : summary["links"]) {
-      std::printf("  %s (%s, %s/%s): %s; final errors", link["follower"].get<std::string>().c_str(),
+      const std::string variant = link["variant"].get<std::string>();
+      std::printf("  %s (%s, %s%s): %s; final errors", link["follower"].get<std::string>().c_str(),
                   link["model"].get<std::string>().c_str(), link["controller"].get<std::string>().c_str(),
-                  link["variant"].get<std::string>().c_str(), SettlingText(link).c_str());
+                  variant.empty() ? "" : ("/" + variant).c_str(), SettlingText(link).c_str());
       const char* sep = " ";
       for (const auto& [name, e] : link["errors"].items()) {
         std::printf("%s%s %s", sep, name.c_str(), Number3(e["final"]).c_str());

@@ -230,7 +230,9 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
     const RunWorldFile found = FindRunWorld(log_dir, options.world);
     std::optional<WorldSpec> world;
     if (!found.path.empty()) {
-      world = LoadWorldFile(found.path, LoadOptions{.allow_large = true});  // the run is done: its length is no work here
+      // The run is done: its length is no work here, and its laws are not run again (a plugin's
+      // path, relative to the original world file, need not resolve from this copy).
+      world = LoadWorldFile(found.path, LoadOptions{.allow_large = true, .load_plugins = false});
       options = WithWorldSettings(options, world->render);
     } else {
       std::fprintf(stderr,

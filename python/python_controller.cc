@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "formation/controllers/internal/law_support.h"
+#include "formation/controllers/law_api.h"
 #include "formation/core/geometry.h"
 
 namespace py = pybind11;
@@ -49,8 +49,8 @@ class PythonController final : public Controller {
 
   ControlOutput Update(const ControlInput& in, ControllerState& state) const override {
     ControlOutput out;
-    if (internal::HoldIfNoFreshSample(in, kind_, state, out)) return out;
-    const internal::MeasuredModel m = internal::Measure(in.measurement, kind_, d_);
+    if (HoldIfNoFreshSample(in, kind_, state, out)) return out;
+    const MeasuredModel m = Measure(in.measurement, kind_, d_);
     out.q = m.q;
     if (!(m.range_min > 1e-9)) {  // on top of the leader: l-psi undefined
       out.status = ControlStatus::kTooClose;
@@ -59,7 +59,7 @@ class PythonController final : public Controller {
       state.last_update = in.t;
       return out;
     }
-    const internal::Inverse inv = internal::InvertG(m, kind_, d_, 0.05);
+    const Inverse inv = InvertG(m, kind_, d_, 0.05);
 
     LawInput li;
     li.t = in.t;

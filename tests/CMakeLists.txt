@@ -14,6 +14,7 @@ endfunction()
 formation_test(controllers_test
   SOURCES controllers/formation_model_test.cc controllers/first_order_law_test.cc
           controllers/second_order_law_test.cc controllers/switching_test.cc controllers/desai_law_test.cc
+          controllers/distance_gradient_law_test.cc
   LIBS formation::controllers)
 
 formation_test(engine_test
@@ -23,6 +24,7 @@ formation_test(engine_test
 formation_test(worlds_test
   SOURCES worlds/world_file_test.cc worlds/input_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc
           worlds/robot_files_test.cc worlds/run_folder_test.cc worlds/run_outputs_test.cc worlds/effective_world_test.cc
+          controllers/law_registry_test.cc
   LIBS formation::worlds)
 
 formation_test(cli_test
@@ -75,6 +77,41 @@ add_test(NAME MutatedInputs.NoCrashHangOrMemoryFailure
                  --memory ${FORMATION_MUTATE_MEMORY} --formation $<TARGET_FILE:formation>)
 set_tests_properties(MutatedInputs.NoCrashHangOrMemoryFailure PROPERTIES TIMEOUT 900)
 
+# Law plugins for the loader's tests (worlds/plugins_test.cc): shared
+# libraries built beside the tests, as examples/custom_law builds its own.
+foreach(plugin good_law old_abi no_register not_a_plugin)
+  add_library(test_plugin_${plugin} MODULE worlds/plugins/${plugin}.cc)
+  target_link_libraries(test_plugin_${plugin} PRIVATE formation::controllers)
+endforeach()
+formation_test(plugins_test
+  SOURCES worlds/plugins_test.cc
+  LIBS formation::worlds)
+foreach(plugin good_law old_abi no_register not_a_plugin)
+  string(TOUPPER ${plugin} PLUGIN)
+  target_compile_definitions(plugins_test PRIVATE TEST_PLUGIN_${PLUGIN}="$<TARGET_FILE:test_plugin_${plugin}>")
+  add_dependencies(plugins_test test_plugin_${plugin})
+endforeach()
+
+# Under the sanitizers the example is instrumented too (it links the
+# instrumented libformation_controllers.a).
+if(FORMATION_SANITIZE)
+  set(FORMATION_EXAMPLE_FLAGS "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-omit-frame-pointer;-DCMAKE_MODULE_LINKER_FLAGS=-fsanitize=address,undefined")
+else()
+  set(FORMATION_EXAMPLE_FLAGS "")
+endif()
+# examples/custom_law as a user builds it: its own CMake project against this
+# build tree (find_package(formation)), loaded by `formation run` from its world.
+add_test(NAME CustomLawExample.BuildsAgainstTheBuildTreeAndRuns
+         COMMAND ${CMAKE_COMMAND}
+                 -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/custom_law
+                 -DBINARY=${PROJECT_BINARY_DIR}/examples/custom_law
+                 -DPACKAGE=${FORMATION_BUILD_TREE_PACKAGE}
+                 -DFORMATION=$<TARGET_FILE:formation>
+                 -DOUT=${PROJECT_BINARY_DIR}/examples/custom_law_run
+                 "-DTESTBED=$<TARGET_FILE:formation>;$<TARGET_FILE:formation_controllers>"
+                 "-DEXTRA=${FORMATION_EXAMPLE_FLAGS}"
+                 -P ${PROJECT_SOURCE_DIR}/cmake/TestCustomLaw.cmake)
+set_tests_properties(CustomLawExample.BuildsAgainstTheBuildTreeAndRuns PROPERTIES TIMEOUT 600)
 # The installed package: installed into a temporary prefix and moved, run and
 # rendered with the source and build folders hidden, and built against by a
 # project of its own (tests/install/). Alone: ctest -L install.

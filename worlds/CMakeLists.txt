@@ -20,6 +20,7 @@ add_library(formation_worlds
   src/effective_world.cc
   src/input.cc
   src/metrics_settings.cc
+  src/plugins.cc
   src/reproduction.cc
   src/robot_files.cc
   src/run_folder.cc
@@ -37,7 +38,7 @@ target_include_directories(formation_worlds PUBLIC $<BUILD_INTERFACE:${CMAKE_CUR
 add_dependencies(formation_worlds formation_build_info)
 target_link_libraries(formation_worlds
   PUBLIC formation::engine formation::controllers nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp muparser::muparser)
+  PRIVATE yaml-cpp muparser::muparser ${CMAKE_DL_LIBS})
 target_link_libraries(formation_worlds PUBLIC formation::robots)
 
 # engine: bullet for world files; links Bullet (through formation::engine_bullet).

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "formation/engine/kinematic_engine.h"
+#include "formation/worlds/engines.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/world_file.h"
 
@@ -41,7 +42,9 @@ class StopLaw final : public Controller {
   std::vector<AdaptiveParameter> AdaptiveParameters() const override { return {{"stops", "1", "steps taken"}}; }
   ControlOutput Update(const ControlInput&, ControllerState& state) const override {
     state.adaptive(0) += 1.0;
-    return {};
+    ControlOutput out;
+    out.q = FormationVector::Zero(2);  // as the link's q has (l, psi)
+    return out;
   }
 
  private:
@@ -288,6 +291,85 @@ TEST(Simulation, ALatencyLongerThanTheRunNeverDeliversAndSaysSo) {
   EXPECT_EQ(summary["status"], "never_sensed");
   EXPECT_EQ(summary["detail"], "no usable sample of the leaders ever reached the law of r2, r3");
   for (const LinkRuntime& link : sim.links()) EXPECT_FALSE(link.primary.measured);
+}
+
+// A graph formation: four robots keep their six distances by the gradient
+// law alone (worlds/formations/distance_square4.yaml) and settle into the square.
+TEST(Simulation, GraphFormationConvergesToItsDistances) {
+  const WorldSpec w = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/formations/distance_square4.yaml");
+  Simulation sim(w);
+  CsvLogger logger(sim);
+  double initial = 0.0, late = 0.0;
+  struct Watch final : TickObserver {
+    double* initial;
+    double* late;
+    double after;
+    void Observe(const Simulation& s) override {
+      for (const LinkRuntime& link : s.links()) {
+        const double e = link.primary.error_true.cwiseAbs().maxCoeff();
+        if (s.tick_index() == 0) *initial = std::max(*initial, e);
+        if (s.time() >= after) *late = std::max(*late, e);
+      }
+    }
+  } watch;
+  watch.initial = &initial;
+  watch.late = &late;
+  watch.after = w.duration - 5.0;
+  sim.Run({&logger, &watch});
+  EXPECT_GT(initial, 0.15);  // it starts well off the square
+  EXPECT_LT(late, 0.01);     // and holds every distance within 1 cm over the last 5 s
+  ASSERT_EQ(sim.links().size(), 4u);
+  EXPECT_EQ(sim.links()[0].primary.q_names, (std::vector<std::string>{"l_b", "l_c", "l_d"}));
+  const std::string header = logger.text().substr(0, logger.text().find('\n'));
+  EXPECT_NE(header.find(",a.l_c,a.l_d,a.l_b_err,"), std::string::npos) << header;
+  // The same world and seed, the same bytes.
+  Simulation again(w);
+  CsvLogger logger2(again);
+  again.Run({&logger2});
+  EXPECT_TRUE(logger.text() == logger2.text());
+}
+
+// An engine of one's own registers by name and world files use it: here the
+// kinematic engine again, counting its steps, registered by this test alone.
+TEST(Simulation, ARegisteredEngineIsNamedByWorldFilesAndRuns) {
+  static int steps = 0;
+  class CountingEngine final : public Engine {
+   public:
+    explicit CountingEngine(std::unique_ptr<Engine> inner) : inner_(std::move(inner)) {}
+    int num_bodies() const override { return inner_->num_bodies(); }
+    double time() const override { return inner_->time(); }
+    double time_step() const override { return inner_->time_step(); }
+    void ApplyCommand(int body, const Command& c) override { inner_->ApplyCommand(body, c); }
+    void Step() override {
+      ++steps;
+      inner_->Step();
+    }
+    BodyState State(int body) const override { return inner_->State(body); }
+    Odometry ReadOdometry(int body) const override { return inner_->ReadOdometry(body); }
+    bool Saturated(int body) const override { return inner_->Saturated(body); }
+
+   private:
+    std::unique_ptr<Engine> inner_;
+  };
+  RegisterEngine("counting", [](const WorldSpec& w) -> std::unique_ptr<Engine> {
+    WorldSpec plain = w;
+    plain.engine = "kinematic";
+    return std::make_unique<CountingEngine>(MakeEngine(plain));
+  });
+  std::string text = "engine: counting\nduration: 0.5\nrobots:\n  - {name: a, pose: [0, 0, 0], trajectory: {type: constant, v: 0.1}}\n";
+  const WorldSpec w = ParseWorld(text, "engine.yaml");
+  Simulation sim(w);
+  sim.Run({});
+  EXPECT_EQ(steps, 500);
+  EXPECT_NEAR(sim.engine().State(0).pose.x, 0.05, 1e-12);
+  try {
+    ParseWorld("engine: countng\nduration: 1\nrobots: [{name: a, pose: [0, 0, 0]}]\n", "engine.yaml");
+    ADD_FAILURE() << "accepted an unknown engine";
+  } catch (const WorldError& e) {
+    EXPECT_NE(std::string(e.what()).find("engine.yaml:1: engine: unknown engine 'countng' (known: bullet, counting, kinematic)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

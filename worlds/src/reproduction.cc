@@ -19,6 +19,14 @@
 namespace formation {
 namespace {
 
+// The config of a shipped world's law, which the reproduction knows.
+template <class T>
+const T& Config(const ControllerSpec& spec) {
+  const T* config = spec.As<T>();
+  if (!config) throw std::logic_error("reproduction: unexpected law '" + spec.type() + "'");
+  return *config;
+}
+
 namespace fs = std::filesystem;
 
 // What one run did, sampled at every tick of its first link.
@@ -38,7 +46,7 @@ class Recorder final : public TickObserver {
     s.t = sim.time();
     s.error = link.primary.error_true;
     s.avoiding = link.avoiding();
-    s.avoid_error = link.avoid ? link.avoid->error_true : Eigen::Vector2d::Zero();
+    s.avoid_error = link.avoid ? Eigen::Vector2d(link.avoid->error_true) : Eigen::Vector2d::Zero();
     s.adaptive = link.primary.state.adaptive;
     s.avoid_adaptive = link.avoid ? link.avoid->state.adaptive : s.adaptive;
     s.obstacle_distance = std::numeric_limits<double>::quiet_NaN();

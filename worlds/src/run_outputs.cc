@@ -174,14 +174,11 @@ void CsvLogger::Observe(const Simulation& sim) {
     num(b.w);
   }
   auto mode_cells = [&](const ModeRuntime& mode) {
-    maybe(mode.measured, mode.q_measured(0));
-    maybe(mode.measured, mode.q_measured(1));
-    maybe(mode.measured, mode.error_measured(0));
-    maybe(mode.measured, mode.error_measured(1));
-    num(mode.error_true(0));
-    num(mode.error_true(1));
-    maybe(mode.rate_measured, mode.q_rate(0));
-    maybe(mode.rate_measured, mode.q_rate(1));
+    for (Eigen::Index k = 0; k < mode.q_measured.size(); ++k) maybe(mode.measured, mode.q_measured(k));
+    for (Eigen::Index k = 0; k < mode.error_measured.size(); ++k) maybe(mode.measured, mode.error_measured(k));
+    for (Eigen::Index k = 0; k < mode.error_true.size(); ++k) num(mode.error_true(k));
+    for (Eigen::Index k = 0; k < mode.error_true.size(); ++k)
+      maybe(mode.rate_measured && k < mode.q_rate.size(), k < mode.q_rate.size() ? mode.q_rate(k) : 0.0);
     for (std::size_t k = 0; k < mode.adaptive_names.size(); ++k) num(mode.state.adaptive(static_cast<int>(k)));
   };
   for (const LinkRuntime& link : sim.links()) {
@@ -202,13 +199,14 @@ void CsvLogger::Observe(const Simulation& sim) {
   if (file_ && s.size() > (1u << 20)) Flush();
 }
 
-Eigen::Vector2d SettlingTolerance(const ModeRuntime& mode, const SensorConfig& sensor, const MetricsSettings& metrics) {
-  Eigen::Vector2d tolerance;
-  for (int k = 0; k < 2; ++k) {
+std::vector<double> SettlingTolerance(const ModeRuntime& mode, const SensorConfig& sensor,
+                                      const MetricsSettings& metrics) {
+  std::vector<double> tolerance(mode.q_names.size());
+  for (std::size_t k = 0; k < mode.q_names.size(); ++k) {
     const std::string& q = mode.q_names[k];
     auto given = metrics.settling_tolerance.find(q);
     if (given != metrics.settling_tolerance.end()) {
-      tolerance(k) = given->second;
+      tolerance[k] = given->second;
       continue;
     }
     double resolution = 0.0, floor = 0.0;
@@ -219,9 +217,9 @@ Eigen::Vector2d SettlingTolerance(const ModeRuntime& mode, const SensorConfig& s
       floor = 1e-3;
     } else {
       resolution = 3.0 * sensor.noise_sigma.range + std::abs(sensor.bias.range);
-      floor = 1e-3 * std::abs(mode.desired(k));
+      floor = 1e-3 * std::abs(mode.desired(static_cast<Eigen::Index>(k)));
     }
-    tolerance(k) = std::max(resolution, floor);
+    tolerance[k] = std::max(resolution, floor);
   }
   return tolerance;
 }
@@ -234,7 +232,10 @@ MetricsObserver::MetricsObserver(const Simulation& sim)
     const SensorConfig& sensor = link.sensor->config();
     auto setup = [&](Channel& c, const ModeRuntime& mode) {
       c.tolerance = SettlingTolerance(mode, sensor, sim.world().metrics);
-      for (int k = 0; k < 2; ++k) c.floor(k) = IsAngle(mode.q_names[k]) ? 1e-3 : 1e-3 * std::abs(mode.desired(k));
+      c.c_.resize(mode.q_names.size());
+      for (std::size_t k = 0; k < mode.q_names.size(); ++k)
+        c.floor.push_back(IsAngle(mode.q_names[k]) ? 1e-3
+                                                   : 1e-3 * std::abs(mode.desired(static_cast<Eigen::Index>(k))));
     };
     setup(m.channels[0], link.primary);
     if (link.avoid) setup(m.channels[1], *link.avoid);
@@ -242,15 +243,15 @@ MetricsObserver::MetricsObserver(const Simulation& sim)
   }
 }
 
-void MetricsObserver::Channel::Add(double t, double dt, const Eigen::Vector2d& error, double fraction) {
+void MetricsObserver::Channel::Add(double t, double dt, const FormationVector& error, double fraction) {
   if (samples == 0) first_active = t;
-  for (int k = 0; k < 2; ++k) {
+  for (std::size_t k = 0; k < c_.size(); ++k) {
     Component& c = c_[k];
-    const double e = error(k);
+    const double e = error(static_cast<Eigen::Index>(k));
     if (samples == 0) {
       c.initial = e;
-      c.tolerance = tolerance(k);
-      c.band = std::max(fraction * std::abs(e), tolerance(k));
+      c.tolerance = tolerance[k];
+      c.band = std::max(fraction * std::abs(e), tolerance[k]);
     }
     c.outside_now = !(std::abs(e) <= c.band);  // NaN is outside
     if (c.outside_now) c.last_outside = t;
@@ -267,11 +268,11 @@ void MetricsObserver::Channel::Add(double t, double dt, const Eigen::Vector2d& e
 
 nlohmann::json MetricsObserver::Channel::Json(const std::vector<std::string>& names) const {
   nlohmann::json j = nlohmann::json::object();
-  for (int k = 0; k < 2; ++k) {
+  for (std::size_t k = 0; k < c_.size(); ++k) {
     const Component& c = c_[k];
     const double rms = samples ? std::sqrt(c.sum_sq / static_cast<double>(samples)) : 0.0;
     // Relative to the initial error, or to the floor for a start inside the band.
-    const double overshoot_pct = 100.0 * c.overshoot / std::max(std::abs(c.initial), floor(k));
+    const double overshoot_pct = 100.0 * c.overshoot / std::max(std::abs(c.initial), floor[k]);
     const nlohmann::json settling = c.outside_now ? nlohmann::json() : nlohmann::json(std::max(0.0, c.last_outside));
     j[names[k]] = {
         {"initial", JsonNumber(c.initial)},
@@ -291,8 +292,13 @@ nlohmann::json MetricsObserver::Channel::Json(const std::vector<std::string>& na
 }
 
 std::optional<double> MetricsObserver::Channel::settling_time() const {
-  if (samples == 0 || c_[0].outside_now || c_[1].outside_now) return std::nullopt;
-  return std::max({0.0, c_[0].last_outside, c_[1].last_outside});
+  if (samples == 0) return std::nullopt;
+  double t = 0.0;
+  for (const Component& c : c_) {
+    if (c.outside_now) return std::nullopt;
+    t = std::max(t, c.last_outside);
+  }
+  return t;
 }
 
 void MetricsObserver::Observe(const Simulation& sim) {
@@ -328,11 +334,12 @@ nlohmann::json MetricsObserver::Summary(const Simulation& sim) const {
     nlohmann::json j;
     j["follower"] = rt.spec.follower;
     j["leaders"] = rt.spec.leaders;
-    j["model"] = rt.spec.kind == FormationKind::kLPsi ? "l-psi" : "l-l";
+    j["model"] = rt.spec.kind == FormationKind::kLPsi ? "l-psi" : rt.spec.kind == FormationKind::kLL ? "l-l" : "graph";
     j["controller"] = rt.spec.controller.type();
     j["variant"] = rt.spec.controller.variant();
     j["oracle"] = rt.primary.controller->uses_oracle();
-    j["desired"] = {rt.spec.desired(0), rt.spec.desired(1)};
+    j["desired"] = rt.spec.kind == FormationKind::kGraph ? nlohmann::json(rt.spec.distances)
+                                                         : nlohmann::json({rt.spec.desired(0), rt.spec.desired(1)});
     j["sensed"] = m.first_sample >= 0.0;
     j["first_sample"] = m.first_sample >= 0.0 ? nlohmann::json(m.first_sample) : nlohmann::json();
     if (m.first_sample < 0.0) unsensed.push_back(rt.spec.follower);

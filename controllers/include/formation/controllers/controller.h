@@ -26,7 +26,8 @@ enum class ControlStatus : std::uint8_t {
 std::string_view ToString(ControlStatus status);
 
 // A law's adaptive state, held by the caller so a run can be copied, reset
-// and compared. The layout of `adaptive` is the law's own (AdaptiveNames).
+// and compared. The layout of `adaptive` is the law's own (its LawConfig
+// declares the names, law_registry.h).
 struct ControllerState {
   static constexpr int kMaxAdaptive = 8;
   Eigen::Matrix<double, kMaxAdaptive, 1> adaptive = Eigen::Matrix<double, kMaxAdaptive, 1>::Zero();
@@ -52,10 +53,12 @@ struct ControlInput {
 struct ControlOutput {
   Command command;
   ControlStatus status = ControlStatus::kOk;
-  Eigen::Vector2d q = Eigen::Vector2d::Zero();  // measured formation state used (when status is kOk)
+  // The measured formation state used (when status is kOk): (l, psi),
+  // (l13, l23), or a graph link's distance to each neighbour.
+  FormationVector q;
   // q' from the sensor's rate estimates (what the second-order law runs on),
-  // valid once the sensor has two samples.
-  Eigen::Vector2d q_rate = Eigen::Vector2d::Zero();
+  // valid once the sensor has two samples; as many entries as q.
+  FormationVector q_rate;
   bool q_rate_valid = false;
 };
 

@@ -73,12 +73,12 @@ class MetricsObserver final : public TickObserver {
   // The error metrics of one formation (the link's own, or its avoidance
   // mode's while active).
   struct Channel {
-    Eigen::Vector2d tolerance;  // absolute part of the band, per component
-    Eigen::Vector2d floor;      // for overshoot percentages of a start inside the band
-    Component c_[2];
+    std::vector<double> tolerance;  // absolute part of the band, per component
+    std::vector<double> floor;      // for overshoot percentages of a start inside the band
+    std::vector<Component> c_;
     long long samples = 0;
     double first_active = 0.0;
-    void Add(double t, double dt, const Eigen::Vector2d& error, double fraction);
+    void Add(double t, double dt, const FormationVector& error, double fraction);
     nlohmann::json Json(const std::vector<std::string>& names) const;
     std::optional<double> settling_time() const;  // nullopt: not settled
   };
@@ -103,7 +103,7 @@ class MetricsObserver final : public TickObserver {
 // world's metrics.settling_tolerance where it names the quantity, else the
 // sensor's resolution (3 sigma + |bias|), never below 0.1 % of a desired
 // distance or 1 mrad of bearing.
-Eigen::Vector2d SettlingTolerance(const ModeRuntime& mode, const SensorConfig& sensor, const MetricsSettings& metrics);
+std::vector<double> SettlingTolerance(const ModeRuntime& mode, const SensorConfig& sensor, const MetricsSettings& metrics);
 
 // "not settled (error X at the end, outside the Q band of B)" or
 // "settled at T s" for a link of a summary.
