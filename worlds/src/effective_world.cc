@@ -88,6 +88,10 @@ std::string EffectiveWorldText(const WorldSpec& world, const std::string& commen
     root["package_path"] = eq == std::string::npos ? ResolveWorldPath(world, text)
                                                    : text.substr(0, eq + 1) + ResolveWorldPath(world, text.substr(eq + 1));
   }
+  // Plugins as the run found them (FORMATION_PLUGIN_PATH or the world's folder).
+  if (root["plugins"] && root["plugins"].IsSequence() && root["plugins"].size() == world.plugins.size())
+    for (std::size_t i = 0; i < world.plugins.size(); ++i)
+      root["plugins"][i] = fs::absolute(world.plugins[i]).lexically_normal().string();
   if (root["allowed_folders"] && root["allowed_folders"].IsSequence())
     for (std::size_t i = 0; i < root["allowed_folders"].size(); ++i)
       if (root["allowed_folders"][i].IsScalar())
