@@ -571,3 +571,30 @@ TEST(LoadRobotModel, CyclicJointsAreAnErrorBeforeUrdfdomSeesThem) {
 
 }  // namespace
 }  // namespace formation
+
+namespace formation {
+namespace {
+
+// The URDFs the fuzzer found (fuzz/crashes/): each loads or is one clean
+// RobotError naming the file. Under the sanitizers (CI) a heap read past the
+// text or a leak inside urdfdom (cyclic joints) would fail this test.
+TEST(LoadRobotModel, TheFuzzersFindingsAreCleanErrorsWithoutLeaks) {
+  int seen = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(FORMATION_SOURCE_DIR) + "/fuzz/crashes")) {
+    if (entry.path().extension() != ".urdf") continue;
+    ++seen;
+    UrdfOptions o;
+    o.load_visual_meshes = o.load_collision_meshes = false;
+    try {
+      LoadRobotModel(entry.path().string(), o);
+    } catch (const RobotError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(entry.path().filename().string()), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+  EXPECT_GE(seen, 2);
+}
+
+}  // namespace
+}  // namespace formation
