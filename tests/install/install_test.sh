@@ -86,4 +86,10 @@ grep -q '"links"' "$tmp/work/run/summary.json" || fail "summary.json has no link
 "$cmake" --build "$tmp/consumer" -j2 >/dev/null
 (cd "$tmp/work" && "$tmp/consumer/consumer" "$prefix/share/formation/worlds/default_kinematic.yaml" consumer_run)
 test -s "$tmp/work/consumer_run/log.csv" || fail "the consumer's run left no log"
-echo "install_test: installed, moved to $prefix, ran, rendered and built against (source hidden: $hidden)"
+# The out-of-tree law (examples/custom_law) against the installed package,
+# loaded by the installed program; rebuilding the law leaves the program as it is.
+config_dir=$(dirname "$(find "$prefix" -name formationConfig.cmake | head -n 1)")
+"$cmake" -DEXAMPLE="$source_dir/examples/custom_law" -DBINARY="$tmp/custom_law" -DPACKAGE="$config_dir" \
+         -DFORMATION="$prefix/bin/formation" -DOUT="$tmp/work/custom_law_run" "-DTESTBED=$prefix/bin/formation" \
+         -P "$source_dir/cmake/TestCustomLaw.cmake" || fail "examples/custom_law did not build or run against the installed package"
+echo "install_test: installed, moved to $prefix, ran, rendered, built against and loaded a law built against it (source hidden: $hidden)"
