@@ -1,5 +1,5 @@
 # How much a law written in Python costs against the same law in C++: the
-# default world with its sensors at 1 kHz (a law update at every engine
+# default world's kinematic twin with its sensors at 1 kHz (a law update at every engine
 # step), r2 on the C++ first-order law, on the same law in NumPy, and on a
 # Python law that returns a constant (the crossing into Python alone).
 # Best of three runs each.
@@ -45,7 +45,7 @@ def best_of_three(run):
     return min(times)
 
 
-text = open(os.path.join(formation.data_dir(), "worlds", "default.yaml")).read()
+text = open(os.path.join(formation.data_dir(), "worlds", "default_kinematic.yaml")).read()
 text = text.replace("rate: 30", "rate: 1000").replace("latency: 0.02", "latency: 0")
 with tempfile.NamedTemporaryFile("w", suffix=".yaml") as f:
     f.write(text)
