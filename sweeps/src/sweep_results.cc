@@ -184,13 +184,15 @@ std::vector<ResultColumn> ResultColumns(const Json& meta, const std::vector<Json
   std::set<std::string> seen;
   std::vector<ResultColumn> max_after, links, channels;
   for (const Json& run : runs) {
-    for (const auto& [name, v] : run["max_error_after"].items())
+    for (const auto& item : run["max_error_after"].items()) {
+      const std::string name = item.key();  // a named copy: lambdas cannot capture a structured binding in clang 14
       if (seen.insert("max_after." + name).second) {
         const std::string q = name.substr(name.rfind('.') + 1);
         max_after.push_back({{"max_after." + name, "number", QuantityUnit(q),
                               "max |true error| of " + name + " after the criteria's `after`"},
                              [name](const Json& r) { return Cell(r["max_error_after"].value(name, Json())); }});
       }
+    }
     for (const auto& link : run["links"]) {
       const std::string follower = link["follower"].get<std::string>();
       const std::string f = follower + ".";
