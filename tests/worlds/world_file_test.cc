@@ -256,6 +256,38 @@ TEST(WorldFile, StepsAreCheckedBeforeTheyAreComputed) {
   EXPECT_EQ(RunSteps(w), 100000000);
 }
 
+// A ladder of l-l links (robot k keeps distances to k-1 and k-2): the paths
+// up the leader graph number like Fibonacci's sequence (about 1e41 from the
+// last of 200 robots), so a cycle check that walks every path never ends; the
+// one walk that finishes each robot once validates it at once. Closed into a
+// cycle, the error names the robots on it.
+std::string Ladder(int n, bool close_cycle) {
+  std::string text = "engine: kinematic\ntime_step: 0.01\nduration: 1\nrobots:\n";
+  text += "  - {name: r0, pose: [0, 0, 0], trajectory: {type: constant, v: 0.1}}\n";
+  for (int k = 1; k < n; ++k)
+    text += "  - {name: r" + std::to_string(k) + ", pose: [" + std::to_string(-0.5 * k) +
+            ", 0, 0], d: 0.05, sensor: {}}\n";
+  text += "formation:\n";
+  text += "  - {follower: r1, leader: r0, desired: {l: 0.5, psi: 3}, controller: {type: first_order}}\n";
+  for (int k = 2; k < n; ++k)
+    text += "  - {follower: r" + std::to_string(k) + ", leaders: [r" + std::to_string(k - 1) + ", r" +
+            std::to_string(k - 2) + "], desired: {l13: 0.5, l23: 1.0}, controller: {type: first_order}}\n";
+  if (close_cycle) {  // r0 follows the last robot instead of driving
+    text.replace(text.find("trajectory: {type: constant, v: 0.1}"), 36, "d: 0.05, sensor: {}");
+    text += "  - {follower: r0, leader: r" + std::to_string(n - 1) +
+            ", desired: {l: 0.5, psi: 3}, controller: {type: first_order}}\n";
+  }
+  return text;
+}
+
+TEST(WorldFile, TheLeaderGraphIsCheckedInOneWalk) {
+  EXPECT_NO_THROW(ParseWorld(Ladder(200, false), "ladder.yaml"));
+  const std::string error = ErrorOf(Ladder(200, true));
+  EXPECT_NE(error.find("the leader graph has a cycle"), std::string::npos) << error;
+  EXPECT_NE(error.find("r0, r1,"), std::string::npos) << error;
+  EXPECT_NE(error.find("r199"), std::string::npos) << error;
+}
+
 TEST(WorldFile, MissingFileIsAClearError) {
   try {
     LoadWorldFile("/nonexistent/world.yaml");

@@ -67,8 +67,10 @@ class BulletWorldEngine final : public Engine {
   }
   void ReadChannels(std::vector<double>& values) const override {
     values.clear();
+    values.reserve(channels_.size());
     for (int r = 0; r < engine_.num_bodies(); ++r)
-      for (const WheelSlip& slip : engine_.Slips(r)) {
+      for (int k = 0; k < engine_.num_wheels(r); ++k) {  // no per-robot vector: this runs every tick
+        const WheelSlip slip = engine_.Slip(r, k);
         values.push_back(slip.slip_ratio);
         values.push_back(slip.lateral_speed);
       }

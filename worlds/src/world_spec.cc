@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -130,24 +131,32 @@ void ValidateWorld(const WorldSpec& w) {
   for (const RobotSpec& r : w.robots)
     if (r.obstacle && leaders_of.count(r.body.name))
       throw WorldError(where(r.line) + "obstacle '" + r.body.name + "' cannot be a follower");
-  // The formation graph must be acyclic: walk up from every follower.
-  for (const auto& [start, unused] : leaders_of) {
-    std::set<std::string> on_path;
-    std::function<void(const std::string&)> visit = [&](const std::string& name) {
-      if (on_path.count(name)) {
-        std::string cycle;
-        for (const std::string& n : on_path) cycle += (cycle.empty() ? "" : ", ") + n;
-        throw WorldError(where(0) + "formation: the leader graph has a cycle through '" + name +
-                         "' (robots involved: " + cycle + ")");
-      }
-      auto it = leaders_of.find(name);
-      if (it == leaders_of.end()) return;
-      on_path.insert(name);
+  // The formation graph must be acyclic: one depth-first walk up the leader
+  // links, each robot finished once (linear in robots and links; a walk from
+  // every follower would be quadratic on a chain and exponential on a ladder
+  // of l-l links, whose paths multiply).
+  enum class Mark { kOnPath, kDone };
+  std::map<std::string, Mark> mark;
+  std::vector<std::string> path;
+  std::function<void(const std::string&)> visit = [&](const std::string& name) {
+    auto [m, fresh] = mark.emplace(name, Mark::kOnPath);
+    if (!fresh) {
+      if (m->second == Mark::kDone) return;
+      std::set<std::string> involved(std::find(path.begin(), path.end(), name), path.end());
+      std::string cycle;
+      for (const std::string& n : involved) cycle += (cycle.empty() ? "" : ", ") + n;
+      throw WorldError(where(0) + "formation: the leader graph has a cycle through '" + name +
+                       "' (robots involved: " + cycle + ")");
+    }
+    auto it = leaders_of.find(name);
+    if (it != leaders_of.end()) {
+      path.push_back(name);
       for (const std::string& leader : it->second) visit(leader);
-      on_path.erase(name);
-    };
-    visit(start);
-  }
+      path.pop_back();
+    }
+    m->second = Mark::kDone;
+  };
+  for (const auto& [start, unused] : leaders_of) visit(start);
 }
 
 std::vector<std::string> WorldWarnings(const WorldSpec& w) {
