@@ -46,15 +46,11 @@ status=0
 for t in "${TARGETS[@]}"; do
   limit=(-max_total_time="$SECONDS_EACH")
   [ -n "${FUZZ_RUNS:-}" ] && limit=(-runs="$FUZZ_RUNS")
-  # urdfdom's parseURDF leaks on some inputs (fuzz/crashes/urdf-parseurdf-leak.urdf);
-  # until the loader works around it, leaks are not checked for the URDF target.
-  leaks=()
-  [ "$t" = urdf ] && leaks=(-detect_leaks=0)
   parallel=()
   [ "${FUZZ_JOBS:-1}" -gt 1 ] && parallel=(-fork="$FUZZ_JOBS")
   echo "fuzz: $t for ${FUZZ_RUNS:-$SECONDS_EACH s} ${FUZZ_RUNS:+executions}"
   if ! "build-fuzz/fuzz/fuzz_$t" "${limit[@]}" -timeout=30 -rss_limit_mb=2048 -max_len=16384 \
-      "${parallel[@]}" "${leaks[@]}" -print_final_stats=1 \
+      "${parallel[@]}" -print_final_stats=1 \
       -artifact_prefix="build-fuzz/crashes/${t}-" ${FUZZ_ARGS:-} "build-fuzz/corpus/$t" \
       > "build-fuzz/fuzz_$t.log" 2>&1; then
     echo "fuzz: $t FAILED (input in build-fuzz/crashes/, log build-fuzz/fuzz_$t.log):"

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -327,7 +328,9 @@ SweepRunReport RunSweep(const SweepSpec& sweep, const SweepRunOptions& options) 
     const std::string name = entry.path().filename().string();
     const auto tmp = name.find(".json.tmp");
     if (tmp == std::string::npos || tmp == 0 || name.find_first_not_of("0123456789") != tmp) continue;
-    if (std::stoull(name.substr(0, tmp)) % shards == shard) fs::remove(entry.path(), ec);
+    std::size_t id = 0;  // too many digits for an id: not a file of ours
+    if (std::from_chars(name.data(), name.data() + tmp, id).ec != std::errc()) continue;
+    if (id % shards == shard) fs::remove(entry.path(), ec);
   }
   const auto done = internal::ReadRunRecords(options.out_dir, sweep.fingerprint);
   std::vector<std::size_t> pending;

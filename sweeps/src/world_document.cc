@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cctype>
+#include <charconv>
 #include <stdexcept>
 
 #include "formation/worlds/input.h"
@@ -273,7 +274,9 @@ DocPath DocPath::Parse(const std::string& text) {
         s.kind = Selector::Kind::kAll;
       } else if (inside.find_first_not_of("0123456789") == std::string::npos) {
         s.kind = Selector::Kind::kIndex;
-        s.index = std::stoul(inside);
+        const auto [end, ec] = std::from_chars(inside.data(), inside.data() + inside.size(), s.index);
+        if (ec != std::errc() || end != inside.data() + inside.size())
+          fail("index [" + inside.substr(0, 24) + (inside.size() > 24 ? "..." : "") + "] is too large");
       } else if (const auto eq = inside.find('='); eq != std::string::npos) {
         s.kind = Selector::Kind::kMatch;
         s.key = Trim(inside.substr(0, eq));

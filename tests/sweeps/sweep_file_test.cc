@@ -279,3 +279,28 @@ TEST_F(SweepFile, SpecialFilesAsTheBaseAreOneLine) {
 
 }  // namespace
 }  // namespace formation
+
+namespace formation {
+namespace {
+
+// The sweep files the fuzzer found (fuzz/crashes/sweep-*.yaml), parsed as
+// fuzz_sweep parses them: each is accepted or one clean WorldError line.
+TEST(SweepFileFuzzFindings, AreCleanErrors) {
+  int seen = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(testing::SourceFile("fuzz/crashes"))) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("sweep-", 0) != 0) continue;
+    ++seen;
+    try {
+      ParseSweep(Slurp(entry.path()), testing::SourceFile("worlds/sweeps/fuzz.yaml"));
+    } catch (const WorldError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.find('\n'), std::string::npos) << name << ": " << what;
+      EXPECT_NE(what.find(":"), std::string::npos) << name << ": " << what;
+    }
+  }
+  EXPECT_GE(seen, 1);
+}
+
+}  // namespace
+}  // namespace formation

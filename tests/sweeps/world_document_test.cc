@@ -144,6 +144,14 @@ TEST(WorldDocument, PathsThatSelectNothingSayWhy) {
 TEST(WorldDocument, BadPathTextIsRejected) {
   for (const char* bad : {"", "robots[", "robots[]", "a..b", "a.", "[0].x", "a]b", "a b"})
     EXPECT_THROW(DocPath::Parse(bad), std::invalid_argument) << bad;
+  // An index of more digits than a size holds (found by fuzz_sweep: it escaped as std::out_of_range).
+  try {
+    DocPath::Parse("formation[" + std::string(200, '4') + "].controller.lambda");
+    ADD_FAILURE() << "a 200-digit index was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("is too large"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(DocPath::Parse("robots[18446744073709551615].d").segments[0].selectors[0].index, 18446744073709551615u);
   const DocPath p = DocPath::Parse("robots[name = r2][0].sensor.noise.range");
   ASSERT_EQ(p.segments.size(), 4u);
   ASSERT_EQ(p.segments[0].selectors.size(), 2u);

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -58,7 +59,8 @@ std::map<std::size_t, nlohmann::ordered_json> ReadRunRecords(const std::string& 
     if (name.size() < 6 || name.substr(name.size() - 5) != ".json") continue;
     const std::string stem = name.substr(0, name.size() - 5);
     if (stem.empty() || stem.find_first_not_of("0123456789") != std::string::npos) continue;
-    const std::size_t id = std::stoull(stem);
+    std::size_t id = 0;  // a name of more digits than an id can hold is no record of ours
+    if (std::from_chars(stem.data(), stem.data() + stem.size(), id).ec != std::errc()) continue;
     const auto text = ReadFile(entry.path().string());
     if (!text) continue;
     nlohmann::ordered_json record = nlohmann::ordered_json::parse(*text, nullptr, /*allow_exceptions=*/false);
