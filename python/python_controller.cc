@@ -121,35 +121,47 @@ std::string PythonLawName(const py::object& law) {
   return py::str(py::type::of(law).attr("__name__")).cast<std::string>();
 }
 
-std::unique_ptr<Controller> MakePythonController(py::object law, FormationKind link_kind,
-                                                 const Eigen::Vector2d& desired, double d) {
-  const std::string name = PythonLawName(law);
+PythonLawTraits ReadPythonLawTraits(const py::object& law, const std::string& name) {
   if (!py::hasattr(law, "update") || !PyCallable_Check(law.attr("update").ptr()))
     throw std::invalid_argument(name + ": a Python law needs a method update(inp)");
-  FormationKind kind = link_kind;
+  PythonLawTraits traits;
   if (py::hasattr(law, "kind")) {
     const std::string k = py::str(law.attr("kind")).cast<std::string>();
-    if (k == "l-psi") kind = FormationKind::kLPsi;
-    else if (k == "l-l") kind = FormationKind::kLL;
+    if (k == "l-psi") traits.kind = FormationKind::kLPsi;
+    else if (k == "l-l") traits.kind = FormationKind::kLL;
     else throw std::invalid_argument(name + ".kind: '" + k + "' (expected 'l-psi' or 'l-l')");
   }
-  Command::Mode mode = Command::Mode::kVelocity;
   if (py::hasattr(law, "command_mode")) {
     const std::string c = py::str(law.attr("command_mode")).cast<std::string>();
-    if (c == "acceleration") mode = Command::Mode::kAcceleration;
+    if (c == "acceleration") traits.mode = Command::Mode::kAcceleration;
     else if (c != "velocity")
       throw std::invalid_argument(name + ".command_mode: '" + c + "' (expected 'velocity' or 'acceleration')");
   }
-  std::vector<std::string> names;
-  if (py::hasattr(law, "adaptive_names")) names = law.attr("adaptive_names").cast<std::vector<std::string>>();
-  if (names.size() > static_cast<std::size_t>(ControllerState::kMaxAdaptive))
+  try {
+    if (py::hasattr(law, "adaptive_names"))
+      traits.adaptive_names = law.attr("adaptive_names").cast<std::vector<std::string>>();
+  } catch (const py::cast_error&) {
+    throw std::invalid_argument(name + ".adaptive_names: expected a list of names");
+  }
+  try {
+    if (py::hasattr(law, "initial_adaptive"))
+      traits.initial_adaptive = law.attr("initial_adaptive").cast<std::vector<double>>();
+  } catch (const py::cast_error&) {
+    throw std::invalid_argument(name + ".initial_adaptive: expected a list of numbers");
+  }
+  if (traits.adaptive_names.size() > static_cast<std::size_t>(ControllerState::kMaxAdaptive))
     throw std::invalid_argument(name + ".adaptive_names: at most " + std::to_string(ControllerState::kMaxAdaptive));
-  std::vector<double> initial;
-  if (py::hasattr(law, "initial_adaptive")) initial = law.attr("initial_adaptive").cast<std::vector<double>>();
-  if (!initial.empty() && initial.size() != names.size())
-    throw std::invalid_argument(name + ".initial_adaptive: " + std::to_string(initial.size()) + " values for " +
-                                std::to_string(names.size()) + " adaptive_names");
-  return std::make_unique<PythonController>(std::move(law), kind, mode, std::move(names), std::move(initial),
+  if (!traits.initial_adaptive.empty() && traits.initial_adaptive.size() != traits.adaptive_names.size())
+    throw std::invalid_argument(name + ".initial_adaptive: " + std::to_string(traits.initial_adaptive.size()) +
+                                " values for " + std::to_string(traits.adaptive_names.size()) + " adaptive_names");
+  return traits;
+}
+
+std::unique_ptr<Controller> MakePythonController(py::object law, FormationKind link_kind,
+                                                 const Eigen::Vector2d& desired, double d) {
+  PythonLawTraits traits = ReadPythonLawTraits(law, PythonLawName(law));
+  return std::make_unique<PythonController>(std::move(law), traits.kind.value_or(link_kind), traits.mode,
+                                            std::move(traits.adaptive_names), std::move(traits.initial_adaptive),
                                             desired, d);
 }
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,10 +33,24 @@ struct LawInput {
   std::vector<TargetObservation> targets;
 };
 
-// Reads the law's kind ("l-psi" / "l-l", default: the link's), command_mode
-// ("velocity" / "acceleration", default velocity), adaptive_names (default
-// none) and, if present, initial_adaptive. Throws std::invalid_argument
-// naming the attribute when one is wrong.
+// What a Python law (an object, or its class) declares beside update(inp):
+// kind ("l-psi" / "l-l"; none: the link's), command_mode ("velocity" /
+// "acceleration", default velocity), adaptive_names (default none) and
+// initial_adaptive (default zeros).
+struct PythonLawTraits {
+  std::optional<FormationKind> kind;
+  Command::Mode mode = Command::Mode::kVelocity;
+  std::vector<std::string> adaptive_names;
+  std::vector<double> initial_adaptive;
+};
+
+// Reads them from `law`, named `name` in messages. Throws
+// std::invalid_argument naming the attribute when one is wrong, or when
+// there is no callable update.
+PythonLawTraits ReadPythonLawTraits(const pybind11::object& law, const std::string& name);
+
+// The adapter around `law` for a link of kind `link_kind`. Throws
+// std::invalid_argument as ReadPythonLawTraits does.
 std::unique_ptr<Controller> MakePythonController(pybind11::object law, FormationKind link_kind,
                                                  const Eigen::Vector2d& desired, double d);
 
