@@ -1,7 +1,8 @@
 # The Python module `formation` (pybind11 from Debian's pybind11-dev): load,
 # run and sweep worlds from Python, read logs as NumPy arrays, and laws
-# written in Python that the C++ tick calls (docs/python.md).
-add_library(formation_python MODULE formation_module.cc python_controller.cc)
+# written in Python that the C++ tick calls, given to a run or registered by
+# name for world files (docs/python.md).
+add_library(formation_python MODULE formation_module.cc python_controller.cc registered_law.cc)
 target_link_libraries(formation_python PRIVATE pybind11::module formation::worlds formation::worlds_bullet
                                                formation::sweeps formation::render)
 # The controllers' internal helpers (Measure, HoldIfNoFreshSample) for the

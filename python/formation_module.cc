@@ -1,6 +1,7 @@
 // The Python module `formation` (docs/python.md): load a world, run it into a
 // folder or in memory, read its log as NumPy arrays and its summary as a
-// dict, run a sweep, and replace a follower's law by a Python object.
+// dict, run a sweep, replace a follower's law by a Python object, and
+// register a Python law by the name world files use.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -24,6 +25,7 @@
 #include "formation/worlds/simulation.h"
 #include "formation/worlds/world_file.h"
 #include "python_controller.h"
+#include "registered_law.h"
 
 namespace py = pybind11;
 namespace fs = std::filesystem;
@@ -143,7 +145,7 @@ py::dict RunSweepFile(const std::string& path, const std::string& out, int jobs,
   options.progress = progress;
   SweepRunReport report;
   {
-    py::gil_scoped_release release;
+    py::gil_scoped_release release;  // the sweep's threads take it back to build and call Python laws
     report = RunSweep(sweep, options);
   }
   py::list runs;
@@ -238,6 +240,13 @@ PYBIND11_MODULE(formation, m) {
         py::arg("allow_large") = false,
         "Runs a sweep file into the folder out (resumable, as `formation sweep`). Returns {'total', 'ran', "
         "'already_done', 'failed', 'wall_seconds', 'results_csv', 'runs': [the run records]}");
+
+  m.def("register_law", &formation::python::RegisterPythonLaw, py::arg("name"), py::arg("law"), py::kw_only(),
+        py::arg("description") = py::none(),
+        "Registers the class `law` under `name` for world files (`controller: {type: name, ...}`): its "
+        "`parameters` ({key: default}) are read from the controller map by the default's type, within its "
+        "`ranges` ({key: (lo, hi)}), and each link gets `law(**values)`. ValueError on a name already "
+        "registered or a class without update(inp). description: one line (default: the docstring's first)");
 
   m.def("data_dir", &ShippedDataDir, "The shipped robots/, worlds/ and plots/ (share/formation)");
 
