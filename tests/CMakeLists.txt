@@ -127,5 +127,5 @@ if(TARGET formation_python)
   add_test(NAME Python.Pytest
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(Python.Pytest PROPERTIES LABELS python TIMEOUT 600
-                       ENVIRONMENT "FORMATION_PYTHON_DIR=${PROJECT_BINARY_DIR}/python")
+                       ENVIRONMENT "FORMATION_PYTHON_DIR=${PROJECT_BINARY_DIR}/python;FORMATION_CLI=$<TARGET_FILE:formation>")
 endif()
