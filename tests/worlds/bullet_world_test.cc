@@ -70,6 +70,39 @@ TEST_F(BulletWorld, ShippedSkidSteerFormationHoldsItsFormation) {
   }
 }
 
+// The paper's twins on Bullet (worlds/paper/twins/*_bullet.yaml) build as
+// `formation check` builds them, URDFs and engine included. The twin of
+// simulation 1 converges as its kinematic twin
+// (sim1_first_order_turtlebot3.yaml) does: from 15 s on within 5 mm and
+// 0.01 rad of (0.5 m, 2 pi/3) (measured: 3.3 mm and 4.7 mrad, the kinematic
+// twin's figures within 0.01 mm and 0.01 mrad), its wheels clipped on the
+// way there.
+TEST_F(BulletWorld, PaperTwinsBuildAndTheFirstConvergesOnTheBurgers) {
+  const std::string dir = std::string(FORMATION_SOURCE_DIR) + "/worlds/paper/twins/";
+  for (const char* name : {"sim2_second_order_bullet", "sim3_leader_obstacle_bullet"}) {
+    const WorldSpec w = LoadWorldFile(dir + name + ".yaml");
+    EXPECT_EQ(w.engine, "bullet") << name;
+    EXPECT_NO_THROW(Simulation{w}) << name;
+  }
+  class Envelope final : public TickObserver {
+   public:
+    void Observe(const Simulation& sim) override {
+      const LinkRuntime& link = sim.links()[0];
+      if (link.saturated) ++saturated_ticks;
+      if (sim.time() >= 15.0 - 1e-9) max_error = max_error.cwiseMax(link.primary.error_true.cwiseAbs());
+    }
+    Eigen::Vector2d max_error = Eigen::Vector2d::Zero();
+    long long saturated_ticks = 0;
+  } envelope;
+  const WorldSpec w = LoadWorldFile(dir + "sim1_first_order_bullet.yaml");
+  ASSERT_EQ(w.engine, "bullet");
+  Simulation sim(w);
+  sim.Run({&envelope});
+  EXPECT_LT(envelope.max_error(0), 0.005);
+  EXPECT_LT(envelope.max_error(1), 0.01);
+  EXPECT_GT(envelope.saturated_ticks, 0);
+}
+
 // A skid steer's ICR expansion, or its effective track, from the world
 // file (one of them).
 TEST_F(BulletWorld, ASkidSteersExpansionComesFromTheWorldFile) {

@@ -176,6 +176,25 @@ TEST(PaperSim3, SwitchesOnEntryAndExitAndConvergesWhileAvoiding) {
   EXPECT_LT(std::abs(sim.links()[0].primary.error_true(0)), 0.01);
 }
 
+// The twins of the paper's worlds (worlds/paper/twins/: the robust ones in
+// the paper's units, the Bullet ones in metres) load as `formation check`
+// loads them, without warnings; the kinematic ones also build their engine,
+// sensors and laws (the Bullet ones do in bullet_world_test.cc, which links
+// that engine).
+TEST(PaperTwins, EveryTwinLoads) {
+  for (const char* name : {"sim1_first_order_robust", "sim2_second_order_robust", "sim3_leader_obstacle_robust",
+                           "sim1_first_order_bullet", "sim2_second_order_bullet", "sim3_leader_obstacle_bullet"}) {
+    SCOPED_TRACE(name);
+    WorldSpec w;
+    ASSERT_NO_THROW(w = Shipped(std::string("worlds/paper/twins/") + name + ".yaml"));
+    EXPECT_TRUE(WorldWarnings(w).empty());
+    ASSERT_EQ(w.links.size(), 1u);
+    if (w.engine == "kinematic") {
+      EXPECT_NO_THROW(Simulation{w});
+    }
+  }
+}
+
 TEST(Formations, FiveRobotColumnAndWedgeConverge) {
   {
     Simulation sim(Shipped("worlds/formations/column5.yaml"));
