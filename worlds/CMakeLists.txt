@@ -28,6 +28,7 @@ add_library(formation_worlds
   src/run_outputs.cc
   src/scenes.cc
   src/simulation.cc
+  src/step_study.cc
   src/table_schema.cc
   src/world_file.cc
   src/world_spec.cc
