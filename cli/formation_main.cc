@@ -1,7 +1,7 @@
 // formation: the testbed's command line.
 //   formation run WORLD --out DIR [--seed N] [--duration S] [--allow-large]
 //   formation check WORLD [--allow-large]
-//   formation reproduce [--out DIR] [--report FILE]
+//   formation reproduce [--out DIR] [--report FILE] [--jobs N]
 //   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
 //   formation render DIR (see cli/render_command.h)
 //   formation export DIR --mcap (see cli/export_command.h)
@@ -197,10 +197,12 @@ int main(int argc, char** argv) {
 
   ReproductionOptions repro;
   CLI::App* reproduce = app.add_subcommand(
-      "reproduce", "Run the paper's simulations under every variant; write REPRODUCTION.md and the runs' data");
+      "reproduce", "Run the paper's simulations under every variant and the baselines, at dt, dt/10 (and dt/100 where a verdict changes); write REPRODUCTION.md and the runs' data");
   reproduce->add_option("--worlds", repro.worlds_dir, "Folder of the paper's world files")->capture_default_str();
   reproduce->add_option("--out,-o", repro.out_dir, "Folder for the runs' logs and summaries")->capture_default_str();
   reproduce->add_option("--report", repro.report_path, "Report to write")->capture_default_str();
+  reproduce->add_option("--jobs,-j", repro.jobs, "Runs at once (default: every core this process may use)")
+      ->check(CLI::NonNegativeNumber);
   reproduce->add_flag("--quiet,-q", quiet, "No progress on the terminal");
 
   SweepCommandOptions sweep_options;

@@ -1,14 +1,22 @@
 include(GoogleTest)
 
 # One test program per module; each file tests the source file of the same name.
+# LONG: a gtest filter of tests that may take longer (a time-out of 20 minutes, not 5).
 function(formation_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LONG" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     FORMATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FORMATION_CLI="$<TARGET_FILE:formation>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(T_LONG)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${T_LONG}" TEST_LIST ${name}_short
+                         PROPERTIES TIMEOUT 300)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${T_LONG}" TEST_LIST ${name}_long
+                         PROPERTIES TIMEOUT 1200)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
 endfunction()
 
 formation_test(controllers_test
@@ -28,9 +36,11 @@ formation_test(worlds_test
           controllers/law_registry_test.cc
   LIBS formation::worlds)
 
+# `formation reproduce` runs the paper's study at three steps (REPRODUCTION.md says how long).
 formation_test(cli_test
   SOURCES cli/formation_cli_test.cc
-  LIBS formation::worlds)
+  LIBS formation::worlds
+  LONG "FormationCli.ReproduceRegeneratesTheCommittedReport")
 add_dependencies(cli_test formation)
 
 formation_test(render_test

@@ -239,10 +239,16 @@ TEST_F(FormationCli, ReproduceRegeneratesTheCommittedReport) {
   const Result r = RunCli("reproduce --quiet --worlds " + std::string(FORMATION_SOURCE_DIR) + "/worlds/paper --out " +
                           (dir_ / "runs").string() + " --report " + report.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* run : {"sim1_published", "sim1_lyapunov", "sim2_published", "sim2_mapped", "sim3_mapped"}) {
+  // Every law at the world's own step and at a tenth of it, the baselines too.
+  for (const char* run : {"sim1_published", "sim1_published_dt1e-4", "sim1_lyapunov", "sim1_desai", "sim2_published",
+                          "sim2_published_dt1e-5", "sim2_mapped", "sim2_mapped_dt1e-5", "sim2_mapped_dt1e-3",
+                          "sim2_desai", "sim3_published", "sim3_mapped", "sim3_mapped_dt1e-5", "sim3_desai",
+                          "graph_square4", "graph_square4_dt1e-4"}) {
     EXPECT_TRUE(fs::exists(dir_ / "runs" / run / "log.csv")) << run;
     EXPECT_TRUE(fs::exists(dir_ / "runs" / run / "summary.json")) << run;
   }
+  const nlohmann::json fine = nlohmann::json::parse(Slurp(dir_ / "runs" / "sim2_mapped_dt1e-5" / "summary.json"));
+  EXPECT_DOUBLE_EQ(fine["time_step"].get<double>(), 1e-5);
   // The committed report is this command's output (only the runs' folder differs).
   auto without_paths = [](std::string text) {
     std::stringstream in(text);
@@ -252,7 +258,11 @@ TEST_F(FormationCli, ReproduceRegeneratesTheCommittedReport) {
     return out;
   };
   const std::string generated = Slurp(report);
+  EXPECT_NE(generated.find("| claim | variant | criterion | measured (at the converged step) | verdict | converged at dt |"),
+            std::string::npos);
   EXPECT_NE(generated.find("| errors -> 0 | published |"), std::string::npos);
+  EXPECT_NE(generated.find("| desai (oracle) |"), std::string::npos);
+  EXPECT_NE(generated.find("| distance_gradient "), std::string::npos);
   EXPECT_EQ(without_paths(generated), without_paths(Slurp(fs::path(FORMATION_SOURCE_DIR) / "REPRODUCTION.md")))
       << "REPRODUCTION.md is stale: run `build/cli/formation reproduce`";
 }

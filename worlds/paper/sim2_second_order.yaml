@@ -14,14 +14,15 @@
 #   off the desired bearing (l = 390, psi = 2 pi/3 - 0.05), heading along the
 #   leader's initial heading and moving at the leader's speed. The paper's
 #   regressor s = (1, |e|, |e|^2) makes rho grow with the square of the error
-#   in its own units: from much larger initial errors theta_hat runs away
-#   (`formation reproduce` shows where).
+#   in its own units: from a 4x initial error, at this step, theta_hat runs
+#   away (at a tenth of it the same start converges; `formation reproduce`
+#   judges every claim at dt, dt/10 and, where a verdict changed, dt/100).
 # - A 0.1 ms step: V_R acts like a relay of height rho, and at 1 ms its
 #   discrete-time chatter already feeds theta_hat's growth from a 10-unit
-#   error (`formation reproduce` also runs 1 ms).
+#   error until the run diverges (`formation reproduce` also starts at 1 ms).
 # - variant mapped: u = G^-1 (K r + V_R). The printed form (u fed straight to
-#   the accelerations) diverges at psi_d = 2 pi/3; `formation reproduce` runs
-#   both and reports when it diverges.
+#   the accelerations) diverges at psi_d = 2 pi/3 at this step and does not
+#   converge at smaller ones; `formation reproduce` runs both.
 # - An ideal sensor sampling at every step; its rate estimates are differences of its
 #   successive samples. No limits. 60 s, logged at 100 Hz.
 engine: kinematic

@@ -1,7 +1,9 @@
 // `formation reproduce`: runs the paper's three simulations (worlds/paper/)
-// under every variant of their law, measures each of the paper's claims and
-// writes REPRODUCTION.md with the measured figure and a verdict per claim,
-// plus every run's log.csv and summary.json (the figures' data).
+// under every variant of their law and the Desai baseline, and the shipped
+// graph formation (worlds/formations/distance_square4.yaml), judges each
+// claim at the world's step and smaller ones (step_study.h), and writes
+// REPRODUCTION.md with each claim's criterion, measured figure, verdict and
+// the step it converged at, plus every run's log.csv and summary.json.
 #pragma once
 
 #include <string>
@@ -13,6 +15,8 @@ struct ReproductionOptions {
   std::string out_dir = "out/reproduction";  // one folder per run
   std::string report_path = "REPRODUCTION.md";
   bool progress = true;
+  int jobs = 0;       // runs at once; 0: every core this process may use
+  int max_steps = 3;  // the step study's cap: dt, dt/10, dt/100
 };
 
 // Returns the report's text (also written, atomically, to report_path).
