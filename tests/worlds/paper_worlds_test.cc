@@ -1,9 +1,14 @@
 // The shipped worlds do what their files claim: the paper's simulation 1
 // converges under both first-order variants, its TurtleBot3-scale twin
-// converges inside the burger's limits, and the default scenario converges.
+// converges inside the burger's limits, the default scenario converges, and
+// simulation 3 releases leader-obstacle mode when its target becomes
+// infeasible.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "formation/worlds/simulation.h"
 #include "formation/worlds/world_file.h"
@@ -138,42 +143,85 @@ TEST(PaperSim2, PublishedSecondOrderLawDivergesBehindTheLeader) {
   EXPECT_TRUE(!std::isfinite(final_error.norm()) || envelope.max_error[0].norm() > 10.0 * initial);
 }
 
-// Mode switches and the avoidance error while avoiding.
+// Mode switches and the avoidance error while avoiding; the follower's
+// speed after its release; the leader-obstacle distance at each switch.
 class AvoidanceRecorder final : public TickObserver {
  public:
   void Observe(const Simulation& sim) override {
     const LinkRuntime& link = sim.links()[0];
-    if (link.avoiding() && sim.time() >= settle_after) {
+    const double t = sim.time();
+    if (link.avoiding() && t >= settle_after) {
       max_avoid_error = max_avoid_error.cwiseMax(link.avoid->error_true.cwiseAbs());
-      if (sim.time() <= settle_until) max_avoid_error_early = max_avoid_error_early.cwiseMax(link.avoid->error_true.cwiseAbs());
+      if (t <= settle_until) max_avoid_error_early = max_avoid_error_early.cwiseMax(link.avoid->error_true.cwiseAbs());
     }
     max_theta = std::max(max_theta, link.avoid->state.adaptive.head<3>().maxCoeff());
+    if (link.status == ControlStatus::kNearSingular) ++near_singular_ticks;
+    const Pose2 leader = sim.engine().State(link.leaders[0]).pose;
+    const Pose2 obstacle = sim.engine().State(link.obstacles[0]).pose;
+    const double distance = std::hypot(leader.x - obstacle.x, leader.y - obstacle.y);
+    if (link.switches.size() > switches_seen) {
+      switches_seen = link.switches.size();
+      distance_at_switch.push_back(distance);
+    }
+    if (link.switches.size() == 2) {
+      const BodyState f = sim.engine().State(link.follower);
+      v_after = {std::min(v_after.first, f.v), std::max(v_after.second, f.v)};
+      max_w_after = std::max(max_w_after, std::abs(f.w));
+    }
   }
   double settle_after = 0.0, settle_until = 0.0;
   Eigen::Vector2d max_avoid_error = Eigen::Vector2d::Zero(), max_avoid_error_early = Eigen::Vector2d::Zero();
   double max_theta = 0.0;
+  long long near_singular_ticks = 0;
+  std::size_t switches_seen = 0;
+  std::vector<double> distance_at_switch;  // ground truth |leader - obstacle| at each switch
+  std::pair<double, double> v_after{1e300, -1e300};  // the follower's speed after the second switch
+  double max_w_after = 0.0;
 };
 
-TEST(PaperSim3, SwitchesOnEntryAndExitAndConvergesWhileAvoiding) {
+TEST(PaperSim3, ReleasesWhenTheTargetBecomesInfeasibleAndConvergesWhileAvoiding) {
   WorldSpec w = Shipped("worlds/paper/sim3_leader_obstacle.yaml");
+  SetSecondOrderVariant(w, SecondOrderVariant::kMapped);
+  ASSERT_DOUBLE_EQ(w.links[0].avoid->switching.feasibility_margin, 0.8);
   Simulation sim(w);
   AvoidanceRecorder rec;
   rec.settle_after = 4.33 + 4.0;  // 4 s after the switch (the paper's claim)
   rec.settle_until = 30.0;
   sim.Run({&rec});
-  const std::vector<SwitchEvent>& switches = sim.links()[0].switches;
-  ASSERT_EQ(switches.size(), 2u);  // in when the obstacle comes within 410, out when it leaves the view
+  const LinkRuntime& link = sim.links()[0];
+  const std::vector<SwitchEvent>& switches = link.switches;
+  ASSERT_EQ(switches.size(), 2u);  // in when the obstacle comes within 410, out when the target becomes infeasible
   EXPECT_EQ(switches[0].to, FormationMode::kLeaderObstacle);
+  EXPECT_EQ(switches[0].cause, SwitchCause::kTriggerRange);
   EXPECT_NEAR(switches[0].t, 4.33, 0.05);
+  // The leader-obstacle distance passes l13 + l23 = 800 at 37.10 s; the
+  // release waits for 800 + 0.8 (37.18 s), well before the obstacle would
+  // have left the view (38.35 s without the feasibility test).
   EXPECT_EQ(switches[1].to, FormationMode::kLeaderFollower);
-  EXPECT_NE(switches[1].reason.find("out_of_view"), std::string::npos);
+  EXPECT_EQ(switches[1].cause, SwitchCause::kInfeasibleTarget);
+  EXPECT_EQ(switches[1].reason.rfind("infeasible_target: leader-obstacle distance 800.8", 0), 0u) << switches[1].reason;
+  EXPECT_GT(switches[1].t, 37.15);
+  EXPECT_LT(switches[1].t, 37.22);
+  ASSERT_EQ(rec.distance_at_switch.size(), 2u);
+  EXPECT_NEAR(rec.distance_at_switch[1], 800.8, 0.01);  // the ideal sensor's distance is the true one
+  EXPECT_TRUE(link.refusals.empty());  // released while still within the trigger range: no refusal reported
+  EXPECT_EQ(link.last_cause, SwitchCause::kInfeasibleTarget);
   // 4 s after the switch, both distances within 2 % of the initial error
   // (0.2 units) through 30 s; theta_hat bounded.
   EXPECT_LT(rec.max_avoid_error_early(0), 0.2);
   EXPECT_LT(rec.max_avoid_error_early(1), 0.2);
   EXPECT_LT(rec.max_theta, 1e4);
+  // Near-singular for 53 ticks (5 ms) before the release, where holding the
+  // infeasible target kept it there 1.1 s. After the release the follower's
+  // speed falls from 131 units/s to the leader's 20 and never reverses
+  // (measured: v in [19.95, 130.8], |w| <= 0.53), where it swung between
+  // -671 and +533 units/s.
+  EXPECT_LT(rec.near_singular_ticks, 100);
+  EXPECT_GT(rec.v_after.first, 19.0);
+  EXPECT_LT(rec.v_after.second, 135.0);
+  EXPECT_LT(rec.max_w_after, 0.6);
   // Back in l-psi, the formation is regained by the end.
-  EXPECT_LT(std::abs(sim.links()[0].primary.error_true(0)), 0.01);
+  EXPECT_LT(std::abs(link.primary.error_true(0)), 0.01);
 }
 
 TEST(Formations, FiveRobotColumnAndWedgeConverge) {

@@ -118,6 +118,16 @@ INSTANTIATE_TEST_SUITE_P(
                         "controller: {type: first_order}\n    avoid: {obstacles: [a], trigger_range: 2, "
                         "release_range: 1, desired: {l13: 1, l23: 1}}"),
                 {"bad.yaml:18:", "avoid", "release_range"}},
+        BadCase{"FeasibilityMarginLeavesNoBand",
+                Mutated("controller: {type: first_order, variant: lyapunov, lambda: [1, 2]}",
+                        "controller: {type: first_order}\n    avoid: {obstacles: [a], trigger_range: 1, "
+                        "release_range: 2, feasibility_margin: 1, desired: {l13: 1, l23: 2}}"),
+                {"bad.yaml:18:", "avoid.feasibility_margin", "expected a value < min(l13, l23) = 1", "got 1"}},
+        BadCase{"NegativeFeasibilityMargin",
+                Mutated("controller: {type: first_order, variant: lyapunov, lambda: [1, 2]}",
+                        "controller: {type: first_order}\n    avoid: {obstacles: [a], trigger_range: 1, "
+                        "release_range: 2, feasibility_margin: -0.1, desired: {l13: 1, l23: 2}}"),
+                {"bad.yaml:18:", "avoid.feasibility_margin", "expected a value in [0, 1000000]"}},
         BadCase{"UnknownSecondOrderVariant", Mutated("type: first_order, variant: lyapunov", "type: second_order, variant: literal"),
                 {"bad.yaml:17:", "published, mapped"}},
         BadCase{"PlaceUnknownReference", Mutated("pose: [-0.5, 0.2, 0]", "place: {relative_to: zz, l: 1, psi: 0}"),
@@ -378,6 +388,31 @@ robots:
 
 // `metrics:` holds the summary's settling and divergence settings, each
 // range-checked at its line.
+// avoid.feasibility_margin: 0.1 % of l13 + l23 unless given; a margin
+// below the noise of the sensor's leader-obstacle distance is warned about.
+TEST(WorldFile, AvoidReadsTheFeasibilityMargin) {
+  const std::string avoiding = std::string(kGood) +
+                               "    avoid: {obstacles: [rock], trigger_range: 1, release_range: 2, "
+                               "desired: {l13: 1, l23: 3}MARGIN}\nobstacles:\n  - name: rock\n    pose: [2, 2, 0]\n";
+  auto with = [&](const std::string& margin) {
+    std::string text = avoiding;
+    return ParseWorld(text.replace(text.find("MARGIN"), 6, margin), "good.yaml");
+  };
+  const WorldSpec defaults = with("");
+  ASSERT_TRUE(defaults.links[0].avoid);
+  EXPECT_DOUBLE_EQ(defaults.links[0].avoid->switching.feasibility_margin, 0.004);
+  EXPECT_DOUBLE_EQ(defaults.links[0].avoid->target().l13, 1.0);
+  EXPECT_DOUBLE_EQ(defaults.links[0].avoid->target().l23, 3.0);
+  // The sensor's range noise, 0.01: 3 sqrt(2) 0.01 = 0.042 on the distance.
+  const std::vector<std::string> warnings = WorldWarnings(defaults);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("good.yaml:14:"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("avoid.feasibility_margin 0.004 is below the noise"), std::string::npos) << warnings[0];
+  const WorldSpec given = with(", feasibility_margin: 0.05");
+  EXPECT_DOUBLE_EQ(given.links[0].avoid->switching.feasibility_margin, 0.05);
+  EXPECT_TRUE(WorldWarnings(given).empty());
+}
+
 TEST(WorldFile, MetricsSettingsAreReadAndChecked) {
   const std::string good = std::string(kGood) +
                            "metrics:\n  settling_fraction: 0.05\n  settling_tolerance: {l: 0.01, psi: 0.02}\n"

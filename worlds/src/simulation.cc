@@ -199,17 +199,32 @@ void Simulation::Control() {
     const RelativeMeasurement seen = link.sensor->Deliver(t);
     const int num_leaders = static_cast<int>(link.leaders.size());
 
-    // Switching decides on fresh samples of the obstacles only.
+    // Switching decides on fresh samples of the leader and the obstacles only.
     if (link.avoid && seen.fresh) {
       const std::span<const TargetObservation> obstacles(seen.targets + num_leaders, link.obstacles.size());
-      if (auto event = UpdateSwitching(link.spec.avoid->switching, t, obstacles, link.switching)) {
-        // The mode entered keeps its own adaptive state; it restarts its
-        // update clock and holds the command in force until its first update.
-        ModeRuntime& entered = link.active();
-        entered.state.last_update = std::numeric_limits<double>::quiet_NaN();
-        entered.state.last_command = link.command;
-        link.switches.push_back(*event);
+      const TargetObservation& leader = seen.targets[0];
+      const LeaderObstacleTarget target = link.spec.avoid->target();
+      if (auto event = UpdateSwitching(link.spec.avoid->switching, target, t, leader, obstacles, link.switching)) {
+        link.last_cause = event->cause;
+        if (event->refused) {
+          link.refusals.push_back(*event);
+        } else {
+          // The mode entered keeps its own adaptive state; it restarts its
+          // update clock and holds the command in force until its first update.
+          ModeRuntime& entered = link.active();
+          entered.state.last_update = std::numeric_limits<double>::quiet_NaN();
+          entered.state.last_command = link.command;
+          link.switches.push_back(*event);
+        }
       }
+      int watched = link.switching.obstacle;  // the one avoided, else the nearest seen
+      if (watched < 0)
+        for (std::size_t i = 0; i < obstacles.size(); ++i)
+          if (obstacles[i].ok() && (watched < 0 || obstacles[i].range < obstacles[watched].range))
+            watched = static_cast<int>(i);
+      link.feasibility_margin.reset();
+      if (watched >= 0 && leader.ok() && obstacles[watched].ok())
+        link.feasibility_margin = FeasibilityMargin(LeaderObstacleDistance(leader, obstacles[watched]), target);
     }
 
     ModeRuntime& mode = link.active();
@@ -232,6 +247,11 @@ void Simulation::Control() {
         if (oracle_bodies[k] >= 0) in.oracle.leaders[k] = {engine_->State(oracle_bodies[k]).v, engine_->State(oracle_bodies[k]).w};
     }
     const ControlOutput out = mode.controller->Update(in, mode.state);
+    link.singularity_margin.reset();
+    if (link.avoiding() && in.measurement.targets[0].ok() && in.measurement.targets[1].ok()) {
+      const LLGeometry g = LLFromObservations(in.measurement.targets[0], in.measurement.targets[1]);
+      link.singularity_margin = std::abs(std::sin(g.gamma2 - g.gamma1));
+    }
     link.command = out.command;
     link.status = out.status;
     if (out.status == ControlStatus::kOk || out.status == ControlStatus::kNearSingular ||

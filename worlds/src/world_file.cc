@@ -422,15 +422,22 @@ AvoidSpec ReadAvoid(YamlReader& link, const ControllerSpec& link_controller, con
   avoid.switching.trigger_range = r.Number("trigger_range", kDistance);
   avoid.switching.release_range = r.Number("release_range", kDistance);
   avoid.switching.min_dwell = r.Number("min_dwell", avoid.switching.min_dwell, kTimeConstant);
-  try {
-    ValidateSwitchingConfig(avoid.switching);
-  } catch (const std::invalid_argument& e) {
-    r.Fail("", e.what());
-  }
   YamlReader desired = r.Map("desired");
   const double l13 = desired.Number("l13", kDistance);
   avoid.desired = {l13, desired.Number("l23", kDistance)};
   desired.Finish();
+  // Default: 0.1 % of l13 + l23, the formation's scale whatever the world's unit. Small: while the
+  // distance is past l13 + l23 the l-l law chases a target that does not exist, into the singularity.
+  const double margin = r.Number("feasibility_margin", 1e-3 * (avoid.desired(0) + avoid.desired(1)), kLength);
+  if (!(margin < avoid.desired.minCoeff()))
+    r.Fail("feasibility_margin", "expected a value < min(l13, l23) = " + FormatNumber(avoid.desired.minCoeff()) +
+                                     " (no distance would be feasible by the margin), got " + FormatNumber(margin));
+  avoid.switching.feasibility_margin = margin;
+  try {
+    ValidateSwitchingConfig(avoid.switching, avoid.target());
+  } catch (const std::invalid_argument& e) {
+    r.Fail("", e.what());
+  }
   avoid.controller = r.Has("controller") ? ReadController(r, FormationKind::kLL, 2, laws) : link_controller;
   r.Finish();
   return avoid;

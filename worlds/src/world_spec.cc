@@ -2,6 +2,7 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <stdexcept>
 
 #include "formation/core/format.h"
 #include "formation/worlds/world_file.h"
@@ -116,6 +117,11 @@ void ValidateWorld(const WorldSpec& w) {
       if (link.kind != FormationKind::kLPsi)
         throw WorldError(at + "avoid: obstacle switching needs an l-psi link (one leader)");
       if (link.avoid->obstacles.empty()) throw WorldError(at + "avoid: name at least one obstacle");
+      try {
+        ValidateSwitchingConfig(link.avoid->switching, link.avoid->target());
+      } catch (const std::invalid_argument& e) {
+        throw WorldError(at + "avoid: " + e.what());
+      }
       if (1 + link.avoid->obstacles.size() > static_cast<std::size_t>(RelativeMeasurement::kMaxTargets))
         throw WorldError(at + "avoid: at most " + std::to_string(RelativeMeasurement::kMaxTargets - 1) +
                          " obstacles per link");
@@ -163,6 +169,21 @@ std::vector<std::string> WorldWarnings(const WorldSpec& w) {
                          " s): no sample can reach its law in time, and the run will end as never_sensed");
     if (r.sensor->dropout_probability >= 1.0)
       warnings.push_back(at + "sensor.dropout 1: every sample is lost, and the run will end as never_sensed");
+  }
+  // Near either end of the feasible interval leader, C and obstacle are nearly aligned, and the sensor's
+  // leader-obstacle distance is about r1 + r2 or |r1 - r2|: its noise is sqrt(2) sigma_range.
+  for (const LinkSpec& link : w.links) {
+    if (!link.avoid) continue;
+    for (const RobotSpec& r : w.robots) {
+      if (r.body.name != link.follower || !r.sensor) continue;
+      const double noise = 3.0 * std::sqrt(2.0) * r.sensor->noise_sigma.range;
+      if (link.avoid->switching.feasibility_margin < noise)
+        warnings.push_back(Where(w.source, link.line) + "formation link of '" + link.follower +
+                           "': avoid.feasibility_margin " + FormatNumber(link.avoid->switching.feasibility_margin) +
+                           " is below the noise of the sensor's leader-obstacle distance (3 sqrt(2) sigma_range = " +
+                           FormatNumber(noise) + "): near the ends of the feasible interval only min_dwell keeps the "
+                           "mode from switching back and forth");
+    }
   }
   return warnings;
 }

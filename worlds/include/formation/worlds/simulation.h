@@ -50,6 +50,15 @@ struct LinkRuntime {
   std::optional<ModeRuntime> avoid;        // l-l with (leader, obstacle), when configured
   SwitchingState switching;
   std::vector<SwitchEvent> switches;
+  std::vector<SwitchEvent> refusals;        // entries into leader-obstacle refused (infeasible target)
+  std::optional<SwitchCause> last_cause;    // of the latest switch or refusal
+  // From the last sample the switching used: FeasibilityMargin of the
+  // obstacle avoided (in leader-follower mode, of the nearest obstacle seen);
+  // none unless the sample showed both it and the leader.
+  std::optional<double> feasibility_margin;
+  // In leader-obstacle mode, |sin(g2 - g1)| = |det G| / d of the sample the
+  // l-l law used (0: singular; the laws damp G^-1 below their singular_sine).
+  std::optional<double> singularity_margin;
   // This tick:
   Command command;
   ControlStatus status = ControlStatus::kHoldNoSample;

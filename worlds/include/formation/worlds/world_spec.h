@@ -93,6 +93,7 @@ struct AvoidSpec {
   SwitchingConfig switching;
   Eigen::Vector2d desired = Eigen::Vector2d::Zero();  // (l13 to the leader, l23 to the obstacle)
   ControllerSpec controller;                          // the l-l law used while avoiding
+  LeaderObstacleTarget target() const { return {desired(0), desired(1)}; }
 };
 
 struct LinkSpec {
