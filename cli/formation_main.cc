@@ -8,6 +8,7 @@
 //   formation --version
 // Exit codes: cli/exit_codes.h.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -63,6 +64,29 @@ std::string Number3(const nlohmann::json& v) {
   return buffer;
 }
 
+// One line per switch and per refused entry of a link that avoids obstacles
+// ("    4.331 s: to leader_obstacle (trigger_range: obstacle seen at ...)"),
+// in time order, at most 10 of them.
+void PrintSwitches(const nlohmann::json& link) {
+  std::vector<std::pair<double, std::string>> lines;
+  for (const char* list : {"switches", "refusals"}) {
+    if (!link.contains(list)) continue;
+    const bool refused = std::string_view(list) == "refusals";
+    for (const auto& e : link[list]) {
+      const std::string cause = e["cause"].get<std::string>();
+      std::string reason = e["reason"].get<std::string>();
+      if (reason.starts_with(cause + ": ")) reason.erase(0, cause.size() + 2);
+      lines.emplace_back(e["t"].get<double>(), Fixed3(e["t"].get<double>()) + " s: " +
+                                                    (refused ? "not entered " : "to ") + e["to"].get<std::string>() +
+                                                    " (" + cause + ": " + reason + ")");
+    }
+  }
+  std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  constexpr std::size_t kShown = 10;
+  for (std::size_t k = 0; k < lines.size() && k < kShown; ++k) std::printf("    %s\n", lines[k].second.c_str());
+  if (lines.size() > kShown) std::printf("    ... %zu more (summary.json)\n", lines.size() - kShown);
+}
+
 int RunCommand(const std::string& world_path, const std::string& out_dir, const std::optional<std::string>& seed_text,
                std::optional<double> duration, bool quiet, bool render, RenderOptions render_options, bool mcap,
                const LoadOptions& load) {
@@ -105,6 +129,7 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, const 
         sep = ", ";
       }
       std::printf("\n");
+      PrintSwitches(link);
     }
     std::fflush(stdout);
   }

@@ -33,7 +33,7 @@ namespace {
 
 py::object ToPython(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
-// Every column of a log: numeric ones as float64 arrays, F.status and F.mode
+// Every column of a log: numeric ones as float64 arrays, the text ones (F.status, F.mode, F.mode_reason)
 // as arrays of str.
 py::dict LogArrays(const std::string& path) {
   const render::RunLog log = render::ReadRunLog(path);
@@ -231,7 +231,7 @@ PYBIND11_MODULE(formation, m) {
         "numpy array}, 'wall_seconds': float, 'out': folder or None}");
 
   m.def("read_log", &formation::python::LogArrays, py::arg("path"),
-        "A run's log.csv as {column: numpy array} (F.status and F.mode as str arrays)");
+        "A run's log.csv as {column: numpy array} (F.status, F.mode and F.mode_reason as str arrays)");
 
   m.def("run_sweep", &formation::python::RunSweepFile, py::arg("path"), py::arg("out"), py::kw_only(),
         py::arg("jobs") = 0, py::arg("keep_logs") = false, py::arg("progress") = false,

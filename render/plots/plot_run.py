@@ -49,7 +49,9 @@ except ImportError as error:  # pragma: no cover - depends on the machine
 PALETTE = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#8C5933", "#666666"]
 ROBOT_FIELDS = ("x", "y", "theta", "v", "w")
 ANGLE_NAMES = ("psi", "theta", "phi")
-TEXT_COLUMNS = ("status", "mode")  # F.status, F.mode; every other column is a number
+TEXT_COLUMNS = ("status", "mode", "mode_reason")  # F.status, F.mode, F.mode_reason; every other column is a number
+# A link's leader-obstacle switching columns (F.mode_reason, F.avoid.*_margin): neither q nor adaptive.
+SWITCHING_COLUMNS = ("mode_reason", "avoid.feasibility_margin", "avoid.singularity_margin")
 FORMATS = ("png", "pdf", "svg")
 # Figure widths (inches) of a paper's one and two columns (IEEE: 3.5 and 7.16).
 WIDTHS = {"one-column": 3.5, "two-column": 7.16}
@@ -168,9 +170,10 @@ def structure(header):
         own = [c for c in own if not c.startswith("wheel") and not c.startswith("disturbance.")]
         q = [c for c in own if c + "_err" in own and c + "_err_true" in own]
         taken = set(q) | {c + "_err" for c in q} | {c + "_err_true" for c in q} | {c + "_rate" for c in q} | {
-            "u0", "u1", "status", "mode"}
+            "u0", "u1", "status", "mode"} | set(SWITCHING_COLUMNS)
         adaptive = [c for c in own if c not in taken]
-        links.append({"follower": f, "q": q, "adaptive": adaptive, "mode": "mode" in own})
+        links.append({"follower": f, "q": q, "adaptive": adaptive, "mode": "mode" in own,
+                      "margins": "avoid.feasibility_margin" in own and "avoid.singularity_margin" in own})
     wheels = {}
     for r in robots:
         ks = sorted({int(c[len(r) + 6:].split(".")[0]) for c in header
@@ -377,6 +380,32 @@ def plot_links(data, robots, links, units, title, out_dir, style, written):
     save(fig, out_dir, "commands", style, written)
 
 
+def plot_margins(data, robots, links, units, title, out_dir, style, written):
+    """Links that avoid obstacles: the margins to an infeasible target and to the singularity of G."""
+    links = [link for link in links if link["margins"]]
+    if not links:
+        return
+    t = data["t"]
+    fig, axes = grid_of(style, 2, len(links), 2.8)
+    for j, link in enumerate(links):
+        f = link["follower"]
+        for i, (column, what) in enumerate((("avoid.feasibility_margin", "margin to an infeasible target"),
+                                            ("avoid.singularity_margin", "|sin(g2 - g1)| of the l-l law"))):
+            ax = axes[i][j]
+            shade_modes(ax, data, link, i == 0)
+            ax.axhline(0.0, color="0.6", lw=0.8 * style.lw)
+            ax.plot(t, data[f + "." + column], color=colour_of(robots, f), lw=1.4 * style.lw)
+            ax.set_ylabel(Units.label(column.split(".")[-1], units.of(f + "." + column, "")))
+            ax.set_title("%s: %s" % (f, what))
+            ax.grid(True, alpha=0.3)
+            if ax.get_legend_handles_labels()[1] and not style.print:
+                ax.legend(loc="best", fontsize=8)
+        axes[-1][j].set_xlabel("t (s)")
+    suptitle(fig, style, title, "leader-obstacle margins")
+    fig.tight_layout()
+    save(fig, out_dir, "avoidance_margins", style, written)
+
+
 def plot_speeds(data, robots, units, title, out_dir, style, written):
     t = data["t"]
     fig, axes = plt.subplots(2, 1, figsize=style.figsize(9, 6, 2, 1), sharex=True)
@@ -496,6 +525,7 @@ def main():
     written = []
     plot_trajectories(data, robots, patches, args.ground_friction, units, title, out_dir, style, written)
     plot_links(data, robots, links, units, title, out_dir, style, written)
+    plot_margins(data, robots, links, units, title, out_dir, style, written)
     plot_speeds(data, robots, units, title, out_dir, style, written)
     plot_slip(data, robots, wheels, patches, args.ground_friction, units, title, out_dir, style, written)
     for path in written:

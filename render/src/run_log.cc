@@ -160,7 +160,7 @@ RunLog ParseRunLog(std::string_view text, const std::string& source, const Table
         if (field && !field->type.empty()) {
           col.is_text = field->type == "string";
         } else {
-          col.is_text = EndsWith(c, ".status") || EndsWith(c, ".mode");
+          col.is_text = EndsWith(c, ".status") || EndsWith(c, ".mode") || EndsWith(c, ".mode_reason");
         }
         row_bytes += sizeof(double) + (col.is_text ? sizeof(std::string) : 0);
         if (field) col.unit = field->unit, col.description = field->description;

@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include "formation/core/geometry.h"
@@ -190,6 +192,84 @@ TEST(RunOutputs, AnIdealSensorsToleranceIsTheFloor) {
   const nlohmann::json e = metrics.Summary(sim)["links"][0]["errors"];
   EXPECT_DOUBLE_EQ(e["l"]["tolerance"].get<double>(), 0.5e-3);
   EXPECT_DOUBLE_EQ(e["psi"]["tolerance"].get<double>(), 1e-3);
+}
+
+// A link that avoids obstacles: after F.mode, the cause of the latest switch
+// and the two margins, which with an ideal sensor are the ground truth's;
+// the summary's switches carry their cause and the margins' minimum. The
+// paper's simulation 3, up to just after its release at 37.18 s.
+TEST(RunOutputs, SwitchingColumnsCarryTheReasonAndTheMargins) {
+  WorldSpec w = LoadWorldFile(std::string(FORMATION_SOURCE_DIR) + "/worlds/paper/sim3_leader_obstacle.yaml");
+  w.duration = 37.5;
+  Simulation sim(w);
+  const std::vector<TableColumn> columns = LogColumns(sim);
+  std::vector<std::string> names;
+  for (const TableColumn& c : columns) names.push_back(c.name);
+  const auto mode = std::find(names.begin(), names.end(), "follower.mode");
+  ASSERT_NE(mode, names.end());
+  ASSERT_LT(mode + 4, names.end());
+  EXPECT_EQ(*(mode + 1), "follower.mode_reason");
+  EXPECT_EQ(*(mode + 2), "follower.avoid.feasibility_margin");
+  EXPECT_EQ(*(mode + 3), "follower.avoid.singularity_margin");
+  EXPECT_EQ(*(mode + 4), "follower.avoid.l13");
+  const std::size_t at = static_cast<std::size_t>(mode - names.begin());
+  EXPECT_EQ(columns[at + 1].type, "string");
+  EXPECT_EQ(columns[at + 2].unit, "m");
+  EXPECT_EQ(columns[at + 3].unit, "1");
+  for (std::size_t k = at + 1; k <= at + 3; ++k) EXPECT_FALSE(columns[k].description.empty()) << names[k];
+
+  CsvLogger logger(sim);
+  MetricsObserver metrics(sim);
+  sim.Run({&logger, &metrics});
+  const Table t = Parse(logger.text());
+  const std::size_t c_mode = t.Column("follower.mode"), c_reason = t.Column("follower.mode_reason"),
+                    c_feasible = t.Column("follower.avoid.feasibility_margin"),
+                    c_singular = t.Column("follower.avoid.singularity_margin");
+  std::size_t audited = 0;
+  std::set<std::string> reasons;
+  for (const std::vector<std::string>& row : t.rows) {
+    const double time = std::stod(row[0]);
+    reasons.insert(row[c_reason]);
+    if (time < 4.33) {
+      EXPECT_EQ(row[c_reason], "") << time;
+    }
+    if (row[c_mode] != "leader_obstacle") {
+      EXPECT_EQ(row[c_singular], "") << time;
+      continue;
+    }
+    EXPECT_EQ(row[c_reason], "trigger_range") << time;
+    // Ground truth: l13 + l23 - |leader - obstacle|, and |sin| of the angle at C between them.
+    const auto cell = [&](const std::string& name) { return std::stod(row[t.Column(name)]); };
+    const Pose2 leader{cell("leader.x"), cell("leader.y"), cell("leader.theta")};
+    const Pose2 obstacle{cell("obstacle.x"), cell("obstacle.y"), cell("obstacle.theta")};
+    const Pose2 follower{cell("follower.x"), cell("follower.y"), cell("follower.theta")};
+    const double distance = std::hypot(leader.x - obstacle.x, leader.y - obstacle.y);
+    EXPECT_NEAR(std::stod(row[c_feasible]), std::min(distance, 800.0 - distance), 1e-6) << time;
+    const LLGeometry g = LLFromPoses(leader, obstacle, follower, 20.0);
+    EXPECT_NEAR(std::stod(row[c_singular]), std::abs(std::sin(g.gamma2 - g.gamma1)), 1e-9) << time;
+    ++audited;
+  }
+  EXPECT_GT(audited, 3280u);  // 4.33 to 37.18 s at 100 Hz
+  EXPECT_EQ(reasons, (std::set<std::string>{"", "trigger_range", "infeasible_target"}));
+
+  const nlohmann::json link = metrics.Summary(sim)["links"][0];
+  ASSERT_EQ(link["switches"].size(), 2u);
+  EXPECT_EQ(link["switches"][0]["cause"], "trigger_range");
+  EXPECT_EQ(link["switches"][1]["cause"], "infeasible_target");
+  EXPECT_EQ(link["switches"][1]["reason"].get<std::string>().rfind("infeasible_target: ", 0), 0u);
+  EXPECT_EQ(link["refusal_count"], 0);
+  EXPECT_TRUE(link["refusals"].empty());
+  const nlohmann::json& avoid = link["avoid"];
+  EXPECT_EQ(avoid["feasibility_margin"], 0.8);
+  // Down to (nearly) -0.8 just before the release; |sin| at its smallest then too.
+  EXPECT_GT(avoid["min_feasibility_margin"].get<double>(), -0.8);
+  EXPECT_LT(avoid["min_feasibility_margin"].get<double>(), -0.79);
+  EXPECT_NEAR(avoid["min_feasibility_margin_at"].get<double>(), link["switches"][1]["t"].get<double>(), 1e-3);
+  EXPECT_GT(avoid["min_singularity_margin"].get<double>(), 0.04);
+  EXPECT_LT(avoid["min_singularity_margin"].get<double>(), 0.05);
+  // The same world twice: the same log, byte for byte.
+  WorldSpec again = w;
+  EXPECT_EQ(LogOf(again), logger.text());
 }
 
 TEST(RunOutputs, SettlingTextSaysSettledOrWhatIsLeft) {

@@ -113,6 +113,18 @@ std::vector<TableColumn> LogColumns(const Simulation& sim) {
     if (link.avoid) {
       c.push_back({f + "mode", "string", "",
                    "the link's formation: leader-follower, or leader-obstacle while avoiding an obstacle"});
+      c.push_back({f + "mode_reason", "string", "",
+                   "cause of the latest switch or refused entry: trigger_range, out_of_view, out_of_range, "
+                   "release_range or infeasible_target (empty until the first)"});
+      c.push_back({f + "avoid.feasibility_margin", "number", "m",
+                   "margin of the leader-obstacle target to infeasibility: the leader-obstacle distance from the "
+                   "sensor's last sample, signed distance to the nearer end of [|l13 - l23|, l13 + l23] (< 0: no "
+                   "triangle leader-obstacle-follower exists); of the obstacle avoided, in leader-follower mode of "
+                   "the nearest one seen (empty unless the sample showed it and the leader)"});
+      c.push_back({f + "avoid.singularity_margin", "number", "1",
+                   "margin of the avoidance formation to the singularity of its G: |sin(g2 - g1)| = |det G| / d "
+                   "from the sample the l-l law used (0: follower, leader and obstacle aligned; the law damps "
+                   "G^-1 below its singular_sine); empty in leader-follower mode"});
       ModeColumns(c, f + "avoid.", follower, link, *link.avoid, "avoidance formation (l-l to leader and obstacle): ");
     }
     const bool velocity = link.primary.controller->command_mode() == Command::Mode::kVelocity;
@@ -186,6 +198,10 @@ void CsvLogger::Observe(const Simulation& sim) {
     if (link.avoid) {
       s.push_back(',');
       s.append(ToString(link.switching.mode));
+      s.push_back(',');
+      if (link.last_cause) s.append(ToString(*link.last_cause));
+      maybe(link.feasibility_margin.has_value(), link.feasibility_margin.value_or(0.0));
+      maybe(link.singularity_margin.has_value(), link.singularity_margin.value_or(0.0));
       mode_cells(*link.avoid);
     }
     num(link.command.a);
@@ -307,7 +323,17 @@ void MetricsObserver::Observe(const Simulation& sim) {
     const LinkRuntime& link = sim.links()[i];
     Link& m = links_[i];
     m.channels[0].Add(t, dt_, link.primary.error_true, fraction_);
-    if (link.avoiding()) m.channels[1].Add(t, dt_, link.avoid->error_true, fraction_);
+    if (link.avoiding()) {
+      m.channels[1].Add(t, dt_, link.avoid->error_true, fraction_);
+      if (link.feasibility_margin && (m.min_feasibility_t < 0.0 || *link.feasibility_margin < m.min_feasibility)) {
+        m.min_feasibility = *link.feasibility_margin;
+        m.min_feasibility_t = t;
+      }
+      if (link.singularity_margin && (m.min_singularity_t < 0.0 || *link.singularity_margin < m.min_singularity)) {
+        m.min_singularity = *link.singularity_margin;
+        m.min_singularity_t = t;
+      }
+    }
     m.peak_a = std::max(m.peak_a, std::abs(link.command.a));
     m.peak_b = std::max(m.peak_b, std::abs(link.command.b));
     m.effort += (link.command.a * link.command.a + link.command.b * link.command.b) * dt_;
@@ -355,19 +381,31 @@ nlohmann::json MetricsObserver::Summary(const Simulation& sim) const {
     j["status_counts"] = counts;
     j["switch_count"] = rt.switches.size();
     if (rt.avoid) {
-      nlohmann::json switches = nlohmann::json::array();
-      for (const SwitchEvent& e : rt.switches)
-        switches.push_back({{"t", e.t},
-                            {"to", ToString(e.to)},
-                            {"obstacle", rt.spec.avoid->obstacles[e.obstacle]},
-                            {"reason", e.reason}});
-      j["switches"] = switches;
+      auto events = [&](const std::vector<SwitchEvent>& list) {
+        nlohmann::json out = nlohmann::json::array();
+        for (const SwitchEvent& e : list)
+          out.push_back({{"t", e.t},
+                         {"to", ToString(e.to)},
+                         {"obstacle", rt.spec.avoid->obstacles[e.obstacle]},
+                         {"cause", ToString(e.cause)},
+                         {"reason", e.reason}});
+        return out;
+      };
+      j["switches"] = events(rt.switches);
+      j["refusal_count"] = rt.refusals.size();
+      j["refusals"] = events(rt.refusals);
       const Channel& a = m.channels[1];
       nlohmann::json avoid;
       avoid["controller"] = rt.spec.avoid->controller.type();
       avoid["variant"] = rt.spec.avoid->controller.variant();
       avoid["desired"] = {rt.spec.avoid->desired(0), rt.spec.avoid->desired(1)};
       avoid["time_active"] = static_cast<double>(a.samples) * dt_;
+      avoid["feasibility_margin"] = rt.spec.avoid->switching.feasibility_margin;
+      auto at = [](double t) { return t >= 0.0 ? nlohmann::json(t) : nlohmann::json(); };
+      avoid["min_feasibility_margin"] = m.min_feasibility_t >= 0.0 ? JsonNumber(m.min_feasibility) : nlohmann::json();
+      avoid["min_feasibility_margin_at"] = at(m.min_feasibility_t);
+      avoid["min_singularity_margin"] = m.min_singularity_t >= 0.0 ? JsonNumber(m.min_singularity) : nlohmann::json();
+      avoid["min_singularity_margin_at"] = at(m.min_singularity_t);
       if (a.samples) {
         avoid["first_active"] = a.first_active;
         avoid["errors"] = a.Json(rt.avoid->q_names);

@@ -87,6 +87,9 @@ class MetricsObserver final : public TickObserver {
     double peak_a = 0.0, peak_b = 0.0, effort = 0.0, saturated_time = 0.0;
     long long status_counts[8] = {};
     double first_sample = -1.0;  // when the law first used a measurement (-1: never)
+    // The smallest margins while avoiding, and when (t < 0: never measured).
+    double min_feasibility = 0.0, min_feasibility_t = -1.0;
+    double min_singularity = 0.0, min_singularity_t = -1.0;
   };
   std::vector<Link> links_;
   double dt_;
