@@ -4,12 +4,15 @@
 #
 # Stated by the paper: q_d = (l12, psi12) = (400, 2 pi/3), K = diag(1, 2),
 # k_eps = 1, gamma = 4, theta_hat(0) = (1, 2, 3), eps(0) = 1, Lambda_r = I
-# (r = e' + e). Claimed: errors -> 0; the sinusoidal path is tracked.
+# (r = e' + e), a sinusoidal leader path (figure 9). Claimed: errors -> 0;
+# the sinusoidal path is tracked.
 #
 # Not stated by the paper, chosen here:
-# - d = 20 (5 % of l12, as in simulation 1).
-# - The leader's path: y = 100 sin(2 pi x / 2000), travelled at 20 units/s
-#   along its axis (one period in 100 s; the shape of figure 9).
+# - d = 20 (5 % of l12, as in simulation 1); the leader's d is 0.
+# - The leader's path: y = 100 sin(2 pi x / 2000) from the origin, travelled
+#   at 20 units/s along its axis (x; one period in 100 s; the shape of
+#   figure 9), so 20.96 units/s along the path at the start, where its
+#   heading is atan(2 pi 100 / 2000) = 0.3044 rad.
 # - The follower starts 10 units short of the desired distance and 0.05 rad
 #   off the desired bearing (l = 390, psi = 2 pi/3 - 0.05), heading along the
 #   leader's initial heading and moving at the leader's speed. The paper's
@@ -21,9 +24,16 @@
 #   error (`formation reproduce` also runs 1 ms).
 # - variant mapped: u = G^-1 (K r + V_R). The printed form (u fed straight to
 #   the accelerations) diverges at psi_d = 2 pi/3; `formation reproduce` runs
-#   both and reports when it diverges.
-# - An ideal sensor sampling at every step; its rate estimates are differences of its
-#   successive samples. No limits. 60 s, logged at 100 Hz.
+#   both and reports when it diverges. No leakage (sigma = 0); min_range
+#   0.001 at its default.
+# - An ideal sensor (no noise, bias, latency or dropouts; a full field of
+#   view, no range limit) sampling at every step; its rate estimates are
+#   differences of its successive samples, unfiltered. The law runs at
+#   every step.
+# - No disturbance added (the paper's "disturbance and uncertainty" gives no
+#   signal; the unknowns to the follower are the leader's velocity and
+#   acceleration). No speed or acceleration limits.
+# - 60 s, logged at 100 Hz, seed 1 (nothing here is random).
 engine: kinematic
 time_step: 0.0001
 duration: 60
