@@ -397,6 +397,26 @@ TEST_F(FormationCli, ALinkThatHasNotSettledIsNullAndSaysSo) {
   EXPECT_NE(r.output.find(" at the end, outside the "), std::string::npos) << r.output;
 }
 
+// The console says each switch with its cause; the summary and the log's
+// last row say the same.
+TEST_F(FormationCli, RunPrintsEachSwitchWithItsCause) {
+  const fs::path out = dir_ / "out";
+  const Result r = RunCli("run " + World("paper/sim3_leader_obstacle.yaml") + " --duration 38 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\n    4.331 s: to leader_obstacle (trigger_range: obstacle seen at 410 <= trigger 410)\n"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("\n    37.181 s: to leader_follower (infeasible_target: leader-obstacle distance 800.801 > "
+                          "l13 + l23 = 800 (margin 0.8))\n"),
+            std::string::npos)
+      << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(out / "summary.json"));
+  EXPECT_EQ(summary["links"][0]["switches"][1]["cause"], "infeasible_target");
+  const std::string log = Slurp(out / "log.csv");
+  const std::string last = log.substr(log.rfind('\n', log.size() - 2) + 1);
+  EXPECT_NE(last.find(",leader_follower,infeasible_target,"), std::string::npos) << last;
+}
+
 TEST_F(FormationCli, ADivergingRunStopsWithItsStatusAndExitCode) {
   const fs::path world = dir_ / "diverging.yaml", out = dir_ / "out";
   std::ofstream(world) << kDiverging;
