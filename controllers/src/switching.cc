@@ -100,14 +100,8 @@ std::optional<SwitchEvent> UpdateSwitching(const SwitchingConfig& config, const 
         verdict = TargetFeasibility::kInfeasible;
       else if (margin >= config.feasibility_margin)
         verdict = TargetFeasibility::kFeasible;
+      if (verdict == TargetFeasibility::kFeasible) state.infeasible_reported[i] = false;
     }
-  }
-  // A refused obstacle is forgotten once it is seen beyond the trigger range or leaves the view or range.
-  if (state.refused >= 0) {
-    const TargetObservation& o = obstacles[state.refused];
-    if ((o.ok() && o.range > config.trigger_range) || o.status == SampleStatus::kOutOfView ||
-        o.status == SampleStatus::kOutOfRange)
-      state.refused = -1;
   }
   if (t - state.since < config.min_dwell) return std::nullopt;
   SwitchEvent event;
@@ -121,9 +115,9 @@ std::optional<SwitchEvent> UpdateSwitching(const SwitchingConfig& config, const 
       if (pick < 0 || o.range < obstacles[pick].range) pick = static_cast<int>(i);
     }
     if (nearest < 0) {
-      if (infeasible < 0 || state.refused >= 0) return std::nullopt;
+      if (infeasible < 0 || state.infeasible_reported[infeasible]) return std::nullopt;
       // Within the trigger range, but the target with it cannot exist: refuse, and say so once.
-      state.refused = infeasible;
+      state.infeasible_reported[infeasible] = true;
       event.to = FormationMode::kLeaderObstacle;
       event.obstacle = infeasible;
       event.cause = SwitchCause::kInfeasibleTarget;
@@ -141,7 +135,6 @@ std::optional<SwitchEvent> UpdateSwitching(const SwitchingConfig& config, const 
     event.cause = SwitchCause::kTriggerRange;
     event.reason = "obstacle seen at " + Distance(obstacles[nearest].range) + " <= trigger " +
                    Distance(config.trigger_range);
-    state.refused = -1;
   } else {
     const TargetObservation& o = obstacles[state.obstacle];
     if (o.status == SampleStatus::kOutOfView || o.status == SampleStatus::kOutOfRange) {
@@ -153,7 +146,7 @@ std::optional<SwitchEvent> UpdateSwitching(const SwitchingConfig& config, const 
     } else if (o.ok() && leader.ok() && state.feasibility[state.obstacle] == TargetFeasibility::kInfeasible) {
       event.cause = SwitchCause::kInfeasibleTarget;
       event.reason = InfeasibleText(LeaderObstacleDistance(leader, o), config, target);
-      state.refused = state.obstacle;  // not re-entered with it, and no refusal reported, while it stays close
+      state.infeasible_reported[state.obstacle] = true;  // the release says it: no refusal follows
     } else {
       return std::nullopt;  // still close and feasible, or a dropout: no evidence it left
     }

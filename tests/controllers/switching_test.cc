@@ -267,19 +267,30 @@ TEST(Switching, NoReleaseWithoutASampleOfBoth) {
   EXPECT_EQ(out->cause, SwitchCause::kInfeasibleTarget);
 }
 
-TEST(Switching, ARefusedObstacleIsForgottenOnceBeyondTheTrigger) {
+TEST(Switching, ARefusalIsReportedOncePerSpellOfInfeasibility) {
+  // Infeasible (4.3 apart), while the obstacle comes and goes from the
+  // trigger range and the view: one refusal. Feasible again (3.7) and
+  // infeasible again: a second one.
+  SwitchingState s;
   std::vector<TargetObservation> o(1);
-  Scene a;
-  SwitchingState r;
+  int refusals = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Scene a = Placed(2.0, k % 3 == 1 ? 2.6 : 2.4, k % 3 == 1 ? 4.5 : 4.3);  // 2.6: beyond the trigger
+    o[0] = k % 3 == 2 ? Seen(0.0, SampleStatus::kOutOfView) : a.obstacle;
+    if (auto e = UpdateSwitching(kConfig, kTarget, 0.01 * k, a.leader, o, s)) {
+      EXPECT_TRUE(e->refused);
+      ++refusals;
+    }
+  }
+  EXPECT_EQ(refusals, 1);
+  EXPECT_EQ(s.mode, FormationMode::kLeaderFollower);
+  Scene a = Placed(2.0, 2.6, 3.7);  // feasible, beyond the trigger: not entered, and the spell is over
+  o[0] = a.obstacle;
+  EXPECT_FALSE(UpdateSwitching(kConfig, kTarget, 4.0, a.leader, o, s));
+  EXPECT_EQ(s.feasibility[0], TargetFeasibility::kFeasible);
   a = Placed(2.0, 2.4, 4.3);
   o[0] = a.obstacle;
-  ASSERT_TRUE(UpdateSwitching(kConfig, kTarget, 0.0, a.leader, o, r));
-  a = Placed(2.0, 2.6, 4.5);
-  o[0] = a.obstacle;
-  EXPECT_FALSE(UpdateSwitching(kConfig, kTarget, 0.1, a.leader, o, r));
-  a = Placed(2.0, 2.4, 4.3);
-  o[0] = a.obstacle;
-  auto again = UpdateSwitching(kConfig, kTarget, 0.2, a.leader, o, r);
+  auto again = UpdateSwitching(kConfig, kTarget, 4.1, a.leader, o, s);
   ASSERT_TRUE(again);
   EXPECT_TRUE(again->refused);
   EXPECT_EQ(ToString(again->cause), "infeasible_target");

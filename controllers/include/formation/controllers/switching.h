@@ -73,7 +73,9 @@ struct SwitchingState {
   // Per watched obstacle (in the order the world lists them). The first
   // sample decides by the interval itself; then the margin's hysteresis.
   std::array<TargetFeasibility, RelativeMeasurement::kMaxTargets> feasibility{};
-  int refused = -1;             // the obstacle whose entry was refused, until it is out of the trigger range
+  // Whether the current spell of infeasibility with that obstacle has been
+  // reported (by a refusal or a release); cleared when it is feasible again.
+  std::array<bool, RelativeMeasurement::kMaxTargets> infeasible_reported{};
 };
 
 // A switch, or a refused entry (refused: the mode did not change; `to` is
@@ -96,9 +98,10 @@ double FeasibilityMargin(double distance, const LeaderObstacleTarget& target);
 
 // Updates the state from the newest observations of the leader and of the
 // obstacles (in the order the world lists them) and returns the switch it
-// made or the entry it refused, if any. A refusal is reported once, until
-// the obstacle is seen beyond the trigger range, leaves the view or range,
-// or becomes feasible.
+// made or the entry it refused, if any. A refusal is reported once per
+// spell of infeasibility of the target with that obstacle (not again while
+// it comes and goes from the view or the trigger range), and not at all
+// after a release that said so.
 std::optional<SwitchEvent> UpdateSwitching(const SwitchingConfig& config, const LeaderObstacleTarget& target,
                                            double t, const TargetObservation& leader,
                                            std::span<const TargetObservation> obstacles, SwitchingState& state);
