@@ -254,14 +254,24 @@ std::vector<ClaimResult> JudgeSim1(const RunRecord& r) {
   std::vector<ClaimResult> c;
   const double diverged = DivergenceTime(s, false);
   const bool settled = link["settling_time"].is_number();
-  c.push_back({"errors -> 0 in < 1 s", "both errors inside their bands (2 % of the initial error or the tolerance) from T to the end; T < 1 s",
+  // The paper's "< 1 s" is at Lambda = 10; the error decays as exp(-Lambda t),
+  // so a world with a smaller Lambda (the Bullet twin's 1) is given 10 / Lambda s.
+  double lambda = 10.0;
+  const YAML::Node law = YAML::Load(r.world.document)["formation"][0]["controller"];
+  if (law["lambda"] && law["lambda"].IsSequence())
+    lambda = std::min(law["lambda"][0].as<double>(), law["lambda"][1].as<double>());
+  const double within = 10.0 / lambda;
+  c.push_back({"errors -> 0 in < 1 s",
+               "both errors inside their bands (2 % of the initial error or the tolerance) from T to the end; T < " +
+                   Fmt("%.3g", within) + " s (1 s at the paper's Lambda = 10, 10 / Lambda s at another)",
                diverged >= 0.0 ? Fmt("the error norm passes 10x its initial value at %.2f s", diverged) : SettlingText(link),
                diverged >= 0.0 ? "fails: diverges"
-                               : settled && link["settling_time"].get<double>() < 1.0 ? "holds" : "fails"});
+                               : settled && link["settling_time"].get<double>() < within ? "holds" : "fails"});
   const double tol_l = r.error("l", "tolerance"), tol_psi = r.error("psi", "tolerance");
   const bool at_zero = std::abs(r.error("l", "final")) <= tol_l && std::abs(r.error("psi", "final")) <= tol_psi;
   c.push_back({"errors -> 0 (at the end)",
-               "final |l~| <= " + Fmt("%.3g", tol_l) + " (0.1 % of l_d) and |psi~| <= " + Fmt("%.3g", tol_psi) + " rad",
+               "final |l~| <= " + Fmt("%.3g", tol_l) + " and |psi~| <= " + Fmt("%.3g", tol_psi) +
+                   " rad (the tolerances: 0.1 % of l_d and 1 mrad with an ideal sensor, 3 sigma of a noisy one's noise)",
                FinalErrorsText(r) + " at " + Seconds(end), at_zero ? "holds" : "fails"});
   const double os_l = r.error("l", "overshoot_percent"), os_psi = r.error("psi", "overshoot_percent");
   c.push_back({"no overshoot", "each error crosses zero by < 2 % of its initial value",
@@ -417,9 +427,12 @@ std::vector<ClaimResult> JudgeSim3(const RunRecord& r) {
     const double l23_d = r.world.links[0].avoid->desired(1);
     for (const auto& x : samples)
       if (x.avoiding && x.t >= settle_by) worst = std::max(worst, std::abs(x.obstacle_distance - l23_d));
-    c.push_back({l_l_claims[2], l_l_criteria[2],
-                 Fmt("after settling |distance - l23_d| <= %.3g", worst) + " until the obstacle left",
-                 worst < 0.02 * l23_d ? "holds" : "fails"});
+    if (settled < 0)  // nothing after settling to measure
+      c.push_back({l_l_claims[2], l_l_criteria[2], "never settled while avoiding", "fails: not settled"});
+    else
+      c.push_back({l_l_claims[2], l_l_criteria[2],
+                   Fmt("after settling |distance - l23_d| <= %.3g", worst) + " until the obstacle left",
+                   worst < 0.02 * l23_d ? "holds" : "fails"});
   }
   // The avoidance: from the first switch in to the last switch out (or the end).
   double last_out = end;
@@ -480,6 +493,18 @@ DocumentChange SetVariant(const std::string& variant, DocumentChange more = null
   };
 }
 
+// Switches a law's adaptation off: `key` (gamma_bar_max of the first-order
+// law, gamma of the second-order one; neither accepts 0) set to 1e-6 in every
+// link's controller and in an avoid's own.
+DocumentChange AdaptationOff(const std::string& key) {
+  return [key](YAML::Node& root) {
+    for (YAML::Node link : root["formation"]) {
+      link["controller"][key] = "1e-6";
+      if (link["avoid"] && link["avoid"]["controller"]) link["avoid"]["controller"][key] = "1e-6";
+    }
+  };
+}
+
 // Puts the Desai baseline with gains `lambda` in place of every link's law (and its avoid's).
 DocumentChange UseDesai(double lambda) {
   return [lambda](YAML::Node& root) {
@@ -507,6 +532,9 @@ struct Case {
   DocumentChange change;
   double dt0 = 0.0;  // the first step; 0: the world's own
   Judge judge;
+  // Not empty: judged at the first step only, the converged column saying
+  // why ("physics step; not studied").
+  std::string fixed_step;
 };
 
 struct Section {
@@ -621,9 +649,9 @@ std::string Reproduce(const ReproductionOptions& options) {
   std::vector<Section> sections;
   sections.push_back({"Simulation 1: first-order law (17)-(18), l-psi, q_d = (200, 2 pi/3)", {}, {}});
   for (const char* v : {"published", "lyapunov"})
-    sections.back().cases.push_back({std::string("sim1_") + v, v, in_paper("sim1_first_order.yaml"), SetVariant(v), 0.0, JudgeSim1});
+    sections.back().cases.push_back({std::string("sim1_") + v, v, in_paper("sim1_first_order.yaml"), SetVariant(v), 0.0, JudgeSim1, ""});
   sections.back().cases.push_back(
-      {"sim1_desai", "desai (oracle)", in_paper("sim1_first_order.yaml"), UseDesai(10.0), 0.0, JudgeSim1});
+      {"sim1_desai", "desai (oracle)", in_paper("sim1_first_order.yaml"), UseDesai(10.0), 0.0, JudgeSim1, ""});
   sections.back().after = {
       "The leader drives straight at 10 units/s, so the gamma_bar that nulls the error is gamma_bar* = (-10, 0): u =",
       "-gamma_bar must be the leader's own speed. Both adaptive laws move towards it slowly: at l = 200 and d = 10 the",
@@ -634,18 +662,18 @@ std::string Reproduce(const ReproductionOptions& options) {
 
   sections.push_back({"Simulation 2: second-order law (22)-(28), l-psi, q_d = (400, 2 pi/3), sinusoidal leader", {}, {}});
   for (const char* v : {"published", "mapped"})
-    sections.back().cases.push_back({std::string("sim2_") + v, v, in_paper("sim2_second_order.yaml"), SetVariant(v), 0.0, JudgeSim2});
+    sections.back().cases.push_back({std::string("sim2_") + v, v, in_paper("sim2_second_order.yaml"), SetVariant(v), 0.0, JudgeSim2, ""});
   sections.back().cases.push_back({"sim2_mapped", "mapped, from a 1 ms step", in_paper("sim2_second_order.yaml"),
-                                   SetVariant("mapped"), 1e-3, JudgeSim2});
+                                   SetVariant("mapped"), 1e-3, JudgeSim2, ""});
   sections.back().cases.push_back({"sim2_mapped_far", "mapped, 4x initial error", in_paper("sim2_second_order.yaml"),
-                                   SetVariant("mapped", far), 0.0, JudgeSim2});
+                                   SetVariant("mapped", far), 0.0, JudgeSim2, ""});
   sections.back().cases.push_back(
-      {"sim2_desai", "desai (oracle)", in_paper("sim2_second_order.yaml"), UseDesai(1.0), 0.0, JudgeSim2});
+      {"sim2_desai", "desai (oracle)", in_paper("sim2_second_order.yaml"), UseDesai(1.0), 0.0, JudgeSim2, ""});
   sections.back().cases.push_back({"sim2_desai_far", "desai (oracle), 4x initial error", in_paper("sim2_second_order.yaml"),
                                    [far](YAML::Node& root) {
                                      UseDesai(1.0)(root);
                                      far(root);
-                                   }, 0.0, JudgeSim2});
+                                   }, 0.0, JudgeSim2, ""});
   sections.back().after = {
       "The printed law feeds u = K r + V_R straight to the accelerations. Near the formation the loop gain is -G K,",
       "and with the follower behind the leader (cos g1 < 0, as at psi_d = 2 pi/3) G K has an eigenvalue of negative",
@@ -663,9 +691,9 @@ std::string Reproduce(const ReproductionOptions& options) {
 
   sections.push_back({"Simulation 3: second-order law, leader-obstacle, q_d = (l13, l23) = (400, 400)", {}, {}});
   for (const char* v : {"published", "mapped"})
-    sections.back().cases.push_back({std::string("sim3_") + v, v, in_paper("sim3_leader_obstacle.yaml"), SetVariant(v), 0.0, JudgeSim3});
+    sections.back().cases.push_back({std::string("sim3_") + v, v, in_paper("sim3_leader_obstacle.yaml"), SetVariant(v), 0.0, JudgeSim3, ""});
   sections.back().cases.push_back(
-      {"sim3_desai", "desai (oracle)", in_paper("sim3_leader_obstacle.yaml"), UseDesai(1.0), 0.0, JudgeSim3});
+      {"sim3_desai", "desai (oracle)", in_paper("sim3_leader_obstacle.yaml"), UseDesai(1.0), 0.0, JudgeSim3, ""});
   sections.back().after = {
       "While avoiding, the obstacle's approach and later its fall behind make the l-l geometry change; the error",
       "grows again just before the obstacle leaves the sensor's field of view, which the \"obstacle kept at its",
@@ -675,14 +703,74 @@ std::string Reproduce(const ReproductionOptions& options) {
       "follower and its two leaders come close to aligned (the l-l model's singular point), and its command, moving",
       "between the damped and the plain inverse of G, jumps (its smooth-command row)."};
 
+  // The twins of worlds/paper/twins/: each judged with its paper simulation's claims.
+  auto in_twins = [&](const std::string& file) { return (paper / "twins" / file).string(); };
+  const std::string noisy = "noisy sensor, seed 1; not studied";
+  const std::string physics = "physics step; not studied";
+  struct Twin {
+    const char* sim;
+    const char* file;
+    const char* off_key;
+    Judge judge;
+  };
+  const Twin twins[] = {{"sim1", "sim1_first_order", "gamma_bar_max", JudgeSim1},
+                        {"sim2", "sim2_second_order", "gamma", JudgeSim2},
+                        {"sim3", "sim3_leader_obstacle", "gamma", JudgeSim3}};
+  sections.push_back({"Robust twins: noisy sensor and a constant disturbance (worlds/paper/twins/*_robust.yaml)", {}, {}});
+  for (const Twin& t : twins) {
+    const std::string file = in_twins(std::string(t.file) + "_robust.yaml");
+    sections.back().cases.push_back({std::string(t.sim) + "_robust", std::string(t.sim) + " robust twin, adaptation on",
+                                     file, nullptr, 0.0, t.judge, noisy});
+    sections.back().cases.push_back({std::string(t.sim) + "_robust_off",
+                                     std::string(t.sim) + " robust twin, adaptation off (" + t.off_key + " 1e-6)", file,
+                                     AdaptationOff(t.off_key), 0.0, t.judge, noisy});
+  }
+  sections.back().after = {
+      "Each simulation's world with a 100 Hz relative sensor (noise, 20 ms latency, 2 % dropouts; the TurtleBot3",
+      "sensor of worlds/default.yaml in the paper's units) and a constant disturbance on the follower (speeds in",
+      "simulation 1, accelerations in 2 and 3), in the paper's units on the kinematic engine; each file's header",
+      "gives its choices. Adaptation off is the same world with the adaptation key at 1e-6 (the keys do not accept",
+      "0): gamma_bar_max for the first-order law (gamma_bar held at 0, eq. (17) without its adaptive term), gamma",
+      "for the second-order law (theta_hat held near theta_hat(0), so V_R keeps its initial bound). Errors are ground",
+      "truth; the bands and tolerances are the noisy sensor's (3 sigma of its noise) where the paper world's are",
+      "the ideal sensor's. These runs are judged at the world's step only, with seed 1: a smaller step changes the",
+      "sampled noise (the random stream is drawn per step) as well as the integrator, so a step study would not",
+      "separate the two."};
+
+  sections.push_back({"Bullet twins: TurtleBot3 burgers from URDF on Bullet, in metres (worlds/paper/twins/*_bullet.yaml)", {}, {}});
+  sections.back().cases.push_back({"sim1_bullet", "sim1 Bullet twin (published, Lambda = 1)",
+                                   in_twins("sim1_first_order_bullet.yaml"), nullptr, 0.0, JudgeSim1, physics});
+  sections.back().cases.push_back({"sim2_bullet", "sim2 Bullet twin (mapped)", in_twins("sim2_second_order_bullet.yaml"),
+                                   nullptr, 0.0, JudgeSim2, physics});
+  sections.back().cases.push_back({"sim3_bullet", "sim3 Bullet twin (mapped)", in_twins("sim3_leader_obstacle_bullet.yaml"),
+                                   nullptr, 0.0, JudgeSim3, physics});
+  sections.back().after = {
+      "Simulations 1-3 scaled to metres (lengths by 1/400, time unchanged) on TurtleBot3 burgers built from their",
+      "URDF on Bullet (wheel joints driven by torque-limited velocity motors, casters, wheel contact and slip), with",
+      "the burger's speed and acceleration limits and an ideal sensor; the obstacle of simulation 3 is a third",
+      "burger on the paper's piecewise trajectory. Every band is in the world's own units: the tolerances are 0.1 %",
+      "of the desired distance (1 mm for 1 m) and 1 mrad, the settling bands the larger of those and 2 % of the",
+      "initial error, and the obstacle's distance 2 % of l23_d. Simulation 1's twin runs Lambda = 1 (at 10 the wheels stay saturated), so its",
+      "settling claim is judged against 10 / Lambda = 10 s. The physics steps at 1 ms, the law at every step; the",
+      "verdicts are at that step only: a smaller physics step changes the contact model, not only the integrator."};
+
   sections.push_back({"Baselines beside the paper's laws", {}, {}});
   sections.back().cases.push_back({"graph_square4", "distance_gradient (worlds/formations/distance_square4.yaml)",
-                                   (worlds / "formations" / "distance_square4.yaml").string(), nullptr, 0.0, JudgeGraph});
+                                   (worlds / "formations" / "distance_square4.yaml").string(), nullptr, 0.0, JudgeGraph, ""});
   sections.back().after = {
       "The graph formation law that ships, gradient distance-based control (Oh, Park and Ahn 2015) on four",
       "TurtleBot3 burgers in a complete graph with a 30 Hz sensor, millimetre noise and 2 % dropouts, judged on",
       "the same kind of criteria. It keeps distances only, so it converges to the square up to a rigid motion:",
       "\"to what\" is the distances' final errors and where the square came to rest."};
+
+  if (!options.only.empty())
+    for (Section& s : sections)
+      s.cases.erase(std::remove_if(s.cases.begin(), s.cases.end(),
+                                   [&](const Case& c) {
+                                     return std::find(options.only.begin(), options.only.end(), c.family) ==
+                                            options.only.end();
+                                   }),
+                    s.cases.end());
 
   // Judge every case, several at once; the longest first.
   Runs runs(options);
@@ -709,6 +797,11 @@ std::string Reproduce(const ReproductionOptions& options) {
       try {
         const Case& c = *cases[i];
         const double dt0 = c.dt0 > 0.0 ? c.dt0 : LoadWorldFile(c.world_file).time_step;
+        if (!c.fixed_step.empty()) {
+          for (const ClaimResult& r : runs.Judged(c, dt0))
+            judged[i].push_back({r, dt0, false, StepText(dt0) + " (" + c.fixed_step + ")"});
+          continue;
+        }
         StepStudyOptions so;
         so.max_steps = options.max_steps;
         judged[i] = Converge(StudySteps(dt0, [&](double dt) { return runs.Judged(c, dt); }, so));
@@ -735,7 +828,10 @@ std::string Reproduce(const ReproductionOptions& options) {
   line("");
   line("Generated by `formation reproduce` (do not edit by hand). Each of the paper's three simulations runs from its");
   line("world file in `worlds/paper/` (every choice the paper leaves open is written there) on the ideal kinematic");
-  line("engine, under every variant of its law and under the Desai baseline; errors are ground truth.");
+  line("engine, under every variant of its law and under the Desai baseline; errors are ground truth. Each also has");
+  line("two twins in `worlds/paper/twins/`, judged with the same claims: a robust twin (noisy sensor and a constant");
+  line("disturbance, with adaptation on and off) and a Bullet twin (TurtleBot3 burgers in metres); the last section");
+  line("sets each claim's verdicts in the paper world and its twins side by side.");
   line("");
   line("**Integration and control rate.** The kinematic engine holds each command over a step: a speed command");
   line("(first-order law, Desai) moves the robot along the exact arc of those speeds; an acceleration command");
@@ -775,7 +871,15 @@ std::string Reproduce(const ReproductionOptions& options) {
   line("  metrics at every step.");
 
   std::size_t index = 0;
+  std::map<std::string, const std::vector<ConvergedClaim>*> by_family;  // at the world's own step
+  for (const Section& s : sections)
+    for (const Case& c : s.cases) {
+      if (c.dt0 == 0.0 && !by_family.count(c.family)) by_family[c.family] = &judged[index];
+      ++index;
+    }
+  index = 0;
   for (const Section& s : sections) {
+    if (s.cases.empty()) continue;
     line("");
     line("## " + s.heading);
     line("");
@@ -789,6 +893,44 @@ std::string Reproduce(const ReproductionOptions& options) {
     }
     line("");
     for (const std::string& t : s.after) line(t);
+  }
+
+  // Which claims survive: each simulation's claims, in the paper world and its twins.
+  line("");
+  line("## Which claims survive");
+  line("");
+  line("Each claim's verdict in the paper world (kinematic, ideal sensor; the variant the twins run) beside its");
+  line("robust twin with adaptation on and off and its Bullet twin, from the tables above (the paper world's at its");
+  line("converged step, the twins' at the world's step).");
+  const struct {
+    const char* sim;
+    const char* paper;  // the paper world's variant the twins run
+  } columns[] = {{"sim1", "sim1_published"}, {"sim2", "sim2_mapped"}, {"sim3", "sim3_mapped"}};
+  for (const auto& sim : columns) {
+    const std::string name = sim.sim;
+    const std::string families[] = {sim.paper, name + "_robust", name + "_robust_off", name + "_bullet"};
+    std::vector<std::string> claims;
+    for (const std::string& f : families)
+      if (by_family.count(f))
+        for (const ConvergedClaim& c : *by_family[f])
+          if (std::find(claims.begin(), claims.end(), c.result.claim) == claims.end()) claims.push_back(c.result.claim);
+    if (claims.empty()) continue;
+    line("");
+    line("Simulation " + name.substr(3) + " (paper world: " + std::string(sim.paper).substr(5) + "):");
+    line("");
+    line("| claim | paper world (kinematic, ideal) | robust twin, adaptation on | robust twin, adaptation off | Bullet twin |");
+    line("|---|---|---|---|---|");
+    for (const std::string& claim : claims) {
+      std::string row = "| " + Cell(claim) + " |";
+      for (const std::string& f : families) {
+        std::string verdict = "not run";
+        if (by_family.count(f))
+          for (const ConvergedClaim& c : *by_family[f])
+            if (c.result.claim == claim) verdict = c.result.verdict;
+        row += " " + Cell(verdict) + " |";
+      }
+      line(row);
+    }
   }
   line("");
   line("`formation reproduce` made " + std::to_string(runs.runs()) + " runs, " + FormatNumber(static_cast<double>(runs.steps())) +
