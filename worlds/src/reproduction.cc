@@ -735,7 +735,10 @@ std::string Reproduce(const ReproductionOptions& options) {
       "truth; the bands and tolerances are the noisy sensor's (3 sigma of its noise) where the paper world's are",
       "the ideal sensor's. These runs are judged at the world's step only, with seed 1: a smaller step changes the",
       "sampled noise (the random stream is drawn per step) as well as the integrator, so a step study would not",
-      "separate the two."};
+      "separate the two. With adaptation on, the robust twins of simulations 2 and 3 lose the formation in their",
+      "first second (in simulation 2 theta_hat reaches about 1e9) until the error passes the",
+      "sensor's 1400-unit range and the law holds, theta_hat with it: their theta_hat and smooth-command rows judge",
+      "a run already lost (simulation 3's avoidance never starts, an empty window)."};
 
   sections.push_back({"Bullet twins: TurtleBot3 burgers from URDF on Bullet, in metres (worlds/paper/twins/*_bullet.yaml)", {}, {}});
   sections.back().cases.push_back({"sim1_bullet", "sim1 Bullet twin (published, Lambda = 1)",
@@ -847,8 +850,9 @@ std::string Reproduce(const ReproductionOptions& options) {
   line("a verdict that differs between the last two steps judged is reported as still changing. The verdict is reported");
   line("at the largest step from which it no longer changes (\"converged at dt\", with the smaller steps that agree and");
   line("the coarser steps that did not), and the measured figure is that step's. A run at one step serves every claim");
-  line("and every row that needs it. The study takes about 2 minutes of processor time (5 minutes of wall time,");
-  line("measured with `--jobs 2` on a 2-core machine that was running other builds).");
+  line("and every row that needs it. The twins (below) are judged at their world's step only. The whole reproduction");
+  line("takes about 2 minutes of processor time (4-5 minutes of wall time, measured with `--jobs 2` on a 2-core machine");
+  line("that was running other builds); the twins' 9 runs take about 20 s of it.");
   line("Each run's `log.csv` and `summary.json` (the figures' data) are in `" + options.out_dir + "/<run>/`");
   line("(`<run>_dt<step>/` at a step other than the world's own; logs at 100 rows per simulated second at every step).");
   line("");
