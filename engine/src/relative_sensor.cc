@@ -1,6 +1,7 @@
 #include "formation/core/format.h"
 #include "formation/engine/relative_sensor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -43,8 +44,18 @@ void ValidateSensorConfig(const SensorConfig& c) {
 }
 
 RelativeSensor::RelativeSensor(const SensorConfig& config, double mount_offset, std::uint64_t seed)
-    : config_(config), mount_offset_(mount_offset), rng_(seed) {
+    : config_(config), mount_offset_(mount_offset), rng_(seed), ring_(2) {
   ValidateSensorConfig(config_);
+}
+
+void RelativeSensor::Grow() {
+  const std::size_t mask = ring_.size() - 1;
+  const std::size_t kept = in_flight_ + (delivered_any_ ? 1 : 0);
+  const std::size_t first = head_ - (delivered_any_ ? 1 : 0);  // wraps with the mask
+  std::vector<RelativeMeasurement> bigger(2 * ring_.size());
+  for (std::size_t i = 0; i < kept; ++i) bigger[i] = ring_[(first + i) & mask];
+  ring_.swap(bigger);
+  head_ = delivered_any_ ? 1 : 0;
 }
 
 void RelativeSensor::Sample(double t, const BodyState& self, std::span<const BodyState> targets) {
@@ -56,9 +67,19 @@ void RelativeSensor::Sample(double t, const BodyState& self, std::span<const Bod
   }
   ++samples_taken_;
 
-  RelativeMeasurement m;
+  // Written in place into the slot after the last one in flight.
+  if (in_flight_ + (delivered_any_ ? 1 : 0) == ring_.size()) Grow();
+  RelativeMeasurement& m = ring_[(head_ + in_flight_) & (ring_.size() - 1)];
+  ++in_flight_;
+  const int previous_targets = m.num_targets;
   m.stamp = t;
+  m.fresh = false;
   m.num_targets = static_cast<int>(std::min<std::size_t>(targets.size(), RelativeMeasurement::kMaxTargets));
+  for (int i = m.num_targets; i < previous_targets; ++i) m.targets[i] = TargetObservation{};
+  const bool draw_dropout = config_.dropout_probability > 0.0;
+  const bool draw_range = config_.noise_sigma.range > 0.0;
+  const bool draw_bearing = config_.noise_sigma.bearing > 0.0;
+  const bool draw_heading = config_.noise_sigma.heading > 0.0;
   const Pose2 c = ReferencePoint(self.pose, mount_offset_);
   for (int i = 0; i < m.num_targets; ++i) {
     const Pose2& p = targets[i].pose;
@@ -67,11 +88,15 @@ void RelativeSensor::Sample(double t, const BodyState& self, std::span<const Bod
     const double true_bearing = WrapAngle(std::atan2(dy, dx) - self.pose.theta);
     const double true_heading = WrapAngle(p.theta - self.pose.theta);
     // Always draw the same numbers per target, so that changing one setting
-    // (say, the field of view) leaves the noise of every other sample alone.
-    const double u = uniform_(rng_);
-    const double n_range = normal_(rng_), n_bearing = normal_(rng_), n_heading = normal_(rng_);
+    // (say, the field of view) leaves the noise of every other sample alone;
+    // but only those that are used: a channel without noise draws nothing.
+    const double u = draw_dropout ? uniform_(rng_) : 1.0;
+    const double n_range = draw_range ? normal_(rng_) : 0.0;
+    const double n_bearing = draw_bearing ? normal_(rng_) : 0.0;
+    const double n_heading = draw_heading ? normal_(rng_) : 0.0;
 
     TargetObservation& obs = m.targets[i];
+    obs = TargetObservation{};
     if (true_range > config_.range_max) {
       obs.status = SampleStatus::kOutOfRange;
     } else if (std::abs(true_bearing) > 0.5 * config_.fov) {
@@ -114,18 +139,19 @@ void RelativeSensor::Sample(double t, const BodyState& self, std::span<const Bod
     obs.bearing_rate = track.bearing_rate;
     obs.rel_heading_rate = track.heading_rate;
   }
-  in_flight_.push_back(m);
 }
 
-RelativeMeasurement RelativeSensor::Deliver(double t) {
-  while (!in_flight_.empty() && in_flight_.front().stamp + config_.latency <= t + kTimeEpsilon) {
-    latest_ = in_flight_.front();
-    in_flight_.pop_front();
-    latest_is_new_ = true;
+const RelativeMeasurement& RelativeSensor::Deliver(double t) {
+  const std::size_t mask = ring_.size() - 1;
+  bool delivered = false;
+  while (in_flight_ > 0 && ring_[head_].stamp + config_.latency <= t + kTimeEpsilon) {
+    head_ = (head_ + 1) & mask;
+    --in_flight_;
+    delivered = true;
   }
-  RelativeMeasurement out = latest_;
-  out.fresh = latest_is_new_;
-  latest_is_new_ = false;
+  delivered_any_ = delivered_any_ || delivered;
+  RelativeMeasurement& out = delivered_any_ ? ring_[(head_ - 1) & mask] : none_;
+  out.fresh = delivered;
   return out;
 }
 

@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -442,6 +444,146 @@ TEST(RelativeSensorTest, FieldOfViewDoesNotShiftOtherSamplesNoise) {
   }
   EXPECT_GT(compared, 20);
   EXPECT_GT(hidden, 100);
+}
+
+// A sensor draws only for its noisy channels (and its dropout when it has
+// one): with range noise alone, its range errors are the seed's normal
+// stream itself, one draw per target and sample, whatever the targets' status.
+TEST(RelativeSensorTest, OnlyTheNoisyChannelsDraw) {
+  struct Case {
+    const char* name;
+    SensorConfig config;
+  };
+  std::vector<Case> cases(3);
+  cases[0].name = "range";
+  cases[0].config.noise_sigma.range = 0.05;
+  cases[1].name = "bearing";
+  cases[1].config.noise_sigma.bearing = 0.02;
+  cases[2].name = "heading";
+  cases[2].config.noise_sigma.heading = 0.03;
+  for (Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    c.config.range_max = 6.0;  // the second target is out of range: it draws all the same
+    const BodyState far_ahead = At(1.0, 12.5, 0.0);
+    RelativeSensor sensor(c.config, kMount, 17);
+    std::mt19937_64 reference(17);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (int k = 0; k < 200; ++k) {
+      const RelativeMeasurement m = SampleAndDeliver(sensor, 0.01 * k, kFollower, {kAheadLeft, far_ahead});
+      ASSERT_EQ(m.targets[1].status, SampleStatus::kOutOfRange);
+      const TargetObservation& o = m.targets[0];
+      ASSERT_TRUE(o.ok());
+      const double expected_noise = normal(reference);
+      normal(reference);  // the second target's draw
+      const double range_noise = o.range - 5.0;
+      const double bearing_noise = WrapAngle(o.bearing - kAheadLeftBearing);
+      const double heading_noise = WrapAngle(o.rel_heading - kAheadLeftHeading);
+      const double noise = c.config.noise_sigma.range > 0.0     ? range_noise / c.config.noise_sigma.range
+                           : c.config.noise_sigma.bearing > 0.0 ? bearing_noise / c.config.noise_sigma.bearing
+                                                                : heading_noise / c.config.noise_sigma.heading;
+      ASSERT_NEAR(noise, expected_noise, 1e-9) << "sample " << k;
+      // The quiet channels are exact.
+      if (c.config.noise_sigma.range == 0.0) {
+        ASSERT_NEAR(range_noise, 0.0, 1e-12);
+      }
+      if (c.config.noise_sigma.bearing == 0.0) {
+        ASSERT_NEAR(bearing_noise, 0.0, 1e-12);
+      }
+      if (c.config.noise_sigma.heading == 0.0) {
+        ASSERT_NEAR(heading_noise, 0.0, 1e-12);
+      }
+    }
+  }
+}
+
+// Dropout alone draws one uniform per target and sample.
+TEST(RelativeSensorTest, DropoutAloneDrawsOneUniformPerTarget) {
+  SensorConfig config;
+  config.dropout_probability = 0.4;
+  RelativeSensor sensor(config, kMount, 5);
+  std::mt19937_64 reference(5);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (int k = 0; k < 500; ++k) {
+    const RelativeMeasurement m = SampleAndDeliver(sensor, 0.01 * k, kFollower, {kAheadLeft, kAheadLeft});
+    for (int i = 0; i < 2; ++i) {
+      const bool dropped = uniform(reference) < 0.4;
+      ASSERT_EQ(m.targets[i].status, dropped ? SampleStatus::kDropout : SampleStatus::kOk) << k << " " << i;
+      if (!dropped) {
+        ASSERT_NEAR(m.targets[i].range, 5.0, 1e-12);
+      }
+    }
+  }
+}
+
+// An ideal sensor draws nothing: its seed changes nothing, and a noisy
+// channel gives the same samples for the same seed and others for another.
+TEST(RelativeSensorTest, AnIdealSensorIgnoresItsSeedAndANoisyOneFollowsIt) {
+  const auto run = [](const SensorConfig& config, std::uint64_t seed) {
+    RelativeSensor sensor(config, kMount, seed);
+    std::vector<TargetObservation> out;
+    for (int k = 0; k < 300; ++k) {
+      const double t = 0.01 * k;
+      out.push_back(SampleAndDeliver(sensor, t, kFollower, Receding(t, 0.5)).targets[0]);
+    }
+    return out;
+  };
+  const auto same = [](const std::vector<TargetObservation>& a, const std::vector<TargetObservation>& b) {
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (!SameObservation(a[i], b[i]) || a[i].bearing_rate != b[i].bearing_rate) return false;
+    return true;
+  };
+  EXPECT_TRUE(same(run(SensorConfig{}, 1), run(SensorConfig{}, 987654321)));
+  SensorConfig bearing_only;
+  bearing_only.noise_sigma.bearing = 0.01;
+  EXPECT_TRUE(same(run(bearing_only, 3), run(bearing_only, 3)));
+  EXPECT_FALSE(same(run(bearing_only, 3), run(bearing_only, 4)));
+}
+
+// Delivery in place, through the ring of samples in flight: with a latency
+// of many samples (the ring grows and wraps) and a target count that changes
+// between samples, every delivery is, field for field, the sample an
+// undelayed sensor took at its stamp, and the targets a sample no longer
+// has are cleared.
+TEST(RelativeSensorTest, DelayedDeliveriesAreTheSamplesTakenAtTheirStamps) {
+  SensorConfig undelayed;
+  undelayed.rate_hz = 300.0;  // not dividing the 1 ms step
+  undelayed.noise_sigma = {0.01, 0.01, 0.01};
+  undelayed.dropout_probability = 0.1;
+  SensorConfig delayed = undelayed;
+  delayed.latency = 0.037;
+  RelativeSensor now(undelayed, kMount, 11), later(delayed, kMount, 11);
+  std::vector<RelativeMeasurement> taken;
+  double last_stamp = -1.0;
+  int delivered = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const double t = 0.001 * k;
+    std::vector<BodyState> targets = Receding(t, 0.5);
+    for (int extra = 0; extra < (k / 7) % 4; ++extra) targets.push_back(At(2.0 + extra, -1.0, 0.1 * extra));
+    now.Sample(t, kFollower, targets);
+    later.Sample(t, kFollower, targets);
+    const RelativeMeasurement& m = now.Deliver(t);
+    if (m.fresh) taken.push_back(m);
+    const RelativeMeasurement& d = later.Deliver(t);
+    ASSERT_EQ(d.fresh, d.num_targets > 0 && d.stamp != last_stamp) << "t=" << t;
+    if (!d.fresh) continue;
+    last_stamp = d.stamp;
+    ++delivered;
+    ASSERT_GE(t + 1e-9, d.stamp + 0.037);
+    const auto it = std::find_if(taken.begin(), taken.end(), [&](const RelativeMeasurement& s) { return s.stamp == d.stamp; });
+    ASSERT_NE(it, taken.end()) << "t=" << t;
+    ASSERT_EQ(d.num_targets, it->num_targets);
+    for (int i = 0; i < RelativeMeasurement::kMaxTargets; ++i) {
+      const TargetObservation& a = d.targets[i];
+      const TargetObservation& b = it->targets[i];
+      ASSERT_TRUE(SameObservation(a, b) && a.bearing_rate == b.bearing_rate &&
+                  a.rel_heading_rate == b.rel_heading_rate && a.rates_valid == b.rates_valid)
+          << "t=" << t << " target " << i;
+      if (i >= d.num_targets) {
+        ASSERT_EQ(a.status, SampleStatus::kNone);
+      }
+    }
+  }
+  EXPECT_GT(delivered, 850);
 }
 
 TEST(RelativeSensorTest, DefaultConfigIsValid) {
