@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -16,13 +15,13 @@
 
 #include "formation/core/format.h"
 #include "formation/worlds/build_info.h"
+#include "internal/shortest_number.h"
 
 namespace formation {
 
 void AppendNumber(std::string& out, double value) {
-  char buffer[32];
-  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out.append(buffer, ec == std::errc() ? end : buffer);
+  char buffer[internal::kShortestBufferSize];
+  out.append(buffer, internal::WriteShortest(buffer, value));
 }
 
 nlohmann::json JsonNumber(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(); }
