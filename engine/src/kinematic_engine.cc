@@ -66,6 +66,7 @@ KinematicEngine::KinematicEngine(double time_step, const std::vector<BodySpec>& 
     state_.push_back(s);
     limits_.push_back(b.limits);
     disturbance_.push_back(b.disturbance);
+    disturbed_body_.push_back(b.disturbance.active() ? 1 : 0);
     command_.push_back(Command{Command::Mode::kVelocity, b.v0, b.w0});
   }
   saturated_.assign(state_.size(), 0);
@@ -110,8 +111,8 @@ void KinematicEngine::Step() {
       v_step = 0.5 * (s.v + v_next);
       w_step = 0.5 * (s.w + w_next);
     }
-    const Disturbance& dist = disturbance_[i];
-    if (dist.active()) {
+    if (disturbed_body_[i]) {
+      const Disturbance& dist = disturbance_[i];
       const double phase =
           std::sin(2.0 * std::numbers::pi * dist.frequency * (static_cast<double>(steps_) + 0.5) * dt);
       if (dist.has_acceleration_terms()) {  // on the body's speeds, after the command and its limits

@@ -80,6 +80,47 @@ TEST(Simulation, SameSeedGivesIdenticalLogBytes) {
   EXPECT_NE(LogOf(w), a);
 }
 
+// Ground truth is worked out only at the ticks that read it: a log alone
+// (truth at its own rate) is, byte for byte, the log written beside the
+// metrics (truth at every tick); an observer that reads none leaves it as it
+// was; and a run with no observer still ends with its last tick's truth.
+TEST(Simulation, GroundTruthIsWorkedOutAtTheTicksThatReadIt) {
+  WorldSpec w = DefaultWorld();
+  w.duration = 5.0;
+  Simulation alone(w);
+  CsvLogger log_alone(alone);
+  alone.Run({&log_alone});
+  Simulation with_metrics(w);
+  CsvLogger log_with_metrics(with_metrics);
+  MetricsObserver metrics(with_metrics);
+  with_metrics.Run({&log_with_metrics, &metrics});
+  EXPECT_EQ(log_alone.text(), log_with_metrics.text());
+
+  struct EveryTenth final : TickObserver {
+    bool ReadsTruth(const Simulation& sim) const override { return sim.tick_index() % 10 == 0; }
+    void Observe(const Simulation& sim) override {
+      const double e = sim.links()[0].primary.error_true(0);
+      if (sim.tick_index() % 10 == 0) {
+        changes += e != last ? 1 : 0;
+        last = e;
+      } else if (e != last) {
+        ++stale_broken;
+      }
+    }
+    double last = std::numeric_limits<double>::quiet_NaN();
+    int changes = 0, stale_broken = 0;
+  } tenth;
+  Simulation sparse(w);
+  sparse.Run({&tenth});
+  EXPECT_EQ(tenth.stale_broken, 0);
+  EXPECT_GT(tenth.changes, 40);
+
+  Simulation bare(w);
+  bare.Run({});
+  for (std::size_t i = 0; i < bare.links().size(); ++i)
+    EXPECT_EQ(bare.links()[i].primary.error_true, with_metrics.links()[i].primary.error_true) << i;
+}
+
 TEST(Simulation, LogHasTheDocumentedColumnsAndRate) {
   WorldSpec w = DefaultWorld();
   w.duration = 2.0;

@@ -36,6 +36,7 @@ class ProgressLine final : public TickObserver {
                  left);
     shown_ = true;
   }
+  bool ReadsTruth(const Simulation& /*sim*/) const override { return false; }
   ~ProgressLine() override {
     if (shown_) std::fprintf(stderr, "\n");
   }

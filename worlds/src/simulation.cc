@@ -1,5 +1,6 @@
 #include "formation/worlds/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -51,6 +52,18 @@ ModeRuntime MakeMode(const std::string& follower, const LinkContext& context, st
   mode.error_measured = FormationVector::Zero(n);
   mode.error_true = FormationVector::Zero(n);
   return mode;
+}
+
+// The law's copy of a delivery, in place: its header and the targets the
+// sensor saw; the `written` targets beyond them, left by an earlier link,
+// are cleared, so `to` is the delivery itself.
+void CopyDelivery(const RelativeMeasurement& from, RelativeMeasurement& to, int& written) {
+  to.stamp = from.stamp;
+  to.fresh = from.fresh;
+  to.num_targets = from.num_targets;
+  std::copy_n(from.targets, from.num_targets, to.targets);
+  for (int i = from.num_targets; i < written; ++i) to.targets[i] = TargetObservation{};
+  written = from.num_targets;
 }
 
 FormationVector FormationError(FormationKind kind, const FormationVector& q, const FormationVector& desired) {
@@ -181,11 +194,10 @@ void Simulation::ReplaceController(const std::string& follower, std::unique_ptr<
 void Simulation::Sense() {
   const double t = engine_->time();
   for (LinkRuntime& link : links_) {
-    BodyState targets[RelativeMeasurement::kMaxTargets];
-    int n = 0;
-    for (int k : link.leaders) targets[n++] = engine_->State(k);
-    for (int o : link.obstacles) targets[n++] = engine_->State(o);
-    link.sensor->Sample(t, engine_->State(link.follower), std::span<const BodyState>(targets, n));
+    targets_.clear();
+    for (int k : link.leaders) targets_.push_back(engine_->State(k));
+    for (int o : link.obstacles) targets_.push_back(engine_->State(o));
+    link.sensor->Sample(t, engine_->State(link.follower), targets_);
   }
 }
 
@@ -196,7 +208,7 @@ void Simulation::Control() {
     if (trajectories_[i]) commands_[i] = trajectories_[i]->Next(t, dt, engine_->State(static_cast<int>(i)));
   if (tick_ % control_stride_ != 0) return;
   for (LinkRuntime& link : links_) {
-    const RelativeMeasurement seen = link.sensor->Deliver(t);
+    const RelativeMeasurement& seen = link.sensor->Deliver(t);  // in place, until the next Sense
     const int num_leaders = static_cast<int>(link.leaders.size());
 
     // Switching decides on fresh samples of the obstacles only.
@@ -213,10 +225,11 @@ void Simulation::Control() {
     }
 
     ModeRuntime& mode = link.active();
-    ControlInput in;
+    ControlInput& in = input_;
     in.t = t;
     in.odometry = engine_->ReadOdometry(link.follower);
-    in.measurement = seen;
+    CopyDelivery(seen, in.measurement, input_targets_);
+    in.oracle = LeaderOracle{};
     int oracle_bodies[2] = {link.leaders[0], num_leaders > 1 ? link.leaders[1] : -1};
     if (link.avoiding()) {
       // l-l with (leader, obstacle as a virtual leader).
@@ -316,7 +329,7 @@ std::string_view ToString(RunStatus status) {
   return "unknown";
 }
 
-void Simulation::Judge() {
+void Simulation::Judge(bool with_truth) {
   if (outcome_.stopped()) return;
   const double t = engine_->time();
   auto stop = [&](RunStatus status, const std::string& detail) {
@@ -336,21 +349,22 @@ void Simulation::Judge() {
       link.status = ControlStatus::kNonFinite;
       stop(RunStatus::kDiverged, f + ": the command is not finite");
     }
+    if (!with_truth) continue;
     for (const ModeRuntime* mode : {&link.primary, link.avoiding() ? &*link.avoid : nullptr}) {
       if (!mode) continue;
-      const std::string prefix = mode == &link.primary ? f + ": " : f + ": avoid.";
+      auto prefix = [&] { return mode == &link.primary ? f + ": " : f + ": avoid."; };  // for messages only
       for (int k = 0; k < 2; ++k) {
         const double e = mode->error_true(k);
         const std::string& q = mode->q_names[k];
         if (!std::isfinite(e)) {
           link.status = ControlStatus::kNonFinite;
-          stop(RunStatus::kDiverged, prefix + q + " error is not finite");
+          stop(RunStatus::kDiverged, prefix() + q + " error is not finite");
           continue;
         }
         auto bound = world_.metrics.max_error.find(q);
         if (bound != world_.metrics.max_error.end() && std::abs(e) > bound->second)
           stop(RunStatus::kDiverged,
-               prefix + "|" + q + " error| " + Short(std::abs(e)) + " > max_error " + Short(bound->second));
+               prefix() + "|" + q + " error| " + Short(std::abs(e)) + " > max_error " + Short(bound->second));
       }
     }
   }
@@ -369,8 +383,13 @@ void Simulation::Tick(const std::vector<TickObserver*>& observers, bool last) {
   Sense();
   Control();
   Actuate();
-  ObserveTruth();
-  Judge();
+  // Ground truth only at the ticks that read it: an observer's, a max_error
+  // bound's, the last one's, and the one that stops a run.
+  bool truth = last || !world_.metrics.max_error.empty();
+  for (std::size_t i = 0; i < observers.size() && !truth; ++i) truth = observers[i]->ReadsTruth(*this);
+  if (truth) ObserveTruth();
+  Judge(truth);
+  if (!truth && outcome_.stopped()) ObserveTruth();
   if (last && !outcome_.stopped()) outcome_ = {RunStatus::kCompleted, engine_->time(), ""};
   for (TickObserver* o : observers) o->Observe(*this);
   if (!last && !outcome_.stopped()) {

@@ -37,6 +37,7 @@ class KinematicEngine final : public Engine {
   std::vector<BodyState> state_;
   std::vector<DriveLimits> limits_;
   std::vector<Disturbance> disturbance_;
+  std::vector<char> disturbed_body_;  // the body's disturbance is active (Disturbance::active)
   std::vector<Odometry> disturbed_;  // the disturbance's share of each body's speeds over the last step
   std::vector<Command> command_;
   std::vector<char> saturated_;

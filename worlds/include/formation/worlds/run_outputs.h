@@ -30,6 +30,8 @@ class CsvLogger final : public TickObserver {
   // `path` names the file in error messages.
   explicit CsvLogger(const Simulation& sim, std::FILE* file = nullptr, std::string path = "log.csv");
   void Observe(const Simulation& sim) override;
+  // The ground truth only at the ticks it logs (and the one that stops a run).
+  bool ReadsTruth(const Simulation& sim) const override { return sim.tick_index() % stride_ == 0; }
   // Writes what is buffered to the file; throws std::runtime_error naming
   // the file and the system's reason on failure.
   void Flush();
@@ -51,7 +53,8 @@ class CsvLogger final : public TickObserver {
 // error, peak commands, control effort (integral of |u|^2), time in
 // saturation, status counts, and the switches with the avoidance mode's
 // own error metrics. A component still outside its band at the end has not
-// settled: its settling_time is null.
+// settled: its settling_time is null. It reads the ground truth at every
+// tick (settling to the tick, IAE and RMS over every tick).
 class MetricsObserver final : public TickObserver {
  public:
   explicit MetricsObserver(const Simulation& sim);

@@ -6,6 +6,11 @@
 // records the tick (ground truth at t, the measurement and the command
 // decided at t) before Integrate advances the engine to t + dt. A run that
 // Judge stops is observed once more, at the tick that stopped it, and ends.
+// Ground truth (each link's error_true and saturated) is worked out only at
+// the ticks that read it: those where an observer says it does
+// (TickObserver::ReadsTruth; the metrics at every tick, the log at its own
+// rate), every tick when metrics.max_error bounds an error, the last tick
+// and the tick that stops a run. Judge checks the errors at those ticks.
 #pragma once
 
 #include <memory>
@@ -36,7 +41,7 @@ struct ModeRuntime {
   FormationVector error_measured;  // q_measured - q_d
   bool rate_measured = false;      // q_rate is set (the sensor has had two samples)
   FormationVector q_rate;          // last q' from the sensor's rate estimates
-  FormationVector error_true;      // ground-truth q - q_d (0 while inactive)
+  FormationVector error_true;      // ground-truth q - q_d (0 while inactive), at the ticks that read it
 };
 
 struct LinkRuntime {
@@ -53,7 +58,7 @@ struct LinkRuntime {
   // This tick:
   Command command;
   ControlStatus status = ControlStatus::kHoldNoSample;
-  bool saturated = false;
+  bool saturated = false;  // with the ground truth (at the ticks that read it)
 
   bool avoiding() const { return switching.mode == FormationMode::kLeaderObstacle; }
   const ModeRuntime& active() const { return avoiding() ? *avoid : primary; }
@@ -83,6 +88,10 @@ class TickObserver {
  public:
   virtual ~TickObserver() = default;
   virtual void Observe(const Simulation& sim) = 0;
+  // Whether this tick's Observe reads the links' ground truth (error_true,
+  // saturated): asked before Judge, at the tick's time and index. The
+  // simulation works the truth out only at ticks that need it.
+  virtual bool ReadsTruth(const Simulation& /*sim*/) const { return true; }
 };
 
 class Simulation {
@@ -122,13 +131,16 @@ class Simulation {
   void Actuate();
   void Integrate();
   void ObserveTruth();
-  void Judge();
+  void Judge(bool with_truth);  // with_truth: this tick's ground truth is worked out; check the errors too
 
   WorldSpec world_;
   std::unique_ptr<Engine> engine_;
   std::vector<std::unique_ptr<Trajectory>> trajectories_;  // per robot, null if none
   std::vector<Command> commands_;                          // per robot, this tick
   std::vector<LinkRuntime> links_;
+  std::vector<BodyState> targets_;  // Sense's, per link in turn
+  ControlInput input_;              // Control's, filled in place per link in turn
+  int input_targets_ = 0;           // targets of input_.measurement written so far
   long long steps_total_ = 0;
   long long control_stride_ = 1;
   long long tick_ = 0;
