@@ -369,9 +369,8 @@ void Simulation::Judge(bool with_truth) {
     }
   }
   for (int i = 0; i < engine_->num_bodies(); ++i) {
-    if (world_.robots[i].obstacle) continue;
     const double tilt = engine_->Tilt(i);
-    if (tilt > world_.metrics.max_tilt)
+    if (tilt > world_.metrics.max_tilt && !world_.robots[i].obstacle)  // the robot's spec only when it leans
       stop(RunStatus::kTippedOver, world_.robots[i].body.name + ": tilted " + Short(tilt) +
                                        " rad from upright (> max_tilt " + Short(world_.metrics.max_tilt) + " rad)");
   }
