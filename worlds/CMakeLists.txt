@@ -19,7 +19,6 @@ add_library(formation_worlds
   src/build_info.cc
   src/effective_world.cc
   src/input.cc
-  src/internal/shortest_number.cc
   src/metrics_settings.cc
   src/plugins.cc
   src/reproduction.cc

@@ -2,19 +2,14 @@
 // columns stay empty until there is a measurement; the logged rate
 // estimates are finite differences of the logged measurements; the
 // settling band is the larger of a fraction of the initial error and a
-// tolerance; the log's numbers are what std::to_chars writes.
+// tolerance.
 #include "formation/worlds/run_outputs.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <bit>
-#include <charconv>
 #include <cmath>
-#include <cstdint>
-#include <limits>
 #include <numbers>
-#include <random>
 #include <set>
 #include <sstream>
 
@@ -61,55 +56,6 @@ std::string LogOf(const WorldSpec& w) {
   CsvLogger logger(sim);
   sim.Run({&logger});
   return logger.text();
-}
-
-// AppendNumber has its own shortest formatter (faster than std::to_chars);
-// its text must be std::to_chars's, character for character: every power of
-// two and its neighbours, powers of ten, the log's kinds of numbers (times,
-// integers, thirds, tiny errors), the special values, and two million
-// random doubles (most in the range the formatter handles itself).
-TEST(RunOutputs, NumbersAreWrittenAsToCharsWritesThem) {
-  long checked = 0, mismatches = 0;
-  const auto check = [&](double v) {
-    char expected[64];
-    const std::to_chars_result r = std::to_chars(expected, expected + sizeof expected, v);
-    ASSERT_EQ(r.ec, std::errc());
-    std::string got = "x";
-    AppendNumber(got, v);
-    ++checked;
-    if (got.substr(1) != std::string(expected, r.ptr) && ++mismatches <= 10)
-      ADD_FAILURE() << "bits " << std::hex << std::bit_cast<std::uint64_t>(v) << ": to_chars "
-                    << std::string(expected, r.ptr) << ", AppendNumber " << got.substr(1);
-  };
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  for (int e = -1080; e <= 1030; ++e) {
-    const double p = std::ldexp(1.0, e);
-    for (const double v : {p, std::nextafter(p, 0.0), std::nextafter(p, kInf), 3.0 * p}) {
-      check(v);
-      check(-v);
-    }
-  }
-  for (int e = -30; e <= 25; ++e) {
-    const double p = std::pow(10.0, e);
-    for (const double v : {p, std::nextafter(p, 0.0), std::nextafter(p, kInf)}) check(v);
-  }
-  for (int i = 0; i <= 100000; ++i) {
-    check(i);
-    check(0.001 * i);
-    check(i / 3.0);
-    check(-1e-9 * i);
-  }
-  for (const double v : {0.0, -0.0, kInf, -kInf, std::numeric_limits<double>::quiet_NaN(),
-                         std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::max(),
-                         9007199254740991.0, 9007199254740992.0, 123456789012345680000.0, 1e-5, 1e-4, 1e4, 1e5})
-    check(v);
-  std::mt19937_64 random(20261218);
-  for (int i = 0; i < 2000000; ++i) {
-    std::uint64_t bits = random();
-    if (i % 4 != 0) bits = (bits & ~(std::uint64_t(0x7FF) << 52)) | ((940 + random() % 150) << 52);
-    check(std::bit_cast<double>(bits));
-  }
-  EXPECT_EQ(mismatches, 0) << "of " << checked;
 }
 
 TEST(RunOutputs, TheSchemaIsTheHeadersOwnTable) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,13 +16,13 @@
 
 #include "formation/core/format.h"
 #include "formation/worlds/build_info.h"
-#include "internal/shortest_number.h"
 
 namespace formation {
 
 void AppendNumber(std::string& out, double value) {
-  char buffer[internal::kShortestBufferSize];
-  out.append(buffer, internal::WriteShortest(buffer, value));
+  char buffer[32];
+  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  out.append(buffer, ec == std::errc() ? end : buffer);
 }
 
 nlohmann::json JsonNumber(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(); }

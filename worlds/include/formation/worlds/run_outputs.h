@@ -119,8 +119,7 @@ std::string SettlingText(const nlohmann::json& link);
 nlohmann::json JsonNumber(double value);
 nlohmann::json JsonNumber(const std::optional<double>& value);
 
-// Formats a double as the shortest text that reads back to the same value,
-// character for character as std::to_chars writes it (faster: the log's cells).
+// Formats a double as the shortest text that reads back to the same value.
 void AppendNumber(std::string& out, double value);
 
 // Writes `contents` to `path` through a temporary file beside it (unique to
