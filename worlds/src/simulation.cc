@@ -361,7 +361,8 @@ void Simulation::Judge(bool with_truth) {
     if (Finite(engine_->State(i))) continue;
     stop(RunStatus::kDiverged, world_.robots[i].body.name + ": the state is not finite");
     for (LinkRuntime& link : links_)
-      if (link.follower == i || link.leaders[0] == i || link.leaders[1] == i) link.status = ControlStatus::kNonFinite;
+      if (link.follower == i || std::find(link.leaders.begin(), link.leaders.end(), i) != link.leaders.end())
+        link.status = ControlStatus::kNonFinite;  // every leader or neighbour, however many the link has
   }
   for (LinkRuntime& link : links_) {
     const std::string& f = link.spec.follower;
