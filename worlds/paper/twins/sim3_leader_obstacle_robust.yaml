@@ -26,7 +26,8 @@
 #   estimates low-passed with tau 0.1 s). The switch now decides on noisy
 #   ranges: the gap between trigger and release (190 units) is far above
 #   the 2-unit noise, and a dropout never releases (no evidence the obstacle
-#   left).
+#   left). The l-l target's feasibility margin is 9 units (the paper world's
+#   0.8 is below the sensed distance's noise, 3 sqrt(2) x 2 = 8.5 units).
 # - Disturbance: a = -3 units/s^2, alpha = 0.05 rad/s^2 on the follower's
 #   accelerations, as in sim2_second_order_robust.yaml and for the same
 #   reason: the uncertainty V_R is meant to dominate, in both modes.
@@ -92,5 +93,6 @@ formation:
       trigger_range: 410
       release_range: 600
       min_dwell: 1
+      feasibility_margin: 9
       desired: {l13: 400, l23: 400}
       controller: *law
