@@ -695,10 +695,11 @@ std::string Reproduce(const ReproductionOptions& options) {
   sections.back().cases.push_back(
       {"sim3_desai", "desai (oracle)", in_paper("sim3_leader_obstacle.yaml"), UseDesai(1.0), 0.0, JudgeSim3, ""});
   sections.back().after = {
-      "While avoiding, the obstacle's approach and later its fall behind make the l-l geometry change; the error",
-      "grows again just before the obstacle leaves the sensor's field of view, which the \"obstacle kept at its",
-      "distance\" row reports, and theta_hat, which only grows, climbs with it: `mapped` holds theta_hat constant",
-      "for most of the avoidance and then runs up in its last seconds (the theta_hat row). The Desai baseline",
+      "While avoiding, the obstacle's approach and later its fall behind make the l-l geometry change. As the leader",
+      "and the obstacle draw apart towards l13 + l23 = 800, the target approaches the singular point and then stops",
+      "existing; the switching releases leader-obstacle mode there (cause infeasible_target, the switching row) instead",
+      "of riding the singularity until the obstacle leaves the field of view. theta_hat, which only grows, climbs in",
+      "those last seconds: `mapped` holds it nearly constant for most of the avoidance (the theta_hat row). The Desai baseline",
       "keeps l-l with the leader's and the obstacle's true speeds (Lambda = I); near the end of the avoidance the",
       "follower and its two leaders come close to aligned (the l-l model's singular point), and its command, moving",
       "between the damped and the plain inverse of G, jumps (its smooth-command row)."};
