@@ -267,9 +267,10 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
 
     const render::ReplayResult result = render::ReplayLog(log, world ? &*world : nullptr, out, ro);
     if (!options.quiet) {
-      std::printf("%s: %zu files in %.1f s (drawing %.1f s, video encoding %.1f s, plots %.1f s)\n", out.c_str(),
-                  result.written.size(), result.wall_seconds, result.render_seconds, result.encode_seconds,
-                  result.plot_seconds);
+      std::printf("%s: %zu files in %.1f s (drawing %.1f s, waiting for the video encoder %.1f s, plots %.1f s; "
+                  "the encoder's processor time %.1f s, beside the drawing)\n",
+                  out.c_str(), result.written.size(), result.wall_seconds, result.render_seconds, result.encode_seconds,
+                  result.plot_seconds, result.encoder_cpu_seconds);
       for (const std::string& f : result.written) std::printf("  %s\n", f.c_str());
       std::fflush(stdout);
     }

@@ -476,18 +476,16 @@ ReplayResult ReplayLog(const RunLog& log, const WorldSpec* world, const std::str
         const double t = std::min(scenes.t_begin() + k * options.speed / options.fps, scenes.t_end());
         if (options.video_camera == ReplayOptions::VideoCamera::kChase) camera = chase(t);
         render(scenes.At(t), camera);
-        const auto t0 = Clock::now();
         video->Write(frame);
-        result.encode_seconds += Seconds(t0);
         if (options.progress && Clock::now() > next_progress) {
           next_progress = Clock::now() + std::chrono::milliseconds(500);
           std::fprintf(stderr, "\rrendering: frame %d / %d (%3.0f %%)   ", k + 1, frames, 100.0 * (k + 1) / frames);
         }
       }
       if (options.progress && frames > 0) std::fprintf(stderr, "\rrendering: %d frames%20s\n", frames, "");
-      const auto t0 = Clock::now();
       video->Finish();
-      result.encode_seconds += Seconds(t0);
+      result.encode_seconds = video->wait_seconds();
+      result.encoder_cpu_seconds = video->encoder_cpu_seconds();
       result.video_frames = video->frames();
       result.written.push_back(path);
     }

@@ -1,9 +1,11 @@
 #include "formation/render/video_writer.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -40,6 +42,7 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
                       std::to_string(options.height) + ": expected positive, even width and height (yuv420p)");
   if (!(options.fps > 0.0) || !std::isfinite(options.fps))
     throw RenderError(path + ": video frame rate must be > 0");
+  if (options.queue_frames < 1) throw RenderError(path + ": the video's frame queue must hold at least 1 frame");
   const std::string ffmpeg = FindProgram(options.ffmpeg);
   if (ffmpeg.empty())
     throw RenderError("video needs the ffmpeg program, which was not found (looked for '" + options.ffmpeg +
@@ -56,20 +59,53 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   const internal::Child child = internal::Spawn(argv, /*pipe_stdin=*/true, log_path_);
   pid_ = child.pid;
   fd_ = child.stdin_fd;
+  // A larger pipe (best effort, up to the system's pipe-max-size) lets ffmpeg
+  // read more of a frame per wake-up.
+  (void)fcntl(fd_, F_SETPIPE_SZ, 1 << 20);
+  writer_ = std::thread(&VideoWriter::Feed, this);
 }
 
 VideoWriter::~VideoWriter() {
   if (!finished_) Abort();
 }
 
-void VideoWriter::Abort() {
+void VideoWriter::Feed() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [&] { return !queue_.empty() || closing_; });
+    if (queue_.empty() || failed_) break;  // closing, and nothing left to write
+    std::vector<std::uint8_t> frame = std::move(queue_.front());
+    queue_.pop_front();
+    lock.unlock();
+    const bool ok = internal::WriteAll(fd_, frame.data(), frame.size());
+    lock.lock();
+    spare_.push_back(std::move(frame));
+    if (!ok) failed_ = true;
+    changed_.notify_all();
+    if (!ok) break;
+  }
+}
+
+int VideoWriter::Stop(bool drain) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closing_ = true;
+    if (!drain) queue_.clear();
+  }
+  changed_.notify_all();
+  // Without draining, ffmpeg goes first: a write blocked in the pipe then fails.
+  if (!drain && pid_ > 0) kill(pid_, SIGKILL);
+  if (writer_.joinable()) writer_.join();
   if (fd_ >= 0) close(fd_);
   fd_ = -1;
-  if (pid_ > 0) {
-    kill(pid_, SIGKILL);
-    internal::Wait(pid_);
-  }
+  int code = 0;
+  if (pid_ > 0) code = internal::Wait(pid_, &encoder_cpu_seconds_);
   pid_ = -1;
+  return code;
+}
+
+void VideoWriter::Abort() {
+  Stop(/*drain=*/false);
   std::error_code ec;
   std::filesystem::remove(tmp_path_, ec);
   std::filesystem::remove(log_path_, ec);
@@ -81,30 +117,50 @@ void VideoWriter::Write(const Image& frame) {
   if (frame.width != options_.width || frame.height != options_.height)
     throw RenderError(path_ + ": frame of " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
                       " in a video of " + std::to_string(options_.width) + "x" + std::to_string(options_.height));
-  if (!internal::WriteAll(fd_, frame.rgb.data(), frame.rgb.size())) {
-    close(fd_);
-    fd_ = -1;
-    const int code = internal::Wait(pid_);
-    pid_ = -1;
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (queue_.size() >= static_cast<std::size_t>(options_.queue_frames) && !failed_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    changed_.wait(lock, [&] { return queue_.size() < static_cast<std::size_t>(options_.queue_frames) || failed_; });
+    wait_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  if (failed_) {
+    lock.unlock();
+    const int code = Stop(/*drain=*/false);
     const std::string log = internal::ReadTail(log_path_);
     Abort();
     throw RenderError(path_ + ": ffmpeg stopped (exit " + std::to_string(code) + ")" +
                       (log.empty() ? "" : ": " + log));
   }
+  std::vector<std::uint8_t> buffer;
+  if (!spare_.empty()) {
+    buffer = std::move(spare_.back());
+    spare_.pop_back();
+  }
+  lock.unlock();
+  buffer.assign(frame.rgb.begin(), frame.rgb.end());  // the copy, outside the lock
+  lock.lock();
+  queue_.push_back(std::move(buffer));
+  lock.unlock();
+  changed_.notify_all();
   ++frames_;
 }
 
 void VideoWriter::Finish() {
   if (finished_) return;
-  close(fd_);
-  fd_ = -1;
-  const int code = internal::Wait(pid_);
-  pid_ = -1;
-  if (code != 0 || frames_ == 0) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int code = Stop(/*drain=*/true);
+  wait_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bool failed = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    failed = failed_;
+  }
+  if (code != 0 || failed || frames_ == 0) {
     const std::string log = internal::ReadTail(log_path_);
     Abort();
-    throw RenderError(path_ + (frames_ == 0 ? ": no frames were written" : ": ffmpeg failed (exit " +
-                                                                                std::to_string(code) + ")") +
+    throw RenderError(path_ + (frames_ == 0 ? ": no frames were written"
+                                            : code != 0 ? ": ffmpeg failed (exit " + std::to_string(code) + ")"
+                                                        : ": ffmpeg stopped reading frames") +
                       (log.empty() ? "" : ": " + log));
   }
   std::error_code ec;

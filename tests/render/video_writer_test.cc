@@ -7,7 +7,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <vector>
 #include <sstream>
 
 #include "formation/render/render_error.h"
@@ -131,6 +133,82 @@ TEST(FindProgram, FindsOnPathOrByPath) {
   EXPECT_FALSE(FindProgram("sh").empty());
   EXPECT_EQ(FindProgram("/nonexistent/sh"), "");
   EXPECT_EQ(FindProgram("no-such-program-anywhere"), "");
+}
+
+}  // namespace
+}  // namespace formation::render
+
+namespace formation::render {
+namespace {
+
+// The frames reach the encoder whole and in order through the writer
+// thread's queue (its buffers are reused): decoded back, frame k has the
+// colour it was written with; the encoder's processor time is reported.
+TEST(VideoWriter, FramesGoThroughTheQueueWholeAndInOrder) {
+  if (!HaveFfmpeg()) GTEST_SKIP() << "ffmpeg not installed";
+  const fs::path dir = TempDir("order");
+  const std::string path = (dir / "v.mp4").string();
+  VideoOptions o;
+  o.width = 64;
+  o.height = 48;
+  o.queue_frames = 2;
+  constexpr int kFrames = 30;
+  {
+    VideoWriter video(path, o);
+    for (int k = 0; k < kFrames; ++k) video.Write(Frame(64, 48, k));
+    video.Finish();
+    EXPECT_GT(video.encoder_cpu_seconds(), 0.0);
+    EXPECT_GE(video.wait_seconds(), 0.0);
+  }
+  const std::string command = "ffmpeg -v error -i '" + path + "' -f rawvideo -pix_fmt rgb24 - 2>/dev/null";
+  std::FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::vector<unsigned char> frame(64 * 48 * 3);
+  int k = 0;
+  while (std::fread(frame.data(), 1, frame.size(), pipe) == frame.size()) {
+    const std::size_t centre = (24 * 64 + 32) * 3;
+    EXPECT_NEAR(frame[centre], k * 8, 6) << "frame " << k;        // red rises with k
+    EXPECT_NEAR(frame[centre + 2], 255 - k * 8, 6) << "frame " << k;  // blue falls
+    ++k;
+  }
+  pclose(pipe);
+  EXPECT_EQ(k, kFrames);
+  fs::remove_all(dir);
+}
+
+// An encoder that stops reading mid-stream: Write or Finish says so with the
+// encoder's own message, and no video file is left.
+TEST(VideoWriter, AnEncoderThatDiesMidStreamIsAnErrorWithItsMessage) {
+  const fs::path dir = TempDir("dies");
+  const fs::path fake = dir / "ffmpeg";
+  {
+    std::ofstream script(fake);
+    script << "#!/bin/sh\nhead -c 20000 >/dev/null\necho 'No space left on device' >&2\nexit 1\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  VideoOptions o;
+  o.width = 64;
+  o.height = 48;
+  o.ffmpeg = fake.string();
+  const std::string path = (dir / "v.mp4").string();
+  std::string message;
+  try {
+    VideoWriter video(path, o);
+    for (int k = 0; k < 200; ++k) video.Write(Frame(64, 48, k % 30));
+    video.Finish();
+  } catch (const RenderError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("No space left on device"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  fs::remove_all(dir);
+}
+
+TEST(VideoWriter, AQueueOfNoFramesIsRejected) {
+  VideoOptions o;
+  o.queue_frames = 0;
+  EXPECT_THROW(VideoWriter("/tmp/formation_never.mp4", o), RenderError);
 }
 
 }  // namespace

@@ -20,7 +20,9 @@ struct Child {
 Child Spawn(const std::vector<std::string>& argv, bool pipe_stdin, const std::string& output_path);
 
 // Waits for the child: its exit code, or 128 + signal when it was killed.
-int Wait(pid_t pid);
+// With `cpu_seconds`, also the processor time it used (user + system, its
+// own and its waited-for children's).
+int Wait(pid_t pid, double* cpu_seconds = nullptr);
 
 // Writes everything; false when the reader has gone (no SIGPIPE is raised).
 bool WriteAll(int fd, const void* data, std::size_t size);

@@ -63,8 +63,12 @@ struct ReplayResult {
   std::vector<std::string> written;  // every file made, in order
   std::vector<std::string> skipped;  // "video.mp4: ffmpeg not found ..." when not required
   int video_frames = 0;
-  double render_seconds = 0.0;  // drawing and reading back frames
-  double encode_seconds = 0.0;  // handing frames to ffmpeg and waiting for it to finish
+  double render_seconds = 0.0;  // drawing and reading back frames (wall)
+  // Waiting for the encoder (wall): handing a frame over while the frame
+  // queue was full, and the end of the stream. Drawing and encoding overlap,
+  // so this is the encoder's cost beyond what drawing hid.
+  double encode_seconds = 0.0;
+  double encoder_cpu_seconds = 0.0;  // ffmpeg's processor time, every thread (user + system)
   double plot_seconds = 0.0;
   double wall_seconds = 0.0;
 };
