@@ -21,7 +21,9 @@
 
 #include "exit_codes.h"
 #include "formation/core/format.h"
+#include "formation/render/plots.h"
 #include "formation/robots/shipped.h"
+#include "formation/sweeps/regions.h"
 #include "formation/worlds/build_info.h"
 #include "formation/worlds/bullet_world.h"
 #include "formation/worlds/reproduction.h"
@@ -229,6 +231,11 @@ int main(int argc, char** argv) {
   reproduce->add_option("--jobs,-j", repro.jobs, "Runs at once (default: every core this process may use)")
       ->check(CLI::NonNegativeNumber);
   reproduce->add_flag("--quiet,-q", quiet, "No progress on the terminal");
+  std::string regions_dir, images_dir;
+  bool no_regions = false;
+  reproduce->add_option("--regions", regions_dir, "Folder of the region-of-attraction sweeps (default: WORLDS/regions)");
+  reproduce->add_option("--images", images_dir, "Folder for the report's figures (default: docs/reproduction beside the report)");
+  reproduce->add_flag("--no-regions", no_regions, "Leave out the regions of attraction (a partial report)");
 
   SweepCommandOptions sweep_options;
   CLI::App* sweep = AddSweepCommand(app, sweep_options);
@@ -261,7 +268,22 @@ int main(int argc, char** argv) {
       // The paper's worlds below the working folder, else the installed ones.
       if (reproduce->count("--worlds") == 0 && !std::filesystem::is_directory(repro.worlds_dir))
         repro.worlds_dir = (std::filesystem::path(ShippedWorldsDir()) / "paper").string();
+      RegionsOptions regions;
+      regions.sweeps_dir = regions_dir.empty() ? (std::filesystem::path(repro.worlds_dir) / "regions").string() : regions_dir;
+      regions.out_dir = (std::filesystem::path(repro.out_dir) / "regions").string();
+      regions.jobs = repro.jobs;
+      regions.progress = repro.progress;
+      {
+        namespace fs = std::filesystem;
+        const fs::path report_dir = fs::absolute(repro.report_path).parent_path();
+        if (images_dir.empty()) images_dir = (report_dir / "docs" / "reproduction").string();
+        regions.images_link = fs::absolute(images_dir).lexically_normal().lexically_relative(report_dir).generic_string();
+      }
+      if (!no_regions) repro.appendix = [&regions] { return RegionsOfAttraction(regions); };
       Reproduce(repro);
+      if (!no_regions)
+        for (const std::string& f : render::PlotRegions((std::filesystem::path(regions.out_dir) / "regions.json").string(), images_dir))
+          if (repro.progress) std::fprintf(stderr, "reproduce: wrote %s\n", f.c_str());
       std::printf("wrote %s (runs in %s/)\n", repro.report_path.c_str(), repro.out_dir.c_str());
       return kExitOk;
     }

@@ -5,6 +5,7 @@ find_package(Threads REQUIRED)
 add_library(formation_sweeps
   src/criteria.cc
   src/internal/files.cc
+  src/regions.cc
   src/slurm.cc
   src/sweep_file.cc
   src/sweep_results.cc

@@ -67,7 +67,7 @@ target_include_directories(bullet_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 formation_test(sweeps_test
   SOURCES sweeps/world_document_test.cc sweeps/criteria_test.cc sweeps/sweep_file_test.cc
           sweeps/sweep_runner_test.cc sweeps/sweep_results_test.cc sweeps/slurm_test.cc
-          sweeps/sweep_command_test.cc
+          sweeps/sweep_command_test.cc sweeps/regions_test.cc
   LIBS formation::sweeps formation::worlds)
 add_dependencies(sweeps_test formation)
 

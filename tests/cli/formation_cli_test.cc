@@ -263,6 +263,13 @@ TEST_F(FormationCli, ReproduceRegeneratesTheCommittedReport) {
   EXPECT_NE(generated.find("| errors -> 0 | published |"), std::string::npos);
   EXPECT_NE(generated.find("| desai (oracle) |"), std::string::npos);
   EXPECT_NE(generated.find("| distance_gradient "), std::string::npos);
+  // The regions of attraction: their sweeps' folders and a figure per simulation beside the report.
+  EXPECT_NE(generated.find("| simulation | law | dl range (dpsi = 0) |"), std::string::npos);
+  for (const char* sim : {"sim1", "sim2", "sim3"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "runs" / "regions" / sim / "results.csv")) << sim;
+    const fs::path figure = dir_ / "docs" / "reproduction" / (std::string("regions_") + sim + ".png");
+    EXPECT_GT(fs::exists(figure) ? fs::file_size(figure) : 0u, 10000u) << figure;
+  }
   EXPECT_EQ(without_paths(generated), without_paths(Slurp(fs::path(FORMATION_SOURCE_DIR) / "REPRODUCTION.md")))
       << "REPRODUCTION.md is stale: run `build/cli/formation reproduce`";
 }

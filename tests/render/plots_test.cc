@@ -221,3 +221,48 @@ TEST_F(Plots, UnitsComeFromTheLogsTableSchema) {
 
 }  // namespace
 }  // namespace formation::render
+
+namespace formation::render {
+namespace {
+
+// The region-of-attraction figure: a panel per law and step, each start
+// coloured by its verdict; a map with one diverging start of four at the
+// coarser step shows that cell's red over a panel's quarter, and the
+// still-avoiding blue only in the legend.
+TEST(RegionPlots, ColourEachStartByItsVerdict) {
+  const fs::path dir = fs::temp_directory_path() / "formation_render_region_plots";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "regions.json") << R"([{"sweep": "sim2", "law": "mapped", "steps": ["1e-4", "1e-5"],
+    "dl": ["0", "200"], "dpsi": ["0", "0.5"],
+    "verdict": [[["converges", "diverges"], ["not_settled", "converges"]],
+                [["converges", "converges"], ["converges", "converges"]]]}])";
+  std::vector<std::string> written;
+  try {
+    written = PlotRegions((dir / "regions.json").string(), (dir / "images").string());
+  } catch (const RenderError& e) {
+    if (std::string(e.what()).find("matplotlib") != std::string::npos) GTEST_SKIP() << e.what();
+    throw;
+  }
+  ASSERT_EQ(written.size(), 1u);
+  EXPECT_EQ(written[0], fs::absolute(dir / "images" / "regions_sim2.png").string());
+  const Image im = ReadPng(written[0]);
+  auto count = [&](int r, int g, int b) {
+    long n = 0;
+    for (std::size_t i = 0; i + 2 < im.rgb.size(); i += 3)
+      n += std::abs(im.rgb[i] - r) < 8 && std::abs(im.rgb[i + 1] - g) < 8 && std::abs(im.rgb[i + 2] - b) < 8;
+    return n;
+  };
+  const long green = count(0x2e, 0x7d, 0x32), red = count(0xc6, 0x28, 0x28), yellow = count(0xf9, 0xa8, 0x25),
+             blue = count(0x6a, 0x8f, 0xd0);
+  EXPECT_GT(red, 2000) << "the diverging start";
+  EXPECT_GT(yellow, 2000) << "the start that does not settle";
+  EXPECT_GT(green, 5 * red) << "six converging starts of eight";
+  EXPECT_LT(blue, red / 5) << "no start still avoids: blue in the legend only";
+  std::ofstream(dir / "bad.json") << "{";
+  EXPECT_THROW(PlotRegions((dir / "bad.json").string(), (dir / "images").string()), RenderError);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace formation::render

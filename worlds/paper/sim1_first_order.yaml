@@ -37,8 +37,9 @@ robots:
     pose: [0, 0, 0]
     trajectory: {type: constant, v: 10, w: 0}
   - name: follower
-    # C = P_1 + 150 (cos pi/2, sin pi/2) = (0, 150); P = C - d (1, 0).
-    pose: [-10, 150, 0]
+    # C = P_1 + 150 (cos pi/2, sin pi/2) = (0, 150); P = C - d (1, 0), heading
+    # the leader's (worlds/paper/regions/sim1.yaml moves this start).
+    place: {relative_to: leader, l: 150, psi: pi/2}
     d: 10
     sensor: {}
 

@@ -851,9 +851,9 @@ std::string Reproduce(const ReproductionOptions& options) {
   line("a verdict that differs between the last two steps judged is reported as still changing. The verdict is reported");
   line("at the largest step from which it no longer changes (\"converged at dt\", with the smaller steps that agree and");
   line("the coarser steps that did not), and the measured figure is that step's. A run at one step serves every claim");
-  line("and every row that needs it. The twins (below) are judged at their world's step only. The whole reproduction");
-  line("takes about 80 s of processor time (40 s of wall time with `--jobs 2` on an idle 2-core machine, 4-5 minutes");
-  line("while the machine also ran builds); the twins' 9 runs take about 20 s of it.");
+  line("and every row that needs it. The twins (below) are judged at their world's step only. The claims' runs take");
+  line("about 80 s of processor time (the twins' 9 runs about 20 s of it), the regions of attraction (their own");
+  line("section) about 7 minutes more: 4.5 minutes of wall time in all with `--jobs 2` on a 2-core machine.");
   line("Each run's `log.csv` and `summary.json` (the figures' data) are in `" + options.out_dir + "/<run>/`");
   line("(`<run>_dt<step>/` at a step other than the world's own; logs at 100 rows per simulated second at every step).");
   line("");
@@ -898,6 +898,11 @@ std::string Reproduce(const ReproductionOptions& options) {
     }
     line("");
     for (const std::string& t : s.after) line(t);
+  }
+
+  if (options.appendix) {
+    line("");
+    for (const std::string& t : options.appendix()) line(t);
   }
 
   // Which claims survive: each simulation's claims, in the paper world and its twins.

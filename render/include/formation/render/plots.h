@@ -36,4 +36,11 @@ std::string DefaultPlotScript();
 // the log is missing or the script fails.
 std::vector<std::string> PlotRun(const std::string& run_dir, const PlotOptions& options = {});
 
+// The region-of-attraction figures of `formation reproduce`: the shipped
+// plots/regions_plot.py on REGIONS_JSON (formation/sweeps/regions.h) writes
+// IMAGES_DIR/regions_<simulation>.png; returns the files written. Throws
+// RenderError as PlotRun does.
+std::vector<std::string> PlotRegions(const std::string& regions_json, const std::string& images_dir,
+                                     const std::string& python = "");
+
 }  // namespace formation::render

@@ -7,6 +7,7 @@
 // the step it converged at, plus every run's log.csv and summary.json.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,10 @@ struct ReproductionOptions {
   // Not empty: only the cases whose run folder (at the world's step) is named
   // here, e.g. {"sim1_robust", "sim1_robust_off"}; the report is partial.
   std::vector<std::string> only;
+  // Set: called after the runs; its lines (a section in markdown) go into the
+  // report before "Which claims survive" (the regions of attraction,
+  // formation/sweeps/regions.h, which this library cannot run itself).
+  std::function<std::vector<std::string>()> appendix;
 };
 
 // Returns the report's text (also written, atomically, to report_path).
