@@ -147,7 +147,7 @@ void BM_RunThenVideo(benchmark::State& state) {
     return;
   }
   const std::string dir = made;
-  double run_s = 0, replay_s = 0, render_s = 0, encode_s = 0;
+  double run_s = 0, replay_s = 0, render_s = 0, encode_s = 0, encoder_cpu_s = 0;
   int frames = 0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
@@ -161,6 +161,7 @@ void BM_RunThenVideo(benchmark::State& state) {
     options.plots = false;
     options.snapshots = false;
     options.require_video = true;
+    if (const char* preset = std::getenv("FORMATION_BENCH_PRESET"); preset && *preset) options.video_preset = preset;
     if (Burger())
       for (const RobotSpec& r : world.robots) options.visuals[r.body.name] = *Burger();
     const ReplayResult result = ReplayLog(log, &world, dir, options);
@@ -169,13 +170,15 @@ void BM_RunThenVideo(benchmark::State& state) {
     replay_s += std::chrono::duration<double>(t2 - t1).count();
     render_s += result.render_seconds;
     encode_s += result.encode_seconds;
+    encoder_cpu_s += result.encoder_cpu_seconds;
     frames = result.video_frames;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["run_s"] = run_s / n;
   state.counters["video_s"] = replay_s / n;
   state.counters["draw_s"] = render_s / n;
-  state.counters["encode_s"] = encode_s / n;
+  state.counters["encode_s"] = encode_s / n;  // waiting for the encoder
+  state.counters["encoder_cpu_s"] = encoder_cpu_s / n;  // ffmpeg's processor time
   state.counters["frames"] = frames;
   state.counters["render_share"] = render_s / (run_s + replay_s);
   state.counters["video_share"] = replay_s / (run_s + replay_s);

@@ -454,6 +454,7 @@ ReplayResult ReplayLog(const RunLog& log, const WorldSpec* world, const std::str
       vo.fps = options.fps;
       vo.ffmpeg = options.ffmpeg;
       vo.crf = options.video_crf;
+      vo.preset = options.video_preset;
       video = std::make_unique<VideoWriter>(path, vo);
     } catch (const RenderError& e) {
       if (options.require_video) throw;

@@ -55,6 +55,7 @@ struct ReplayOptions {
   std::string title;           // empty: the world file's name
   std::string ffmpeg = "ffmpeg";  // program name or path
   int video_crf = 20;             // x264 quality
+  std::string video_preset = "superfast";  // x264 preset (BENCHMARKS.md: quality per processor second)
   PlotOptions plot;
   bool progress = false;  // a progress line on stderr while the video renders
 };

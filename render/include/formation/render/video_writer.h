@@ -26,7 +26,9 @@ struct VideoOptions {
   double fps = 30.0;
   std::string ffmpeg = "ffmpeg";  // a program name looked up on PATH, or a path
   int crf = 20;                   // x264 quality (lower: better, larger)
-  std::string preset = "veryfast";
+  // x264 preset: superfast gave the best quality per processor second at CRF 20
+  // (bench/video_settings.sh, BENCHMARKS.md): SSIM 0.996 for 0.7x the CPU of veryfast, files 2x larger.
+  std::string preset = "superfast";
   int queue_frames = 4;           // frames held for the writer thread (each width x height x 3 bytes), >= 1
 };
 
