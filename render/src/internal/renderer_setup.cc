@@ -185,7 +185,7 @@ void OffscreenRenderer::Impl::CreateFramebuffers() {
     g.glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex_bodies, 0);
     check("bodies");
   }
-  readback.resize(static_cast<std::size_t>(options.width) * options.height * 3);
+  readback.resize(static_cast<std::size_t>(options.width) * options.height * 4);  // RGBA
 }
 
 GLuint OffscreenRenderer::Impl::Compile(GLenum type, const char* source, const char* name) {
