@@ -279,7 +279,10 @@ int main(int argc, char** argv) {
         if (images_dir.empty()) images_dir = (report_dir / "docs" / "reproduction").string();
         regions.images_link = fs::absolute(images_dir).lexically_normal().lexically_relative(report_dir).generic_string();
       }
-      if (!no_regions) repro.appendix = [&regions] { return RegionsOfAttraction(regions); };
+      if (!no_regions) {
+        CheckRegionSweeps(regions);  // a bad region sweep is an error before any run
+        repro.appendix = [&regions] { return RegionsOfAttraction(regions); };
+      }
       Reproduce(repro);
       if (!no_regions)
         for (const std::string& f : render::PlotRegions((std::filesystem::path(regions.out_dir) / "regions.json").string(), images_dir))

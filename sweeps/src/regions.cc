@@ -202,15 +202,34 @@ std::vector<std::string> RegionsSection(const std::vector<RegionMap>& maps, cons
   return out;
 }
 
+namespace {
+
+SweepSpec LoadRegionSweep(const RegionsOptions& options, const char* name) {
+  const std::string file = (fs::path(options.sweeps_dir) / (std::string(name) + ".yaml")).string();
+  LoadOptions load;
+  load.allow_large = true;  // the finer step of simulation 2 is 6 million steps a run
+  SweepSpec sweep = LoadSweepFile(file, load);
+  if (sweep.axes.size() != 4 || sweep.repetitions != 1)
+    throw WorldError(file + ": a region sweep has the grid axes law, dt, dl and dpsi and one run per point");
+  for (std::size_t a = 0; a < 4; ++a)
+    if (sweep.axes[a].name != kAxes[a] || sweep.axes[a].continuous)
+      throw WorldError(file + ":" + std::to_string(sweep.axes[a].line) + ": axis '" + sweep.axes[a].name +
+                       "': a region sweep has the grid axes law, dt, dl and dpsi, in that order");
+  return sweep;
+}
+
+}  // namespace
+
+void CheckRegionSweeps(const RegionsOptions& options) {
+  for (const char* name : kSweeps) (void)LoadRegionSweep(options, name);
+}
+
 std::vector<std::string> RegionsOfAttraction(const RegionsOptions& options) {
   std::vector<RegionMap> maps;
   std::vector<std::string> work;
   Json figures = Json::array();
   for (const char* name : kSweeps) {
-    const std::string file = (fs::path(options.sweeps_dir) / (std::string(name) + ".yaml")).string();
-    LoadOptions load;
-    load.allow_large = true;  // the finer step of simulation 2 is 6 million steps a run
-    const SweepSpec sweep = LoadSweepFile(file, load);
+    const SweepSpec sweep = LoadRegionSweep(options, name);
     const std::string dir = (fs::path(options.out_dir) / name).string();
     std::error_code ec;
     fs::remove_all(dir, ec);  // afresh: the report speaks of this build's runs only

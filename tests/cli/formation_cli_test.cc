@@ -234,6 +234,22 @@ TEST_F(FormationCli, MissingWorldAndBadOptionsAreErrors) {
 
 namespace {
 
+TEST_F(FormationCli, ReproduceWithABadRegionSweepStopsBeforeAnyRun) {
+  const fs::path regions = dir_ / "regions";
+  fs::create_directories(regions);
+  std::ofstream(regions / "sim1.yaml") << "base: " << FORMATION_SOURCE_DIR << "/worlds/paper/sim1_first_order.yaml\n"
+                                       << "axes:\n  - {name: dl, path: 'robots[name=follower].place.l', values: [200]}\n";
+  const fs::path report = dir_ / "REPRODUCTION.md";
+  const Result r = RunCli("reproduce --quiet --worlds " + std::string(FORMATION_SOURCE_DIR) + "/worlds/paper --regions " +
+                          regions.string() + " --out " + (dir_ / "runs").string() + " --report " + report.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find((regions / "sim1.yaml").string() + ": a region sweep has the grid axes law, dt, dl and dpsi"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(report));
+  EXPECT_FALSE(fs::exists(dir_ / "runs"));  // nothing ran
+}
+
 TEST_F(FormationCli, ReproduceRegeneratesTheCommittedReport) {
   const fs::path report = dir_ / "REPRODUCTION.md";
   const Result r = RunCli("reproduce --quiet --worlds " + std::string(FORMATION_SOURCE_DIR) + "/worlds/paper --out " +

@@ -46,6 +46,10 @@ std::vector<RegionMap> ReadRegionMaps(const std::string& sweep_dir, const std::s
 // "0 only", "-300 (the grid's edge) to 40".
 std::string ConvergedRange(const RegionMap& map, int step, bool along_l);
 
+// Loads every sweep file (each point's world validated) without running
+// anything: a bad or missing file is a WorldError naming it, before any run.
+void CheckRegionSweeps(const RegionsOptions& options);
+
 // Runs every sweep (afresh: a sweep folder left by an earlier reproduction
 // is replaced), writes OUT/regions.json, and returns the report's section
 // (markdown lines). Throws what the sweeps throw.
