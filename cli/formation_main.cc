@@ -1,7 +1,7 @@
 // formation: the testbed's command line.
 //   formation run WORLD --out DIR [--seed N] [--duration S] [--allow-large]
 //   formation check WORLD [--allow-large]
-//   formation reproduce [--out DIR] [--report FILE] [--jobs N]
+//   formation reproduce [--out DIR] [--report FILE] [--jobs N] [--regions DIR] [--images DIR] [--no-regions]
 //   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
 //   formation render DIR (see cli/render_command.h)
 //   formation export DIR --mcap (see cli/export_command.h)
