@@ -66,21 +66,37 @@ const char* Name(RegionVerdict v) {
 
 std::string Dt(const std::string& label) { return "dt " + label + " s"; }
 
+// The shape of a region sweep, from its file or its folder: the grid axes law,
+// dt, dl and dpsi in that order, one run per point, and a value labelled 0 on
+// dl and on dpsi (the formation itself). Throws WorldError naming `where`.
+void CheckShape(const std::vector<std::string>& names, const std::vector<std::vector<std::string>>& labels,
+                int repetitions, const std::string& where) {
+  auto fail = [&](const std::string& what) {
+    throw WorldError(where + ": a region sweep has the grid axes law, dt, dl and dpsi, in that order, and one run per "
+                             "point (" + what + ")");
+  };
+  if (names.size() != 4) fail(std::to_string(names.size()) + " axes");
+  for (std::size_t a = 0; a < 4; ++a) {
+    if (names[a] != kAxes[a]) fail("axis " + std::to_string(a + 1) + " is '" + names[a] + "'");
+    if (labels[a].empty()) fail("axis " + names[a] + " has no grid values");
+  }
+  if (repetitions != 1) fail(std::to_string(repetitions) + " repetitions");
+  ZeroOf(labels[2], where + ": axis dl");
+  ZeroOf(labels[3], where + ": axis dpsi");
+}
+
 }  // namespace
 
 std::vector<RegionMap> ReadRegionMaps(const std::string& sweep_dir, const std::string& name) {
   const Json meta = internal::ReadSweepMetadata(sweep_dir);
-  const Json& axes = meta["axes"];
-  if (!axes.is_array() || axes.size() != 4)
-    throw WorldError(sweep_dir + ": a region sweep has the axes law, dt, dl and dpsi");
-  for (std::size_t a = 0; a < 4; ++a)
-    if (axes[a].value("name", std::string()) != kAxes[a] || !axes[a].contains("labels"))
-      throw WorldError(sweep_dir + ": axis " + std::to_string(a + 1) + " is '" + axes[a].value("name", std::string()) +
-                       "'; a region sweep has the grid axes law, dt, dl and dpsi, in that order");
-  if (meta.value("repetitions", 1) != 1) throw WorldError(sweep_dir + ": a region sweep has one run per point");
-  const auto laws = Labels(axes[0]), steps = Labels(axes[1]), dl = Labels(axes[2]), dpsi = Labels(axes[3]);
-  ZeroOf(dl, sweep_dir + ": axis dl");
-  ZeroOf(dpsi, sweep_dir + ": axis dpsi");
+  std::vector<std::string> names;
+  std::vector<std::vector<std::string>> labels;
+  for (const auto& axis : meta["axes"]) {
+    names.push_back(axis.value("name", std::string()));
+    labels.push_back(axis.contains("labels") ? Labels(axis) : std::vector<std::string>{});
+  }
+  CheckShape(names, labels, meta.value("repetitions", 1), sweep_dir);
+  const auto &laws = labels[0], &steps = labels[1], &dl = labels[2], &dpsi = labels[3];
   const auto records = internal::ReadRunRecords(sweep_dir, meta["fingerprint"].get<std::string>());
 
   std::vector<RegionMap> maps;
@@ -209,12 +225,13 @@ SweepSpec LoadRegionSweep(const RegionsOptions& options, const char* name) {
   LoadOptions load;
   load.allow_large = true;  // the finer step of simulation 2 is 6 million steps a run
   SweepSpec sweep = LoadSweepFile(file, load);
-  if (sweep.axes.size() != 4 || sweep.repetitions != 1)
-    throw WorldError(file + ": a region sweep has the grid axes law, dt, dl and dpsi and one run per point");
-  for (std::size_t a = 0; a < 4; ++a)
-    if (sweep.axes[a].name != kAxes[a] || sweep.axes[a].continuous)
-      throw WorldError(file + ":" + std::to_string(sweep.axes[a].line) + ": axis '" + sweep.axes[a].name +
-                       "': a region sweep has the grid axes law, dt, dl and dpsi, in that order");
+  std::vector<std::string> names;
+  std::vector<std::vector<std::string>> labels;
+  for (const SweepAxis& axis : sweep.axes) {
+    names.push_back(axis.name);
+    labels.push_back(axis.continuous ? std::vector<std::string>{} : axis.labels);
+  }
+  CheckShape(names, labels, sweep.repetitions, file);
   return sweep;
 }
 
