@@ -22,16 +22,20 @@ target_compile_definitions(formation_bullet_sdk INTERFACE BT_USE_DOUBLE_PRECISIO
 target_link_libraries(formation_bullet_sdk INTERFACE
   ${FORMATION_BULLET_DYNAMICS_LIB} ${FORMATION_BULLET_COLLISION_LIB} ${FORMATION_BULLET_LINEARMATH_LIB})
 
+# One world's step on several threads (BulletWorldSpec::threads): a TBB arena.
+find_package(TBB REQUIRED)
 add_library(formation_engine_bullet
   src/bullet_engine.cc
   src/internal/bullet_robot.cc
   src/internal/contact_solver.cc
   src/internal/coulomb.cc
-  src/internal/mass_matrix.cc)
+  src/internal/mass_matrix.cc
+  src/internal/threaded_world.cc
+  src/internal/workers.cc)
 add_library(formation::engine_bullet ALIAS formation_engine_bullet)
 target_include_directories(formation_engine_bullet
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(formation_engine_bullet
   PUBLIC formation::engine formation::robots
-  PRIVATE formation::bullet_sdk)
+  PRIVATE formation::bullet_sdk TBB::tbb)

@@ -9,7 +9,7 @@ PACKAGES=(
   # number expressions in world files (pi, + - * / ^)
   libmuparser-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libbullet-dev liburdfdom-dev libtinyxml-dev libconsole-bridge-dev libassimp-dev
+  libbullet-dev libtbb-dev liburdfdom-dev libtinyxml-dev libconsole-bridge-dev libassimp-dev
   # render/: OSMesa and EGL (both loaded at run time; EGL on Mesa's surfaceless platform), GL headers,
   # PNG, text, mesh simplification, video, plots, MCAP files (zstd chunks, zlib CRC32)
   libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev libpng-dev libfreetype-dev fonts-dejavu-core

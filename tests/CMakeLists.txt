@@ -60,7 +60,7 @@ formation_test(robots_test
 
 formation_test(bullet_test
   SOURCES engine/bullet_engine_test.cc engine/bullet_formation_test.cc engine/mass_matrix_test.cc
-          engine/contact_solver_test.cc
+          engine/contact_solver_test.cc engine/threaded_step_test.cc
   LIBS formation::engine_bullet formation::worlds formation::bullet_sdk)
 target_include_directories(bullet_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)  # internal/ (mass_matrix_test)
 

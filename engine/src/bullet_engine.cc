@@ -13,6 +13,7 @@
 #include "formation/robots/presets.h"
 #include "formation/robots/urdf.h"
 #include "internal/bullet_robot.h"
+#include "internal/threaded_world.h"
 
 namespace formation {
 namespace {
@@ -130,6 +131,8 @@ void ValidateBulletWorld(const BulletWorldSpec& s) {
   Positive("", "time_step", s.time_step);
   Positive("", "gravity", s.gravity);
   if (s.solver_iterations < 1) Bad("", "solver_iterations", s.solver_iterations, "an integer >= 1");
+  if (s.threads < 1 || s.threads > BulletWorldSpec::kMaxThreads)
+    Bad("", "threads", s.threads, ("an integer in [1, " + std::to_string(BulletWorldSpec::kMaxThreads) + "]").c_str());
   if (!(s.contact_erp > 0.0 && s.contact_erp <= 1.0)) Bad("", "contact_erp", s.contact_erp, "a value in (0, 1]");
   CheckSurface("ground.surface", s.ground.surface);
   for (std::size_t i = 0; i < s.ground.patches.size(); ++i) {
@@ -479,10 +482,13 @@ void BulletEngine::Step() {
   Impl& m = *impl_;
   const double dt = m.spec.time_step;
   const double t = static_cast<double>(m.steps) * dt;
-  for (RobotRuntime& r : m.robots) {
-    m.Actuate(r, dt);
-    m.Disturb(r, t, dt);
-  }
+  // Each robot's limits, motor targets and pushes touch that robot alone.
+  m.parts.workers->For(static_cast<int>(m.robots.size()), 32, [&m, dt, t](int begin, int end, int) {
+    for (int i = begin; i < end; ++i) {
+      m.Actuate(m.robots[i], dt);
+      m.Disturb(m.robots[i], t, dt);
+    }
+  });
   // Kinematic obstacles: Bullet takes their velocity from the pose they
   // reach at the end of the step.
   const double t_next = static_cast<double>(m.steps + 1) * dt;
@@ -614,6 +620,10 @@ ObstacleState BulletEngine::Obstacle(int obstacle) const {
   o.vy = s.velocity[1];
   o.yaw_rate = s.yaw_rate;
   return o;
+}
+
+const btMultiBodyDynamicsWorld& internal::EngineAccess::World(const BulletEngine& engine) {
+  return *engine.impl_->parts.world;
 }
 
 }  // namespace formation

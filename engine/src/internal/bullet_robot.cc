@@ -1,11 +1,11 @@
 #include "internal/bullet_robot.h"
 
 #include "internal/contact_solver.h"
+#include "internal/threaded_world.h"
 
 #include <BulletCollision/CollisionDispatch/btCollisionObjectWrapper.h>
 #include <BulletCollision/CollisionDispatch/btManifoldResult.h>
 #include <BulletCollision/CollisionShapes/btShapeHull.h>
-#include <BulletDynamics/Featherstone/btMultiBodyInplaceSolverIslandCallback.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 
 #include <Eigen/Eigenvalues>
@@ -174,71 +174,6 @@ double LowestZ(const btConvexShape& shape, const btTransform& pose) {
   const btVector3 down_local = pose.getBasis().transpose() * btVector3(0, 0, -1);
   return (pose * shape.localGetSupportingVertex(down_local)).z();
 }
-
-// Bullet 3.24's MultiBodyInplaceSolverIslandCallback has two faults this
-// replacement fixes:
-// - unsplit (setSplitIslands(false), islandId = -1) it passes the count of
-//   typed constraints as the count of multibody constraints, so every
-//   btMultiBodyJointMotor and joint limit is silently skipped;
-// - split, it finds each island's constraints by scanning all of them from
-//   the start, O(islands x constraints) per step: at 1000 robots that scan
-//   costs as much as the physics.
-// Here islands, which Bullet hands over in increasing id with the
-// constraints sorted by island, are matched with a cursor (a rescan only if
-// an id ever comes out of order); batching into groups of at least
-// m_minimumSolverBatchSize rows is Bullet's.
-struct IslandCallback final : public MultiBodyInplaceSolverIslandCallback {
-  using MultiBodyInplaceSolverIslandCallback::MultiBodyInplaceSolverIslandCallback;
-
-  void setup(btContactSolverInfo* info, btTypedConstraint** constraints, int num_constraints,
-             btMultiBodyConstraint** mb_constraints, int num_mb_constraints, btIDebugDraw* debug) override {
-    MultiBodyInplaceSolverIslandCallback::setup(info, constraints, num_constraints, mb_constraints, num_mb_constraints,
-                                                debug);
-    typed_cursor_ = mb_cursor_ = 0;
-    last_island_ = -1;
-  }
-
-  void processIsland(btCollisionObject** bodies, int num_bodies, btPersistentManifold** manifolds, int num_manifolds,
-                     int island_id) override {
-    if (island_id < 0) {
-      m_solver->solveMultiBodyGroup(bodies, num_bodies, manifolds, num_manifolds, m_sortedConstraints,
-                                    m_numConstraints, m_multiBodySortedConstraints, m_numMultiBodyConstraints,
-                                    *m_solverInfo, m_debugDrawer, m_dispatcher);
-      return;
-    }
-    if (island_id < last_island_) typed_cursor_ = mb_cursor_ = 0;  // out of order: rescan
-    last_island_ = island_id;
-    for (int i = 0; i < num_bodies; ++i)
-      if (!(bodies[i]->getInternalType() & btCollisionObject::CO_SOFT_BODY)) m_bodies.push_back(bodies[i]);
-    for (int i = 0; i < num_manifolds; ++i) m_manifolds.push_back(manifolds[i]);
-    while (typed_cursor_ < m_numConstraints && btGetConstraintIslandId2(m_sortedConstraints[typed_cursor_]) < island_id)
-      ++typed_cursor_;
-    while (typed_cursor_ < m_numConstraints &&
-           btGetConstraintIslandId2(m_sortedConstraints[typed_cursor_]) == island_id)
-      m_constraints.push_back(m_sortedConstraints[typed_cursor_++]);
-    while (mb_cursor_ < m_numMultiBodyConstraints &&
-           btGetMultiBodyConstraintIslandId(m_multiBodySortedConstraints[mb_cursor_]) < island_id)
-      ++mb_cursor_;
-    while (mb_cursor_ < m_numMultiBodyConstraints &&
-           btGetMultiBodyConstraintIslandId(m_multiBodySortedConstraints[mb_cursor_]) == island_id)
-      m_multiBodyConstraints.push_back(m_multiBodySortedConstraints[mb_cursor_++]);
-    if (m_multiBodyConstraints.size() + m_constraints.size() + m_manifolds.size() > m_solverInfo->m_minimumSolverBatchSize)
-      processConstraints(island_id);
-  }
-
- private:
-  int typed_cursor_ = 0, mb_cursor_ = 0, last_island_ = -1;
-};
-
-class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
- public:
-  MultiBodyWorld(btDispatcher* dispatcher, btBroadphaseInterface* broadphase, btMultiBodyConstraintSolver* solver,
-                 btCollisionConfiguration* config)
-      : btMultiBodyDynamicsWorld(dispatcher, broadphase, solver, config) {
-    delete m_solverMultiBodyIslandCallback;
-    m_solverMultiBodyIslandCallback = new IslandCallback(solver, dispatcher);
-  }
-};
 
 }  // namespace
 
@@ -479,11 +414,14 @@ void RemoveRobot(btMultiBodyDynamicsWorld& world, RobotInstance& robot) {
 
 WorldParts MakeWorld(const BulletWorldSpec& spec) {
   WorldParts p;
+  p.workers = std::make_unique<Workers>(spec.threads);
   p.config = std::make_unique<btDefaultCollisionConfiguration>();
-  p.dispatcher = std::make_unique<btCollisionDispatcher>(p.config.get());
+  p.dispatcher = MakeDispatcher(p.config.get(), *p.workers);
   p.broadphase = std::make_unique<btDbvtBroadphase>();
   p.solver = MakeContactSolver(spec.shared_inverse_mass);
-  p.world = std::make_unique<MultiBodyWorld>(p.dispatcher.get(), p.broadphase.get(), p.solver.get(), p.config.get());
+  const bool shared = spec.shared_inverse_mass;
+  p.world = MakeMultiBodyWorld(p.dispatcher.get(), p.broadphase.get(), p.solver.get(), p.config.get(), *p.workers,
+                               [shared] { return MakeContactSolver(shared); });
   p.world->setGravity(btVector3(0, 0, -spec.gravity));
   btContactSolverInfo& info = p.world->getSolverInfo();
   info.m_numIterations = spec.solver_iterations;

@@ -18,6 +18,7 @@
 #include "formation/engine/bullet_engine.h"
 #include "formation/robots/drive.h"
 #include "formation/robots/robot_model.h"
+#include "internal/workers.h"
 
 namespace formation::internal {
 
@@ -104,6 +105,7 @@ void RemoveRobot(btMultiBodyDynamicsWorld& world, RobotInstance& robot);
 // A multibody world with the solver settings of `spec` (the parts Bullet
 // needs kept alive, in destruction order).
 struct WorldParts {
+  std::unique_ptr<Workers> workers;  // spec.threads
   std::unique_ptr<btDefaultCollisionConfiguration> config;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btBroadphaseInterface> broadphase;

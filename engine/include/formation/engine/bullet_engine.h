@@ -84,6 +84,10 @@
 
 namespace formation {
 
+namespace internal {
+struct EngineAccess;
+}
+
 // How a surface touches a wheel.
 // Friction is Coulomb's, isotropic by default: a sliding contact is resisted
 // with friction x its normal force against the slip, whichever way it
@@ -161,6 +165,7 @@ struct BulletRobotSpec {
 };
 
 struct BulletWorldSpec {
+  static constexpr int kMaxThreads = 256;
   double time_step = 1e-3;  // s, > 0 (1 kHz)
   std::uint64_t seed = 1;   // seeds the solver's order randomisation (only used with randomize_solver_order)
   double gravity = 9.81;    // m/s^2, > 0, along -z
@@ -181,6 +186,11 @@ struct BulletWorldSpec {
   // rows to rounding, steps about 1.3x as fast (internal/contact_solver.cc).
   bool shared_inverse_mass = true;
   bool randomize_solver_order = false;  // Bullet's SOLVER_RANDMIZE_ORDER
+  // Threads one step runs on: robots' dynamics, contact points and the
+  // solver's batches of islands (robots that do not touch) in parallel. The
+  // run is the same, bit for bit, for any number (internal/threaded_world.h);
+  // with randomize_solver_order the batches are solved on one thread.
+  int threads = 1;  // in [1, kMaxThreads]
   GroundSpec ground;
   std::vector<ObstacleSpec> obstacles;
   std::vector<BumpSpec> bumps;
@@ -273,6 +283,7 @@ class BulletEngine final : public Engine {
   ObstacleState Obstacle(int obstacle) const;
 
  private:
+  friend struct internal::EngineAccess;  // the engine's own tests reach its Bullet world through it
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
