@@ -109,6 +109,21 @@ void BM_BulletEngineStep(benchmark::State& state) {
 }
 BENCHMARK(BM_BulletEngineStep)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Repetitions(5)->ReportAggregatesOnly(true);
 
+// The same on `threads` threads (BulletWorldSpec::threads), in wall time.
+void BM_BulletEngineStepThreads(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  BulletWorldSpec spec = Grid(n);
+  spec.threads = static_cast<int>(state.range(1));
+  auto e = Driving(spec);
+  for (int k = 0; k < 200; ++k) e->Step();
+  for (auto _ : state) e->Step();
+  SetRates(state, n, e->time_step());
+  state.counters["threads"] = spec.threads;
+}
+BENCHMARK(BM_BulletEngineStepThreads)
+    ->Args({100, 1})->Args({100, 2})->Args({1000, 1})->Args({1000, 2})
+    ->UseRealTime()->Repetitions(5)->ReportAggregatesOnly(true);
+
 // One iteration: btMultiBodyDynamicsWorld::stepSimulation for the same n
 // robots built with the same shapes, masses and solver settings, and no
 // testbed code around the step.
@@ -155,6 +170,34 @@ void BM_EngineOverBare(benchmark::State& state) {
 }
 BENCHMARK(BM_EngineOverBare)
     ->Arg(1)->Arg(10)->Arg(100)->Arg(1000)
+    ->UseManualTime()->MinTime(2.0)->Repetitions(5)->ReportAggregatesOnly(true);
+
+// One world on several threads (BulletWorldSpec::threads) against one, in
+// one run: blocks of steps alternate between an engine on one thread and
+// the same robots on `threads` (wall time; the same motion, bit for bit).
+// speedup is the median over blocks of the one-thread time / the threaded
+// time; many_real_time_factor the threaded engine's simulated seconds per
+// wall second.
+void BM_ThreadsSpeedup(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const int block = std::max(10, 2000 / n);
+  BulletWorldSpec one = Grid(n), many = Grid(n);
+  many.threads = threads;
+  auto a = Driving(one), b = Driving(many);
+  for (int k = 0; k < 200; ++k) {
+    a->Step();
+    b->Step();
+  }
+  const bench::Interleaved t = Interleave(state, block, [&] { a->Step(); }, [&] { b->Step(); });
+  bench::SetInterleaved(state, t, block, n, "speedup", "one", "many");
+  state.counters["threads"] = threads;
+  state.counters["many_real_time_factor"] =
+      static_cast<double>(state.iterations()) * block * a->time_step() / t.b_seconds;
+  if (a->State(n - 1).pose.x != b->State(n - 1).pose.x) state.SkipWithError("the threaded run differs");
+}
+BENCHMARK(BM_ThreadsSpeedup)
+    ->Args({10, 2})->Args({100, 2})->Args({1000, 2})
     ->UseManualTime()->MinTime(2.0)->Repetitions(5)->ReportAggregatesOnly(true);
 
 // The engine's row setup (one inverse mass matrix per robot and step,

@@ -1,5 +1,5 @@
 // formation: the testbed's command line.
-//   formation run WORLD --out DIR [--seed N] [--duration S] [--allow-large]
+//   formation run WORLD --out DIR [--seed N] [--duration S] [--threads N] [--allow-large]
 //   formation check WORLD [--allow-large]
 //   formation reproduce [--out DIR] [--report FILE] [--jobs N] [--regions DIR] [--images DIR] [--no-regions]
 //   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
@@ -90,8 +90,8 @@ void PrintSwitches(const nlohmann::json& link) {
 }
 
 int RunCommand(const std::string& world_path, const std::string& out_dir, const std::optional<std::string>& seed_text,
-               std::optional<double> duration, bool quiet, bool render, RenderOptions render_options, bool mcap,
-               const LoadOptions& load) {
+               std::optional<double> duration, int threads, bool quiet, bool render, RenderOptions render_options,
+               bool mcap, const LoadOptions& load) {
   std::optional<std::uint64_t> seed;
   if (seed_text) seed = ParseSeed(*seed_text);
   if (duration && !(std::isfinite(*duration) && *duration > 0.0))
@@ -101,6 +101,10 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, const 
   WorldSpec world = LoadWorldFile(world_path, file_load);
   if (seed) world.seed = *seed;
   if (duration) SetDuration(world, *duration, load);
+  world.threads = threads;
+  if (threads > 1 && world.engine != "bullet")
+    std::fprintf(stderr, "formation: note: %s: --threads %d: the %s engine steps on one thread\n", world_path.c_str(),
+                 threads, world.engine.c_str());
   NoteLargeRun(world_path, world);
   RunOptions options;
   options.out_dir = out_dir;
@@ -191,6 +195,12 @@ int main(int argc, char** argv) {
   run->add_option("--out,-o", out_dir, "Output folder (replaced as a whole when the run is complete)")->required();
   run->add_option("--seed", seed, "Override the world's random seed (0 to 18446744073709551615)");
   run->add_option("--duration", duration, "Override the world's duration, s");
+  int threads = 1;
+  run->add_option("--threads,-t", threads,
+                  "Threads each Bullet step runs on (1 to " + std::to_string(BulletWorldSpec::kMaxThreads) +
+                      "); the run is the same, bit for bit, for any number")
+      ->check(CLI::Range(1, BulletWorldSpec::kMaxThreads))
+      ->capture_default_str();
   run->add_flag("--quiet,-q", quiet, "No progress line or summary on the terminal");
   LoadOptions load;
   const std::string allow_large_help = "Accept a run of more than " + std::to_string(kLargeRunSteps) +
@@ -258,8 +268,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run)
-      return RunCommand(world_path, out_dir, seed, duration, quiet, render_after, run_render_options, mcap_after,
-                        load);
+      return RunCommand(world_path, out_dir, seed, duration, threads, quiet, render_after, run_render_options,
+                        mcap_after, load);
     if (*render) return RenderCommand(render_dir, render_options);
     if (*export_run) return ExportCommand(export_dir, export_options);
     if (*sweep) return SweepCommand(sweep_options);

@@ -83,7 +83,7 @@ TEST_F(FormationCli, HelpListsCommandsAndOptions) {
   EXPECT_NE(top.output.find("check"), std::string::npos);
   const Result run = RunCli("run --help");
   EXPECT_EQ(run.exit_code, 0);
-  for (const char* option : {"--out", "--seed", "--duration"}) EXPECT_NE(run.output.find(option), std::string::npos);
+  for (const char* option : {"--out", "--seed", "--duration", "--threads"}) EXPECT_NE(run.output.find(option), std::string::npos);
 }
 
 TEST_F(FormationCli, RunWritesLogAndSummary) {
@@ -119,6 +119,27 @@ TEST_F(FormationCli, SameSeedSameBytesOtherSeedOtherBytes) {
   EXPECT_EQ(Slurp(dir_ / "a" / "log.csv"), Slurp(dir_ / "b" / "log.csv"));
   EXPECT_EQ(Slurp(dir_ / "a" / "summary.json"), Slurp(dir_ / "b" / "summary.json"));
   EXPECT_NE(Slurp(dir_ / "a" / "log.csv"), Slurp(dir_ / "c" / "log.csv"));
+}
+
+// --threads changes how a Bullet step is computed, not what: the same bytes.
+TEST_F(FormationCli, ThreadsGiveTheSameBytesAndOutOfRangeIsAUsageError) {
+  const std::string base = "run " + World("default.yaml") + " --quiet --duration 2 --out ";
+  ASSERT_EQ(RunCli(base + (dir_ / "one").string()).exit_code, 0);
+  const Result two = RunCli(base + (dir_ / "two").string() + " --threads 2");
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  EXPECT_EQ(Slurp(dir_ / "one" / "log.csv"), Slurp(dir_ / "two" / "log.csv"));
+  EXPECT_EQ(Slurp(dir_ / "one" / "summary.json"), Slurp(dir_ / "two" / "summary.json"));
+  EXPECT_EQ(Slurp(dir_ / "one" / "world.yaml"), Slurp(dir_ / "two" / "world.yaml"));  // not a world setting
+  for (const char* bad : {"0", "257", "two"}) {
+    const Result r = RunCli(base + (dir_ / "bad").string() + " --threads " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find("--threads"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "bad"));
+  }
+  const Result kinematic = RunCli("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --threads 2 --out " +
+                                  (dir_ / "kinematic").string());
+  EXPECT_EQ(kinematic.exit_code, 0) << kinematic.output;
+  EXPECT_NE(kinematic.output.find("the kinematic engine steps on one thread"), std::string::npos) << kinematic.output;
 }
 
 TEST_F(FormationCli, BadWorldFailsWithOneLineAndKeepsEarlierOutputs) {

@@ -99,6 +99,7 @@ std::unique_ptr<Engine> MakeBulletWorldEngine(const WorldSpec& world) {
   spec.seed = world.seed;
   spec.solver_iterations = world.solver_iterations;
   spec.contact_erp = world.contact_erp;
+  spec.threads = world.threads;
   spec.ground = world.ground;
   spec.bumps = world.bumps;
 

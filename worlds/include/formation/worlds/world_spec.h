@@ -154,6 +154,11 @@ struct WorldSpec {
   std::vector<BumpSpec> bumps;
   int solver_iterations = 4;  // the Bullet engine's default (BulletWorldSpec)
   double contact_erp = 0.2;
+  // Threads one Bullet step runs on (BulletWorldSpec::threads): how the run
+  // is computed, not what it computes (any number gives the same run, bit
+  // for bit), so it is set by the caller (formation run --threads), never
+  // read from or written to a world file.
+  int threads = 1;
   std::vector<std::string> package_path;  // roots or NAME=DIR, searched for package:// URIs
   std::vector<std::string> allowed_folders;  // further folders URDF resources may be read from
   std::vector<std::string> plugins;  // law plugins, as found (plugins.h); loaded when the world was read
