@@ -5,6 +5,8 @@ set -euo pipefail
 
 PACKAGES=(
   cmake g++ make pkg-config
+  # bench/free_cores.sh: a command's own CPU time
+  time
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   # number expressions in world files (pi, + - * / ^)
   libmuparser-dev

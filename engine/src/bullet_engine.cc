@@ -483,7 +483,7 @@ void BulletEngine::Step() {
   const double dt = m.spec.time_step;
   const double t = static_cast<double>(m.steps) * dt;
   // Each robot's limits, motor targets and pushes touch that robot alone.
-  m.parts.workers->For(static_cast<int>(m.robots.size()), 32, [&m, dt, t](int begin, int end, int) {
+  m.parts.workers->For(static_cast<int>(m.robots.size()), 64, [&m, dt, t](int begin, int end, int) {
     for (int i = begin; i < end; ++i) {
       m.Actuate(m.robots[i], dt);
       m.Disturb(m.robots[i], t, dt);

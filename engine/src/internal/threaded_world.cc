@@ -16,12 +16,15 @@
 namespace formation::internal {
 namespace {
 
-// Items per range of the per-body and per-pair loops: small enough for two
-// threads to share 100 robots evenly, large enough that a range costs far
-// more than handing it out.
-constexpr int kBodyGrain = 8;
-constexpr int kPairGrain = 32;
-constexpr int kObjectGrain = 32;
+// Items per range of the parallel loops: about 20-50 us of work a range (a
+// body's dynamics costs a few us, a pair's contact points and an object's
+// bounds a fraction of one), well above the 2-7 us a hand-off to a second
+// thread costs, so that a world of ten robots stays on one thread, where
+// the hand-offs would cost more than they save (BENCHMARKS.md, "One world
+// on several threads").
+constexpr int kBodyGrain = 16;
+constexpr int kPairGrain = 64;
+constexpr int kObjectGrain = 128;
 
 // ---- the narrowphase ------------------------------------------------------
 
@@ -305,6 +308,22 @@ class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
   }
 
  protected:
+  void applyGravity() override {
+    btDiscreteDynamicsWorld::applyGravity();
+    ForEachBody([this](btMultiBody& b, Scratch&) {
+      if (Sleeping(b)) return;
+      b.addBaseForce(m_gravity * b.getBaseMass());
+      for (int l = 0; l < b.getNumLinks(); ++l) b.addLinkForce(l, m_gravity * b.getLinkMass(l));
+    });
+  }
+
+  void clearForces() override {
+    btDiscreteDynamicsWorld::clearForces();
+    ForEachBody([](btMultiBody& b, Scratch&) {
+      if (!Sleeping(b)) b.clearForcesAndTorques();
+    });
+  }
+
   void predictUnconstraintMotion(btScalar dt) override {
     btDiscreteDynamicsWorld::predictUnconstraintMotion(dt);
     ForEachBody([dt](btMultiBody& b, Scratch& s) {

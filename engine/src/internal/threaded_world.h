@@ -20,6 +20,8 @@
 //   solver keeps nothing from one batch to the next. A batch that touches a
 //   moving (kinematic) obstacle, which several islands may share, is solved
 //   on the calling thread after the others.
+//   (Bullet's polyhedral clipping bumps write-only statistics counters,
+//   gExpectedNbTests and its kin, without a lock; nothing reads them.)
 // What stays serial: the broadphase, building the islands, the constraint
 // sort, rigid bodies (the engine has only static and kinematic ones).
 // With SOLVER_RANDMIZE_ORDER every batch is solved in order on the world's
