@@ -276,6 +276,11 @@ struct Scratch {
   btAlignedObjectArray<btMatrix3x3> m;
   btAlignedObjectArray<btQuaternion> world_to_local;
   btAlignedObjectArray<btVector3> local_origin;
+  // The frames for b's collider transforms, sized as Bullet sizes its own.
+  void Frames(const btMultiBody& b) {
+    world_to_local.resize(b.getNumLinks() + 1);
+    local_origin.resize(b.getNumLinks() + 1);
+  }
 };
 
 bool Sleeping(const btMultiBody& b) {
@@ -332,8 +337,7 @@ class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
         return;
       }
       b.predictPositionsMultiDof(dt);
-      s.world_to_local.resize(b.getNumLinks() + 1);
-      s.local_origin.resize(b.getNumLinks() + 1);
+      s.Frames(b);
       b.updateCollisionObjectInterpolationWorldTransforms(s.world_to_local, s.local_origin);
     });
   }
@@ -441,8 +445,7 @@ class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
         b.stepPositionsMultiDof(1, nullptr, buffer);
         b.setPosUpdated(false);
       }
-      s.world_to_local.resize(b.getNumLinks() + 1);
-      s.local_origin.resize(b.getNumLinks() + 1);
+      s.Frames(b);
       b.updateCollisionObjectWorldTransforms(s.world_to_local, s.local_origin);
       b.substractSplitV();
     });
