@@ -179,7 +179,7 @@ struct BulletWorldSpec {
   // constraint rows instead of the whole world at once: the same dynamics,
   // better cache use with many robots. (The engine replaces Bullet 3.24's
   // island callback, which skipped every motor unsplit and scanned all
-  // constraints per island split; see internal/bullet_robot.cc.)
+  // constraints per island split; see internal/threaded_world.cc.)
   bool split_islands = true;
   // Build each step's contact and motor rows from one inverse mass matrix
   // per robot instead of Bullet's articulated-body pass per row: the same
