@@ -331,11 +331,7 @@ class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
 
   void predictUnconstraintMotion(btScalar dt) override {
     btDiscreteDynamicsWorld::predictUnconstraintMotion(dt);
-    ForEachBody([dt](btMultiBody& b, Scratch& s) {
-      if (Sleeping(b)) {
-        b.clearVelocities();
-        return;
-      }
+    ForEachMovingBody([dt](btMultiBody& b, Scratch& s) {
       b.predictPositionsMultiDof(dt);
       s.Frames(b);
       b.updateCollisionObjectInterpolationWorldTransforms(s.world_to_local, s.local_origin);
@@ -431,11 +427,7 @@ class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
 
   void integrateTransforms(btScalar dt) override {
     btDiscreteDynamicsWorld::integrateTransforms(dt);
-    ForEachBody([dt](btMultiBody& b, Scratch& s) {
-      if (Sleeping(b)) {
-        b.clearVelocities();
-        return;
-      }
+    ForEachMovingBody([dt](btMultiBody& b, Scratch& s) {
       b.addSplitV();
       if (!b.isPosUpdated()) {
         b.stepPositionsMultiDof(dt);
@@ -470,6 +462,18 @@ class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
     workers_.For(m_multiBodies.size(), kBodyGrain, [&](int begin, int end, int slot) {
       Scratch& s = scratch_[static_cast<std::size_t>(slot)];
       for (int i = begin; i < end; ++i) f(*m_multiBodies[i], s);
+    });
+  }
+
+  // For the position loops: f on each awake body; a sleeping one is
+  // stopped instead, as Bullet's loops stop it.
+  template <class F>
+  void ForEachMovingBody(const F& f) {
+    ForEachBody([&f](btMultiBody& b, Scratch& s) {
+      if (Sleeping(b))
+        b.clearVelocities();
+      else
+        f(b, s);
     });
   }
 
