@@ -150,25 +150,37 @@ void BM_StockBulletStep(benchmark::State& state) {
 }
 BENCHMARK(BM_StockBulletStep)->Arg(1)->Arg(100)->Arg(1000)->Repetitions(3)->ReportAggregatesOnly(true);
 
-// The overhead ratio in one run: blocks of steps alternate between the
-// engine and bare Bullet (same robots, same motion), so machine noise hits
-// both alike. Blocks of ~20 ms (10 steps at 1000 robots, where a step
-// already streams the whole world through the caches). Reported time is the
-// engine's; overhead_ratio is the median over blocks of engine / bare time,
-// overhead_ratio_total the ratio of the totals.
-void BM_EngineOverBare(benchmark::State& state) {
+// The engine against a world of Bullet's API only, in one run: blocks of
+// steps alternate between the engine and that world (same robots, same
+// motion), so machine noise hits both alike. Blocks of ~20 ms engine time
+// (10 steps at 1000 robots, where a step already streams the whole world
+// through the caches). Reported time is the engine's; `ratio` (median over
+// blocks) and `ratio`_total (of the totals) are engine / other time.
+void EngineAgainst(benchmark::State& state, bool stock, const char* ratio, const char* other) {
   const int n = static_cast<int>(state.range(0));
   const int block = std::max(10, 2000 / n);
   auto e = Driving(Grid(n));
-  BareWorld bare(Grid(n));
+  BareWorld bare(Grid(n), stock);
   for (int k = 0; k < 200; ++k) {
     e->Step();
     bare.Step();
   }
   const bench::Interleaved t = Interleave(state, block, [&] { e->Step(); }, [&] { bare.Step(); });
-  bench::SetInterleaved(state, t, block, n, "overhead_ratio", "engine", "bare");
+  bench::SetInterleaved(state, t, block, n, ratio, "engine", other);
 }
+
+// The engine's own overhead: against bare Bullet, the engine's world and
+// solver classes without the testbed's code around the step.
+void BM_EngineOverBare(benchmark::State& state) { EngineAgainst(state, false, "overhead_ratio", "bare"); }
 BENCHMARK(BM_EngineOverBare)
+    ->Arg(1)->Arg(10)->Arg(100)->Arg(1000)
+    ->UseManualTime()->MinTime(2.0)->Repetitions(5)->ReportAggregatesOnly(true);
+
+// Against what a user would otherwise run: stock Bullet
+// (btMultiBodyDynamicsWorld, btMultiBodyConstraintSolver) on the same robots
+// with the same solver settings. engine_over_stock below 1: the engine is faster.
+void BM_EngineOverStock(benchmark::State& state) { EngineAgainst(state, true, "engine_over_stock", "stock"); }
+BENCHMARK(BM_EngineOverStock)
     ->Arg(1)->Arg(10)->Arg(100)->Arg(1000)
     ->UseManualTime()->MinTime(2.0)->Repetitions(5)->ReportAggregatesOnly(true);
 

@@ -1,6 +1,7 @@
 // One Bullet world stepped on several threads (BulletWorldSpec::threads,
 // internal/threaded_world.h): the same run, bit for bit, at 1, 2 and 4
-// threads, on a scene that takes every parallel path.
+// threads, on a scene that takes every parallel path (on several threads the
+// solver batches are also cut finer than on one).
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -141,12 +142,14 @@ TEST(ThreadedStep, TheSameRunBitForBitAtOneTwoAndFourThreads) {
     EXPECT_GT(many.counts.parallel_batches + many.counts.shared_batches, 2 * kSteps) << threads;  // batches a step
     EXPECT_GT(many.counts.parallel_batches, kSteps / 2) << threads;
     EXPECT_GT(many.counts.shared_batches, 0) << threads;
+    EXPECT_GT(many.counts.fine_cuts, kSteps / 2) << threads;  // batches cut finer than one thread's
     std::printf("%d threads: %lld parallel narrowphases, %lld manifolds made and %lld released in them, %lld "
-                "reorders; %lld batches solved in parallel, %lld on the calling thread\n",
+                "reorders; %lld batches solved in parallel, %lld on the calling thread; %lld steps cut finer\n",
                 threads, many.counts.parallel_pair_passes, many.counts.manifolds_made, many.counts.manifolds_released,
-                many.counts.reorders, many.counts.parallel_batches, many.counts.shared_batches);
+                many.counts.reorders, many.counts.parallel_batches, many.counts.shared_batches, many.counts.fine_cuts);
   }
   EXPECT_EQ(one.counts.parallel_pair_passes, 0);
+  EXPECT_EQ(one.counts.fine_cuts, 0);  // one thread: Bullet's own cut
   // The scene did what it says: the head-on pair met and stayed apart, the
   // box reached the standing burger.
   for (int c = 0; c < kCells; ++c) {

@@ -26,6 +26,18 @@ constexpr int kBodyGrain = 16;
 constexpr int kPairGrain = 64;
 constexpr int kObjectGrain = 128;
 
+// On several threads, where Bullet's cut (m_minimumSolverBatchSize, 128
+// rows) gives more than one batch, the batches are cut finer, so that the
+// threads share them evenly: about kBatchesPerThread batches a thread, of
+// kMinBatchRows rows or more (some 700 rows at 100 robots: 5 batches of
+// Bullet's, 16 of these on two threads). A smaller world keeps Bullet's
+// single batch (70 rows at ten robots), solved on one thread: a hand-off
+// would cost more than it saves. Islands share no row, so where the cut falls changes no result
+// (ThreadedStep compares one thread, cut as Bullet cuts, with two and
+// four, cut finer, bit for bit).
+constexpr int kBatchesPerThread = 8;
+constexpr int kMinBatchRows = 16;
+
 // ---- the narrowphase ------------------------------------------------------
 
 // The pair being processed on this thread, while the narrowphase runs in
@@ -226,8 +238,7 @@ struct IslandCallback final : public MultiBodyInplaceSolverIslandCallback {
     while (mb_cursor_ < m_numMultiBodyConstraints && mb_islands[mb_cursor_] < island_id) ++mb_cursor_;
     while (mb_cursor_ < m_numMultiBodyConstraints && mb_islands[mb_cursor_] == island_id)
       m_multiBodyConstraints.push_back(m_multiBodySortedConstraints[mb_cursor_++]);
-    if (m_multiBodyConstraints.size() + m_constraints.size() + m_manifolds.size() > m_solverInfo->m_minimumSolverBatchSize)
-      Flush();
+    if (m_multiBodyConstraints.size() + m_constraints.size() + m_manifolds.size() > batch_rows) Flush();
   }
 
   // Closes the batch being filled (Bullet's processConstraints, which
@@ -262,6 +273,7 @@ struct IslandCallback final : public MultiBodyInplaceSolverIslandCallback {
 
   std::vector<Batch> batches;  // the first `count` are this step's
   int count = 0;
+  int batch_rows = 128;  // a batch is closed once it holds more (manifolds and constraints)
   const int* mb_islands = nullptr;  // the island of each sorted multibody constraint
 
  private:
@@ -359,6 +371,14 @@ class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
       islands_[i] = keyed_[i].island;
     }
     callback_->mb_islands = num_mb ? &islands_[0] : nullptr;
+    callback_->batch_rows = info.m_minimumSolverBatchSize;
+    const int rows = getDispatcher()->getNumManifolds() + m_sortedConstraints.size() + num_mb;
+    if (workers_.size() > 1 && !(info.m_solverMode & SOLVER_RANDMIZE_ORDER) &&
+        rows > info.m_minimumSolverBatchSize) {
+      callback_->batch_rows =
+          std::min(std::max(rows / (kBatchesPerThread * workers_.size()), kMinBatchRows), info.m_minimumSolverBatchSize);
+      counts.fine_cuts += callback_->batch_rows < info.m_minimumSolverBatchSize;
+    }
     ForEachBody([this, &info](btMultiBody& b, Scratch& s) {
       b.forwardKinematics(s.world_to_local, s.local_origin);
       b.clearConstraintForces();

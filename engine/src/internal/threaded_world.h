@@ -15,9 +15,11 @@
 //   that made it, and the list is then put back in the order a serial pass
 //   would have left it (which decides the order of contacts in the solver).
 // - Per solver batch: the islands (groups of bodies that touch) are cut
-//   into Bullet's batches of about m_minimumSolverBatchSize rows, as Bullet
-//   cuts them; each batch is solved whole by one thread's solver, and a
-//   solver keeps nothing from one batch to the next. A batch that touches a
+//   into batches as Bullet cuts them, of about m_minimumSolverBatchSize
+//   rows on one thread and finer on several (so that the threads share
+//   them evenly; islands share no row, so the cut changes no result);
+//   each batch is solved whole by one thread's solver, and a solver keeps
+//   nothing from one batch to the next. A batch that touches a
 //   moving (kinematic) obstacle, which several islands may share, is solved
 //   on the calling thread after the others.
 //   (Bullet's polyhedral clipping bumps write-only statistics counters,
@@ -60,6 +62,7 @@ struct ThreadingCounts {
   long long reorders = 0;              // passes after which the manifold list was put back in serial order
   long long parallel_batches = 0;      // solver batches solved on the workers
   long long shared_batches = 0;        // solver batches solved after them, on the calling thread
+  long long fine_cuts = 0;             // steps whose batches were cut finer than Bullet's
 };
 // Zero for a world or dispatcher not made here.
 ThreadingCounts Counts(const btMultiBodyDynamicsWorld& world);
