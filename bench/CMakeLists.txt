@@ -5,6 +5,15 @@ target_link_libraries(bench_kinematic PRIVATE formation::worlds benchmark::bench
 add_executable(bench_render render_bench.cc)
 target_link_libraries(bench_render PRIVATE formation::render formation::worlds benchmark::benchmark)
 target_compile_definitions(bench_render PRIVATE FORMATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Bare OSMesa, linked here only (the renderer loads it at run time), for
+# BM_FrameOverBareOsMesa: llvmpipe's own cost for the frame's triangles.
+find_path(FORMATION_OSMESA_INCLUDE_DIR GL/osmesa.h)
+find_library(FORMATION_BENCH_OSMESA_LIBRARY OSMesa)
+if(FORMATION_OSMESA_INCLUDE_DIR AND FORMATION_BENCH_OSMESA_LIBRARY)
+  target_include_directories(bench_render PRIVATE ${FORMATION_OSMESA_INCLUDE_DIR})
+  target_link_libraries(bench_render PRIVATE ${FORMATION_BENCH_OSMESA_LIBRARY})
+  target_compile_definitions(bench_render PRIVATE FORMATION_BENCH_BARE_OSMESA=1)
+endif()
 
 # The Bullet engine: throughput at 1..1000 robots, overhead over bare Bullet
 # (which needs the engine's internal builder and Bullet itself), accuracy.

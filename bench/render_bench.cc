@@ -14,7 +14,14 @@
 #include <memory>
 #include <string>
 
+#if FORMATION_BENCH_BARE_OSMESA
+#define GL_GLEXT_PROTOTYPES 1  // libOSMesa exports every OpenGL entry point
+#include <GL/osmesa.h>
+#endif
+
+#include "interleave.h"
 #include "formation/render/log_replay.h"
+#include "formation/render/mesh_loader.h"
 #include "formation/render/offscreen_renderer.h"
 #include "formation/render/render_error.h"
 #include "formation/render/robot_visuals.h"
@@ -88,6 +95,178 @@ void BM_RenderFrame(benchmark::State& state) {
   Dump(std::string(meshes ? "burgers" : "discs") + "_samples" + std::to_string(samples), frame);
 }
 BENCHMARK(BM_RenderFrame)->Args({4, 1})->Args({0, 1})->Args({4, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+#if FORMATION_BENCH_BARE_OSMESA
+// What llvmpipe itself costs for a frame's triangles: a bare OSMesa context
+// (OpenGL 3.3 core, none of the renderer's code) that clears 1280x720,
+// draws the given triangles lit and depth-tested, without multisampling,
+// and reads the frame back, as the renderer reads its own.
+class BareOsMesaFrame {
+ public:
+  // xyz and normal per vertex, three vertices per triangle, in pixels
+  // (x right, y up from the bottom left, z up to 1000).
+  BareOsMesaFrame(int width, int height, const std::vector<float>& vertices)
+      : width_(width), height_(height), colour_(static_cast<std::size_t>(width) * height * 4),
+        readback_(colour_.size()), count_(static_cast<int>(vertices.size() / 6)) {
+    const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                              OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+    context_ = OSMesaCreateContextAttribs(attributes, nullptr);
+    if (!context_ || !MakeCurrent()) throw RenderError("bare OSMesa: no OpenGL 3.3 core context");
+    const char* vs =
+        "#version 330 core\n"
+        "layout(location = 0) in vec3 p; layout(location = 1) in vec3 n; uniform vec2 size; out vec3 normal;\n"
+        "void main() { normal = n; gl_Position = vec4(2.0 * p.xy / size - 1.0, -p.z / 1000.0, 1.0); }\n";
+    const char* fs =
+        "#version 330 core\n"
+        "in vec3 normal; out vec4 colour;\n"
+        "void main() { float l = 0.35 + 0.65 * max(dot(normalize(normal), normalize(vec3(0.3, 0.2, 1.0))), 0.0);\n"
+        "  colour = vec4(l * vec3(0.2, 0.45, 0.7), 1.0); }\n";
+    const GLuint program = glCreateProgram();
+    for (const auto& [type, text] : {std::pair{GL_VERTEX_SHADER, vs}, std::pair{GL_FRAGMENT_SHADER, fs}}) {
+      const GLuint shader = glCreateShader(type);
+      glShaderSource(shader, 1, &text, nullptr);
+      glCompileShader(shader);
+      glAttachShader(program, shader);
+    }
+    glLinkProgram(program);
+    glUseProgram(program);
+    glUniform2f(glGetUniformLocation(program, "size"), static_cast<float>(width), static_cast<float>(height));
+    GLuint vao = 0, vbo = 0;
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    glGenBuffers(1, &vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)), vertices.data(),
+                  GL_STATIC_DRAW);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+    glEnableVertexAttribArray(0);
+    glEnableVertexAttribArray(1);
+    glEnable(GL_DEPTH_TEST);
+    glViewport(0, 0, width, height);
+    glClearColor(0.94f, 0.94f, 0.92f, 1.0f);
+    if (glGetError() != GL_NO_ERROR) throw RenderError("bare OSMesa: an OpenGL error while setting up");
+  }
+  ~BareOsMesaFrame() {
+    if (context_) OSMesaDestroyContext(context_);
+  }
+  BareOsMesaFrame(const BareOsMesaFrame&) = delete;
+  BareOsMesaFrame& operator=(const BareOsMesaFrame&) = delete;
+
+  void Draw() {
+    MakeCurrent();
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glDrawArrays(GL_TRIANGLES, 0, count_);
+    glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, readback_.data());
+  }
+  // The last frame, top row first.
+  Image Frame() const {
+    Image image(width_, height_);
+    for (int y = 0; y < height_; ++y)
+      for (int x = 0; x < width_; ++x)
+        for (int c = 0; c < 3; ++c)
+          image.rgb[(static_cast<std::size_t>(y) * width_ + x) * 3 + c] =
+              readback_[(static_cast<std::size_t>(height_ - 1 - y) * width_ + x) * 4 + c];
+    return image;
+  }
+  // Pixels of the last frame not of the clear colour (the triangles drawn).
+  std::size_t DrawnPixels() const {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < readback_.size(); i += 4) n += readback_[i] != readback_[0] || readback_[i + 2] != readback_[2];
+    return n;
+  }
+
+ private:
+  bool MakeCurrent() { return OSMesaMakeCurrent(context_, colour_.data(), GL_UNSIGNED_BYTE, width_, height_); }
+
+  int width_, height_;
+  std::vector<unsigned char> colour_, readback_;
+  int count_;
+  OSMesaContext context_ = nullptr;
+};
+
+// The three burgers of `scene` as triangles for BareOsMesaFrame: each mesh
+// part simplified so that the three robots together have about `triangles`,
+// placed by the bodies' poses and drawn top-down at `pixels_per_metre`,
+// centred on the bodies.
+std::vector<float> BurgerTriangles(const RenderScene& scene, std::size_t triangles, double pixels_per_metre,
+                                   int width, int height) {
+  std::size_t full = 0;
+  for (const Body& b : scene.bodies)
+    for (const MeshPart& part : std::get<MeshShape>(b.shape).parts) full += part.mesh->triangle_count();
+  double cx = 0.0, cy = 0.0;
+  for (const Body& b : scene.bodies) cx += b.pose.x / static_cast<double>(scene.bodies.size()), cy += b.pose.y / static_cast<double>(scene.bodies.size());
+  std::vector<float> out;
+  for (const Body& b : scene.bodies) {
+    const Eigen::Isometry3d body = Eigen::Translation3d(b.pose.x, b.pose.y, 0.0) *
+                                   Eigen::AngleAxisd(b.pose.theta, Eigen::Vector3d::UnitZ());
+    for (const MeshPart& part : std::get<MeshShape>(b.shape).parts) {
+      const std::size_t share = std::max<std::size_t>(4, part.mesh->triangle_count() * triangles / full);
+      const TriangleMesh m = SimplifyMesh(*part.mesh, share);
+      const Eigen::Isometry3d placed = body * part.origin;
+      for (std::uint32_t index : m.indices) {
+        const Eigen::Vector3d p = placed * Eigen::Vector3d(m.positions[3 * index], m.positions[3 * index + 1],
+                                                           m.positions[3 * index + 2]);
+        const Eigen::Vector3d n = placed.rotation() * Eigen::Vector3d(m.normals[3 * index], m.normals[3 * index + 1],
+                                                                      m.normals[3 * index + 2]);
+        out.insert(out.end(), {static_cast<float>(0.5 * width + (p.x() - cx) * pixels_per_metre),
+                               static_cast<float>(0.5 * height + (p.y() - cy) * pixels_per_metre),
+                               static_cast<float>(p.z() * pixels_per_metre), static_cast<float>(n.x()),
+                               static_cast<float>(n.y()), static_cast<float>(n.z())});
+      }
+    }
+  }
+  return out;
+}
+
+// The renderer's frame (BM_RenderFrame/4/1) against the same number of
+// triangles through bare OSMesa (BareOsMesaFrame), in one run: blocks of
+// frames alternate between the two. bare_over_frame is the median over
+// blocks of the bare frame's time / the renderer's (1: the renderer costs
+// only what llvmpipe needs for the triangles); wall time, both on the same
+// two llvmpipe rasteriser threads. The bare frame's robots are drawn at the
+// benchmark scene's scale (0.5 m = 132 pixels).
+void BM_FrameOverBareOsMesa(benchmark::State& state) {
+  if (!Burger()) {
+    state.SkipWithError("TurtleBot3 meshes not found");
+    return;
+  }
+  std::unique_ptr<OffscreenRenderer> renderer;
+  std::unique_ptr<BareOsMesaFrame> bare;
+  Image frame;
+  double t = 5.0;
+  try {
+    renderer = std::make_unique<OffscreenRenderer>();
+    for (int i = 0; i < 3; ++i) renderer->Render(ThreeRobotScene(MeshShape{*Burger()}, t), TopDownCamera{}, frame);
+    const std::vector<float> triangles = BurgerTriangles(ThreeRobotScene(MeshShape{*Burger()}, t),
+                                                         renderer->last_triangles(), 264.0, 1280, 720);
+    bare = std::make_unique<BareOsMesaFrame>(1280, 720, triangles);
+    for (int i = 0; i < 3; ++i) bare->Draw();
+    state.counters["bare_triangles"] = static_cast<double>(triangles.size() / 18);
+    state.counters["bare_pixels_drawn"] = static_cast<double>(bare->DrawnPixels());
+    if (bare->DrawnPixels() < 1000) {
+      state.SkipWithError("bare OSMesa drew no robots");
+      return;
+    }
+  } catch (const RenderError& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const bench::Interleaved r = bench::Interleave(
+      state, 20,
+      [&] {
+        renderer->Render(ThreeRobotScene(MeshShape{*Burger()}, t), TopDownCamera{}, frame);
+        t += 1.0 / 30.0;
+      },
+      [&] { bare->Draw(); });
+  state.counters["bare_over_frame"] = 1.0 / r.median_ratio;
+  state.counters["frame_ms"] = 1e3 * r.a_seconds / (static_cast<double>(state.iterations()) * 20);
+  state.counters["bare_ms"] = 1e3 * r.b_seconds / (static_cast<double>(state.iterations()) * 20);
+  state.counters["frame_triangles"] = static_cast<double>(renderer->last_triangles());
+  Dump("bare_osmesa", bare->Frame());
+}
+BENCHMARK(BM_FrameOverBareOsMesa)->UseManualTime()->MinTime(2.0)->Repetitions(3)->ReportAggregatesOnly(true);
+#endif
 
 // The same scene from the perspective chase camera.
 void BM_RenderChaseFrame(benchmark::State& state) {
