@@ -19,7 +19,6 @@
 #include <GL/osmesa.h>
 #endif
 
-#include "interleave.h"
 #include "formation/render/log_replay.h"
 #include "formation/render/mesh_loader.h"
 #include "formation/render/offscreen_renderer.h"
@@ -29,6 +28,7 @@
 #include "formation/render/video_writer.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/world_file.h"
+#include "interleave.h"
 
 namespace formation::render {
 namespace {
@@ -172,7 +172,8 @@ class BareOsMesaFrame {
   // Pixels of the last frame not of the clear colour (the triangles drawn).
   std::size_t DrawnPixels() const {
     std::size_t n = 0;
-    for (std::size_t i = 0; i < readback_.size(); i += 4) n += readback_[i] != readback_[0] || readback_[i + 2] != readback_[2];
+    for (std::size_t i = 0; i < readback_.size(); i += 4)
+      n += readback_[i] != readback_[0] || readback_[i + 2] != readback_[2];
     return n;
   }
 
@@ -194,8 +195,11 @@ std::vector<float> BurgerTriangles(const RenderScene& scene, std::size_t triangl
   std::size_t full = 0;
   for (const Body& b : scene.bodies)
     for (const MeshPart& part : std::get<MeshShape>(b.shape).parts) full += part.mesh->triangle_count();
-  double cx = 0.0, cy = 0.0;
-  for (const Body& b : scene.bodies) cx += b.pose.x / static_cast<double>(scene.bodies.size()), cy += b.pose.y / static_cast<double>(scene.bodies.size());
+  double cx = 0.0, cy = 0.0;  // the bodies' centroid
+  for (const Body& b : scene.bodies) {
+    cx += b.pose.x / static_cast<double>(scene.bodies.size());
+    cy += b.pose.y / static_cast<double>(scene.bodies.size());
+  }
   std::vector<float> out;
   for (const Body& b : scene.bodies) {
     const Eigen::Isometry3d body = Eigen::Translation3d(b.pose.x, b.pose.y, 0.0) *
