@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -19,6 +20,7 @@
 #include <GL/osmesa.h>
 #endif
 
+#include "formation/render/camera.h"
 #include "formation/render/log_replay.h"
 #include "formation/render/mesh_loader.h"
 #include "formation/render/offscreen_renderer.h"
@@ -95,6 +97,71 @@ void BM_RenderFrame(benchmark::State& state) {
   Dump(std::string(meshes ? "burgers" : "discs") + "_samples" + std::to_string(samples), frame);
 }
 BENCHMARK(BM_RenderFrame)->Args({4, 1})->Args({0, 1})->Args({4, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// What each layer of the frame costs: the benchmark frame (burgers, 4x
+// multisampling) with one layer left out, under a camera fixed on the
+// formation (so that leaving a layer out does not move the view and the
+// robots' size on screen). Arg: 0 the whole frame; 1 without the sensor
+// wedges; 2 without the trails; 3 without the text (title, time, legend,
+// scale bar); 4 without the patch, the obstacle and the ghosts; 5 without
+// the robots; 6 the robots alone; 7 nothing (ground and grid only). The
+// layer's cost is the whole frame's cpu_ms less the frame without it.
+void BM_RenderFrameLayers(benchmark::State& state) {
+  if (!Burger()) {
+    state.SkipWithError("TurtleBot3 meshes not found");
+    return;
+  }
+  const int variant = static_cast<int>(state.range(0));
+  auto strip = [variant](RenderScene s) {
+    switch (variant) {
+      case 1: s.sensors.clear(); break;
+      case 2: s.trails.clear(); break;
+      case 3:
+        s.title.clear();
+        s.legend.clear();
+        s.time = std::numeric_limits<double>::quiet_NaN();
+        s.scale_bar = false;
+        break;
+      case 4:
+        s.patches.clear();
+        s.obstacles.clear();
+        s.ghosts.clear();
+        break;
+      case 5: s.bodies.clear(); break;
+      case 6: {
+        RenderScene alone;
+        alone.bodies = s.bodies;
+        alone.scale_bar = false;
+        return alone;
+      }
+      case 7: {
+        RenderScene none;
+        none.scale_bar = false;
+        return none;
+      }
+      default: break;
+    }
+    return s;
+  };
+  TopDownCamera camera;  // 4.8 m x 2.7 m about the robots' centroid at t = 7.5 s
+  double cx = 0.0, cy = 0.0;
+  for (const Body& b : ThreeRobotScene(MeshShape{*Burger()}, 7.5).bodies) cx += b.pose.x / 3.0, cy += b.pose.y / 3.0;
+  camera.region = Region{cx - 2.4, cy - 1.6, cx + 2.4, cy + 1.1};
+  OffscreenRenderer renderer;
+  Image frame;
+  double t = 5.0;
+  for (int i = 0; i < 3; ++i) renderer.Render(strip(ThreeRobotScene(MeshShape{*Burger()}, t)), camera, frame);
+  const double cpu0 = ProcessCpuSeconds();
+  for (auto _ : state) {
+    renderer.Render(strip(ThreeRobotScene(MeshShape{*Burger()}, t)), camera, frame);
+    t += 1.0 / 30.0;
+    if (t > 10.0) t = 5.0;
+  }
+  state.counters["cpu_ms"] = 1e3 * (ProcessCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
+  state.counters["triangles"] = static_cast<double>(renderer.last_triangles());
+  Dump("layers_" + std::to_string(variant), frame);
+}
+BENCHMARK(BM_RenderFrameLayers)->DenseRange(0, 7)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 #if FORMATION_BENCH_BARE_OSMESA
 // What llvmpipe itself costs for a frame's triangles: a bare OSMesa context
