@@ -106,6 +106,7 @@ BENCHMARK(BM_RenderFrame)->Args({4, 1})->Args({0, 1})->Args({4, 0})->Unit(benchm
 // scale bar); 4 without the patch, the obstacle and the ghosts; 5 without
 // the robots; 6 the robots alone; 7 nothing (ground and grid only). The
 // layer's cost is the whole frame's cpu_ms less the frame without it.
+// Arg 1: multisampling (4, the default; 0 for the robots' share of it).
 void BM_RenderFrameLayers(benchmark::State& state) {
   if (!Burger()) {
     state.SkipWithError("TurtleBot3 meshes not found");
@@ -147,7 +148,9 @@ void BM_RenderFrameLayers(benchmark::State& state) {
   double cx = 0.0, cy = 0.0;
   for (const Body& b : ThreeRobotScene(MeshShape{*Burger()}, 7.5).bodies) cx += b.pose.x / 3.0, cy += b.pose.y / 3.0;
   camera.region = Region{cx - 2.4, cy - 1.6, cx + 2.4, cy + 1.1};
-  OffscreenRenderer renderer;
+  RendererOptions options;
+  options.samples = static_cast<int>(state.range(1));
+  OffscreenRenderer renderer(options);
   Image frame;
   double t = 5.0;
   for (int i = 0; i < 3; ++i) renderer.Render(strip(ThreeRobotScene(MeshShape{*Burger()}, t)), camera, frame);
@@ -159,9 +162,11 @@ void BM_RenderFrameLayers(benchmark::State& state) {
   }
   state.counters["cpu_ms"] = 1e3 * (ProcessCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
   state.counters["triangles"] = static_cast<double>(renderer.last_triangles());
-  Dump("layers_" + std::to_string(variant), frame);
+  Dump("layers_" + std::to_string(variant) + "_samples" + std::to_string(options.samples), frame);
 }
-BENCHMARK(BM_RenderFrameLayers)->DenseRange(0, 7)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderFrameLayers)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 7, 1), {4}})->Args({6, 0})->Args({7, 0})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 #if FORMATION_BENCH_BARE_OSMESA
 // What llvmpipe itself costs for a frame's triangles: a bare OSMesa context
