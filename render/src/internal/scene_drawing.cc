@@ -69,14 +69,34 @@ const FanGpu& OffscreenRenderer::Impl::Fan(double fov) {
   const int n = std::max(8, static_cast<int>(std::ceil(256 * span / (2 * kPi))));
   FanGpu fan;
   fan.fill.first = fan_surfaces.size();
-  // A wedge is filled; a full circle gets a band inside its rim only (a range
-  // circle often covers the whole view, and filling it costs a full-screen pass).
-  for (int i = 0; i < n; ++i) {
-    const double a0 = -span / 2 + span * i / n, a1 = -span / 2 + span * (i + 1) / n;
-    if (full) {
-      fan_surfaces.Quad(OnCircle(a0, 0.85), OnCircle(a0), OnCircle(a1), OnCircle(a1, 0.85), Vec3(0, 0, 1));
-    } else {
-      fan_surfaces.Tri(Vec3::Zero(), OnCircle(a0), OnCircle(a1), Vec3(0, 0, 1));
+  auto rim = [&](int i) { return OnCircle(-span / 2 + span * i / n); };
+  const Vec3 up(0, 0, 1);
+  if (full) {
+    // A full circle gets a band inside its rim only (a range circle often
+    // covers the whole view, and filling it costs a full-screen pass).
+    for (int i = 0; i < n; ++i) {
+      const double a0 = -span / 2 + span * i / n, a1 = -span / 2 + span * (i + 1) / n;
+      fan_surfaces.Quad(OnCircle(a0, 0.85), OnCircle(a0), OnCircle(a1), OnCircle(a1, 0.85), up);
+    }
+  } else {
+    // A wedge is filled: the polygon of its apex and rim points, cut into a
+    // triangle from the apex to each quarter turn or less of the arc, and the
+    // segment beyond that chord halved down to single rim pieces. The same
+    // pixels as a fan from the apex, but without n slivers as long as the
+    // range, which cost llvmpipe a pass over every tile they cross (two
+    // wedges drawn as fans: 2.2 ms of a 10.4 ms frame).
+    const auto split = [&](auto& self, int i, int j) -> void {
+      if (j - i < 2) return;
+      const int m = (i + j) / 2;
+      fan_surfaces.Tri(rim(i), rim(m), rim(j), up);
+      self(self, i, m);
+      self(self, m, j);
+    };
+    const int parts = static_cast<int>(std::ceil(span / (kPi / 2) - 1e-9));
+    for (int k = 0; k < parts; ++k) {
+      const int i = k * n / parts, j = (k + 1) * n / parts;
+      fan_surfaces.Tri(Vec3::Zero(), rim(i), rim(j), up);
+      split(split, i, j);
     }
   }
   fan.fill.count = fan_surfaces.size() - fan.fill.first;
