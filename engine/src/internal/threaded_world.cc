@@ -32,11 +32,19 @@ constexpr int kObjectGrain = 128;
 // kMinBatchRows rows or more (some 700 rows at 100 robots: 5 batches of
 // Bullet's, 16 of these on two threads). A smaller world keeps Bullet's
 // single batch (70 rows at ten robots), solved on one thread: a hand-off
-// would cost more than it saves. Islands share no row, so where the cut falls changes no result
-// (ThreadedStep compares one thread, cut as Bullet cuts, with two and
-// four, cut finer, bit for bit).
+// would cost more than it saves. Islands share no row, so where the cut
+// falls changes no result (ThreadedStep compares one thread, cut as Bullet
+// cuts, with two and four, cut finer, bit for bit).
 constexpr int kBatchesPerThread = 8;
 constexpr int kMinBatchRows = 16;
+
+// The rows (manifolds and constraints) after which a batch is closed, for
+// a step of `rows` on `threads` threads.
+int BatchRows(const btContactSolverInfo& info, int rows, int threads) {
+  const int bullet = info.m_minimumSolverBatchSize;
+  if (threads == 1 || (info.m_solverMode & SOLVER_RANDMIZE_ORDER) || rows <= bullet) return bullet;
+  return std::min(std::max(rows / (kBatchesPerThread * threads), kMinBatchRows), bullet);
+}
 
 // ---- the narrowphase ------------------------------------------------------
 
@@ -273,7 +281,7 @@ struct IslandCallback final : public MultiBodyInplaceSolverIslandCallback {
 
   std::vector<Batch> batches;  // the first `count` are this step's
   int count = 0;
-  int batch_rows = 128;  // a batch is closed once it holds more (manifolds and constraints)
+  int batch_rows = 128;  // a batch is closed once it holds more (BatchRows, set each step)
   const int* mb_islands = nullptr;  // the island of each sorted multibody constraint
 
  private:
@@ -371,14 +379,9 @@ class MultiBodyWorld final : public btMultiBodyDynamicsWorld {
       islands_[i] = keyed_[i].island;
     }
     callback_->mb_islands = num_mb ? &islands_[0] : nullptr;
-    callback_->batch_rows = info.m_minimumSolverBatchSize;
-    const int rows = getDispatcher()->getNumManifolds() + m_sortedConstraints.size() + num_mb;
-    if (workers_.size() > 1 && !(info.m_solverMode & SOLVER_RANDMIZE_ORDER) &&
-        rows > info.m_minimumSolverBatchSize) {
-      callback_->batch_rows =
-          std::min(std::max(rows / (kBatchesPerThread * workers_.size()), kMinBatchRows), info.m_minimumSolverBatchSize);
-      counts.fine_cuts += callback_->batch_rows < info.m_minimumSolverBatchSize;
-    }
+    callback_->batch_rows =
+        BatchRows(info, getDispatcher()->getNumManifolds() + m_sortedConstraints.size() + num_mb, workers_.size());
+    counts.fine_cuts += callback_->batch_rows < info.m_minimumSolverBatchSize;
     ForEachBody([this, &info](btMultiBody& b, Scratch& s) {
       b.forwardKinematics(s.world_to_local, s.local_origin);
       b.clearConstraintForces();
