@@ -69,15 +69,14 @@ const FanGpu& OffscreenRenderer::Impl::Fan(double fov) {
   const int n = std::max(8, static_cast<int>(std::ceil(256 * span / (2 * kPi))));
   FanGpu fan;
   fan.fill.first = fan_surfaces.size();
-  auto rim = [&](int i) { return OnCircle(-span / 2 + span * i / n); };
+  auto angle = [&](int i) { return -span / 2 + span * i / n; };  // of rim point i, 0..n
+  auto rim = [&](int i) { return OnCircle(angle(i)); };
   const Vec3 up(0, 0, 1);
   if (full) {
     // A full circle gets a band inside its rim only (a range circle often
     // covers the whole view, and filling it costs a full-screen pass).
-    for (int i = 0; i < n; ++i) {
-      const double a0 = -span / 2 + span * i / n, a1 = -span / 2 + span * (i + 1) / n;
-      fan_surfaces.Quad(OnCircle(a0, 0.85), OnCircle(a0), OnCircle(a1), OnCircle(a1, 0.85), up);
-    }
+    for (int i = 0; i < n; ++i)
+      fan_surfaces.Quad(OnCircle(angle(i), 0.85), rim(i), rim(i + 1), OnCircle(angle(i + 1), 0.85), up);
   } else {
     // A wedge is filled: the polygon of its apex and rim points, cut into a
     // triangle from the apex to each quarter turn or less of the arc, and the
@@ -101,8 +100,7 @@ const FanGpu& OffscreenRenderer::Impl::Fan(double fov) {
   }
   fan.fill.count = fan_surfaces.size() - fan.fill.first;
   fan.outline.first = fan_lines.size();
-  for (int i = 0; i < n; ++i)
-    fan_lines.Segment(OnCircle(-span / 2 + span * i / n), OnCircle(-span / 2 + span * (i + 1) / n));
+  for (int i = 0; i < n; ++i) fan_lines.Segment(rim(i), rim(i + 1));
   if (!full) {
     fan_lines.Segment(Vec3::Zero(), OnCircle(-span / 2));
     fan_lines.Segment(Vec3::Zero(), OnCircle(span / 2));
