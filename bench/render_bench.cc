@@ -14,6 +14,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 
 #if FORMATION_BENCH_BARE_OSMESA
 #define GL_GLEXT_PROTOTYPES 1  // libOSMesa exports every OpenGL entry point
@@ -49,6 +50,16 @@ double ProcessCpuSeconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// The bodies' mean axle position, m.
+std::pair<double, double> Centroid(const RenderScene& scene) {
+  double x = 0.0, y = 0.0;
+  for (const Body& b : scene.bodies) {
+    x += b.pose.x / static_cast<double>(scene.bodies.size());
+    y += b.pose.y / static_cast<double>(scene.bodies.size());
+  }
+  return {x, y};
 }
 
 void Dump(const std::string& name, const Image& image) {
@@ -145,8 +156,7 @@ void BM_RenderFrameLayers(benchmark::State& state) {
     return s;
   };
   TopDownCamera camera;  // 4.8 m x 2.7 m about the robots' centroid at t = 7.5 s
-  double cx = 0.0, cy = 0.0;
-  for (const Body& b : ThreeRobotScene(MeshShape{*Burger()}, 7.5).bodies) cx += b.pose.x / 3.0, cy += b.pose.y / 3.0;
+  const auto [cx, cy] = Centroid(ThreeRobotScene(MeshShape{*Burger()}, 7.5));
   camera.region = Region{cx - 2.4, cy - 1.6, cx + 2.4, cy + 1.1};
   RendererOptions options;
   options.samples = static_cast<int>(state.range(1));
@@ -267,11 +277,7 @@ std::vector<float> BurgerTriangles(const RenderScene& scene, std::size_t triangl
   std::size_t full = 0;
   for (const Body& b : scene.bodies)
     for (const MeshPart& part : std::get<MeshShape>(b.shape).parts) full += part.mesh->triangle_count();
-  double cx = 0.0, cy = 0.0;  // the bodies' centroid
-  for (const Body& b : scene.bodies) {
-    cx += b.pose.x / static_cast<double>(scene.bodies.size());
-    cy += b.pose.y / static_cast<double>(scene.bodies.size());
-  }
+  const auto [cx, cy] = Centroid(scene);
   std::vector<float> out;
   for (const Body& b : scene.bodies) {
     const Eigen::Isometry3d body = Eigen::Translation3d(b.pose.x, b.pose.y, 0.0) *
