@@ -28,8 +28,8 @@ constexpr std::size_t kMaxExpandedTriangles = 4000000;
 // for the message.
 class BoundedIOSystem final : public Assimp::DefaultIOSystem {
  public:
-  BoundedIOSystem(std::size_t max_bytes, std::vector<std::string> folders)
-      : max_bytes_(max_bytes), folders_(std::move(folders)) {}
+  BoundedIOSystem(std::size_t max_bytes, std::vector<std::string> folders, std::vector<std::string> confine_to)
+      : max_bytes_(max_bytes), folders_(std::move(folders)), confine_to_(std::move(confine_to)) {}
 
   bool Exists(const char* file) const override { return Allowed(file); }
   Assimp::IOStream* Open(const char* file, const char* mode = "rb") override {
@@ -51,11 +51,16 @@ class BoundedIOSystem final : public Assimp::DefaultIOSystem {
       if (refused_.empty()) refused_ = std::string(file) + ": outside the allowed folders";
       return false;
     }
+    if (!confine_to_.empty() && !internal::InsideFolders(file, confine_to_)) {
+      if (refused_.empty()) refused_ = std::string(file) + ": outside the folders this run may read";
+      return false;
+    }
     return true;
   }
 
   std::size_t max_bytes_;
   std::vector<std::string> folders_;
+  std::vector<std::string> confine_to_;
   mutable std::string refused_;
 };
 
@@ -177,9 +182,11 @@ std::shared_ptr<const TriangleMesh> LoadMesh(const std::string& path, const Mesh
   internal::CheckRegularFile(path, options.max_bytes, "mesh");
   if (!options.allowed_folders.empty() && !internal::InsideFolders(path, options.allowed_folders))
     throw RobotError(path + ": mesh outside the allowed folders");
+  if (!options.confine_to.empty() && !internal::InsideFolders(path, options.confine_to))
+    throw RobotError(path + ": mesh outside the folders this run may read");
 
   Assimp::Importer importer;
-  auto* io = new BoundedIOSystem(options.max_bytes, options.allowed_folders);
+  auto* io = new BoundedIOSystem(options.max_bytes, options.allowed_folders, options.confine_to);
   importer.SetIOHandler(io);  // the importer owns it
   // Keep the coordinates as authored (URDF meshes are z-up); apply <unit>.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);

@@ -558,7 +558,8 @@ struct Resolved {
 // Finds `uri` and checks it may be read: inside its package (package://) or
 // inside the allowed folders (whether the file exists or not).
 Resolved Resolve(const std::string& uri, const std::string& urdf_dir, const UrdfOptions& options,
-                 const std::vector<std::string>& allowed, PackageCache* cache = nullptr) {
+                 const std::vector<std::string>& allowed, const std::vector<std::string>& confine,
+                 PackageCache* cache = nullptr) {
   Resolved r;
   std::string name, rel;
   const bool is_package = SplitPackageUri(uri, name, rel);
@@ -584,7 +585,14 @@ Resolved Resolve(const std::string& uri, const std::string& urdf_dir, const Urdf
     if (!inside) {
       r.error = "'" + uri + "' is " + internal::RealPath(c.path) + ", outside the folders a URDF may read from (" +
                 (c.package_dir.empty() ? JoinList(allowed) : "its package, " + c.package_dir) +
-                "): move the file there, or allow its folder with `allowed_folders: [DIR]` in the world file";
+                "): move the file there, or allow its folder with `allowed_folders: [DIR]` in the world file "
+                "(a folder inside the world's own) or with --allow-folder DIR";
+      r.fatal = true;
+      return r;
+    }
+    if (!confine.empty() && !internal::InsideFolders(c.path, confine)) {
+      r.error = "'" + uri + "' is " + internal::RealPath(c.path) + ", outside the folders this run may read (" +
+                JoinList(confine) + "): allow its folder with --allow-folder DIR";
       r.fatal = true;
       return r;
     }
@@ -605,7 +613,11 @@ Resolved Resolve(const std::string& uri, const std::string& urdf_dir, const Urdf
 class Builder {
  public:
   Builder(const std::string& source, const std::string& base_dir, const UrdfOptions& options)
-      : source_(source), base_dir_(base_dir), options_(options), allowed_(AllowedResourceFolders(base_dir, options)) {}
+      : source_(source),
+        base_dir_(base_dir),
+        options_(options),
+        allowed_(AllowedResourceFolders(base_dir, options)),
+        confine_(ConfinementRoots(options)) {}
 
   std::shared_ptr<const RobotModel> Build(const urdf::ModelInterface& m, const XmlIndex& index) {
     std::vector<Link> links;
@@ -716,7 +728,7 @@ class Builder {
             throw RobotError(where + ": mesh '" + out.mesh_uri + "' scale " + std::to_string(out.mesh_scale.x()) +
                              " " + std::to_string(out.mesh_scale.y()) + " " + std::to_string(out.mesh_scale.z()) +
                              ": expected finite, non-zero factors");
-        const Resolved r = Resolve(out.mesh_uri, base_dir_, options_, allowed_, &packages_);
+        const Resolved r = Resolve(out.mesh_uri, base_dir_, options_, allowed_, confine_, &packages_);
         if (r.path.empty()) {
           // Physics needs collision geometry; a visual is only drawn.
           if (collision || r.fatal) throw RobotError(where + ": mesh " + r.error);
@@ -730,6 +742,7 @@ class Builder {
         mo.max_triangles = collision ? options_.collision_triangle_budget : 0;
         mo.allowed_folders = allowed_;
         if (!r.package.empty()) mo.allowed_folders.push_back(r.package);  // the mesh's companion files
+        mo.confine_to = confine_;
         std::ostringstream key_text;
         key_text << std::hexfloat << out.mesh_path << '|' << out.mesh_scale.x() << ',' << out.mesh_scale.y() << ','
                  << out.mesh_scale.z() << '|' << mo.max_triangles;
@@ -809,6 +822,7 @@ class Builder {
   std::string base_dir_;
   const UrdfOptions& options_;
   std::vector<std::string> allowed_;
+  std::vector<std::string> confine_;
   std::map<std::string, std::shared_ptr<const TriangleMesh>> cache_;
   PackageCache packages_;
   std::vector<std::string> warnings_;
@@ -843,8 +857,26 @@ std::vector<std::string> AllowedResourceFolders(const std::string& urdf_dir, con
   return out;
 }
 
+std::vector<std::string> ConfinementRoots(const UrdfOptions& options) {
+  std::vector<std::string> out;
+  if (options.confine_to.empty()) return out;
+  auto add = [&out](const std::string& folder) {
+    if (folder.empty()) return;
+    const std::string real = internal::RealPath(folder);
+    if (std::find(out.begin(), out.end(), real) == out.end()) out.push_back(real);
+  };
+  for (const std::string& folder : options.confine_to) add(folder);
+  const EnvEntries env = Environment(options);
+  for (const auto& [name, dir] : env.packages) add(dir);
+  for (const std::string& root : env.roots) add(root);
+  for (const std::string& prefix : env.ament_prefixes) add((fs::path(prefix) / "share").string());
+  if (options.use_shipped_packages && !ShippedPackagesIfFound().empty()) add(ShippedRobotsDir());
+  return out;
+}
+
 std::string ResolveResource(const std::string& uri, const std::string& urdf_dir, const UrdfOptions& options) {
-  const Resolved r = Resolve(uri, urdf_dir, options, AllowedResourceFolders(urdf_dir, options));
+  const Resolved r =
+      Resolve(uri, urdf_dir, options, AllowedResourceFolders(urdf_dir, options), ConfinementRoots(options));
   if (r.path.empty()) throw RobotError(r.error);
   return r.path;
 }
@@ -889,6 +921,10 @@ std::shared_ptr<const RobotModel> LoadRobotModel(const std::string& path, const 
   if (EndsWith(path, ".xacro"))
     throw RobotError(path + ": this is a xacro file: expand it first with `xacro " + path +
                      " > robot.urdf` (ROS's xacro) and give the .urdf");
+  if (const std::vector<std::string> confine = ConfinementRoots(options);
+      !confine.empty() && !internal::InsideFolders(path, confine))
+    throw RobotError(path + ": URDF outside the folders this run may read (" + JoinList(confine) +
+                     "): allow its folder with --allow-folder DIR");
   const std::string text = internal::ReadRegularFile(path, kMaxUrdfBytes, "URDF");
   const fs::path dir = fs::absolute(fs::path(path)).parent_path();
   return ParseRobotModel(text, dir.string(), options, path);

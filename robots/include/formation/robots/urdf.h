@@ -23,8 +23,9 @@
 // its package's folder (for package://), the URDF's folder, the URDF's own
 // package (the nearest ancestor with a package.xml, or the parent of a
 // folder named urdf), every package_path entry and FORMATION_PACKAGE_PATH
-// entry, UrdfOptions::allowed_folders, and robots/. Paths are compared after
-// symbolic links are resolved.
+// entry, UrdfOptions::allowed_folders, and robots/; and, when
+// UrdfOptions::confine_to is given, inside one of ConfinementRoots too.
+// Paths are compared after symbolic links are resolved.
 #pragma once
 
 #include <cstddef>
@@ -47,9 +48,20 @@ struct PackagePath {
   std::vector<std::string> roots;                              // ROOT: package://NAME/x -> ROOT/NAME/x
 };
 
+struct UrdfOptions;
+// The folders every file must lie in when options.confine_to is given
+// (links resolved): confine_to, the environment's package folders and
+// robots/. Empty when confine_to is empty.
+std::vector<std::string> ConfinementRoots(const UrdfOptions& options);
+
 struct UrdfOptions {
   PackagePath package_path;           // searched first
   std::vector<std::string> allowed_folders;  // further folders resources may be read from
+  // Not empty: every file read (a resource, a mesh's companion files) must
+  // also lie inside one of these folders, the environment's package folders
+  // (if use_environment) or robots/ (if use_shipped_packages): the roots a
+  // world's user allowed (ConfinementRoots). Empty: no such limit.
+  std::vector<std::string> confine_to;
   bool use_environment = true;        // then FORMATION_PACKAGE_PATH, ROS_PACKAGE_PATH, AMENT_PREFIX_PATH
   bool use_shipped_packages = true;   // last, the packages in robots/
   bool load_visual_meshes = true;     // read visual mesh files (a renderer needs them)
