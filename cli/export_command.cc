@@ -10,6 +10,7 @@
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/world_file.h"
 #include "render_command.h"
+#include "trust_flags.h"
 
 namespace formation {
 
@@ -25,6 +26,7 @@ void AddExportOptions(CLI::App& c, ExportOptions& o) {
   c.add_option("--scene-rate", o.scene_rate, "Updates per second of the trails and desired positions")
       ->check(CLI::PositiveNumber);
   c.add_flag("--quiet,-q", o.quiet, "Print nothing but errors");
+  AddAllowFolderFlag(c, o.allow_folders);
 }
 
 int ExportCommand(const std::string& log_dir, const ExportOptions& options) {
@@ -38,7 +40,10 @@ int ExportCommand(const std::string& log_dir, const ExportOptions& options) {
     const RunWorldFile found = FindRunWorld(log_dir, options.world);
     std::optional<WorldSpec> world;
     if (!found.path.empty()) {
-      world = LoadWorldFile(found.path);
+      // Drawn, not run: its plugins are not loaded, and its files are read
+      // only from the folders the user allowed.
+      world = LoadWorldFile(found.path, LoadOptions{.allow_large = true, .load_plugins = false,
+                                                    .allow_folders = options.allow_folders, .confine_keys = false});
     } else {
       std::fprintf(stderr,
                    "formation: warning: %s has no world.yaml (and --world was not given): exporting the robots "

@@ -18,9 +18,10 @@ struct ExportOptions {
   double robot_radius = 0.0;
   double scene_rate = 10.0;          // Hz of the trails and desired positions
   bool quiet = false;
+  std::vector<std::string> allow_folders;  // --allow-folder: further folders URDFs and meshes are drawn from
 };
 
-// Registers --mcap, --world, --out, --robot-model, --robot-radius, --scene-rate and --quiet.
+// Registers --mcap, --world, --out, --robot-model, --robot-radius, --scene-rate, --quiet and --allow-folder.
 void AddExportOptions(CLI::App& command, ExportOptions& options);
 
 // 0 when the files were written; otherwise prints "formation: error: ..." and

@@ -1,6 +1,7 @@
 // formation: the testbed's command line.
 //   formation run WORLD --out DIR [--seed N] [--duration S] [--threads N] [--allow-large]
-//   formation check WORLD [--allow-large]
+//                 [--allow-plugins] [--allow-folder DIR]...
+//   formation check WORLD [--allow-large] [--allow-plugins] [--allow-folder DIR]...
 //   formation reproduce [--out DIR] [--report FILE] [--jobs N] [--regions DIR] [--images DIR] [--no-regions]
 //   formation sweep SWEEP --out DIR (see cli/sweep_command.h)
 //   formation render DIR (see cli/render_command.h)
@@ -34,6 +35,7 @@
 #include "export_command.h"
 #include "render_command.h"
 #include "sweep_command.h"
+#include "trust_flags.h"
 
 namespace formation {
 namespace {
@@ -147,6 +149,7 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, const 
   if (render) {
     // Pictures, video and plots of the run just written, from its log.
     render_options.quiet = quiet;
+    render_options.allow_folders = world.read_roots;  // what the run read, it draws
     if (const int rendered = RenderCommand(out_dir, render_options); rendered != kExitOk) return rendered;
   }
   if (mcap) {
@@ -154,6 +157,7 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, const 
     ExportOptions export_options;
     export_options.mcap = true;
     export_options.quiet = quiet;
+    export_options.allow_folders = world.read_roots;
     if (const int exported = ExportCommand(out_dir, export_options); exported != kExitOk) return exported;
   }
   return code;
@@ -206,6 +210,8 @@ int main(int argc, char** argv) {
   const std::string allow_large_help = "Accept a run of more than " + std::to_string(kLargeRunSteps) +
                                        " engine steps (the work is printed)";
   run->add_flag("--allow-large", load.allow_large, allow_large_help);
+  AddAllowPluginsFlag(*run, load.allow_plugins);
+  AddAllowFolderFlag(*run, load.allow_folders);
   bool render_after = false;
   run->add_flag("--render", render_after,
                 "Also write snapshots, video.mp4 and plots/ (as `formation render DIR` with its defaults)");
@@ -231,6 +237,8 @@ int main(int argc, char** argv) {
       "check", "Validate a world file, loading every robot, mesh and controller as run does, and exit");
   check->add_option("world", check_path, "World file (YAML)")->required();
   check->add_flag("--allow-large", load.allow_large, allow_large_help);
+  AddAllowPluginsFlag(*check, load.allow_plugins);
+  AddAllowFolderFlag(*check, load.allow_folders);
 
   ReproductionOptions repro;
   CLI::App* reproduce = app.add_subcommand(

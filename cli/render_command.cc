@@ -22,6 +22,7 @@
 #include "formation/worlds/robot_files.h"
 #include "formation/worlds/run_folder.h"
 #include "formation/worlds/world_file.h"
+#include "trust_flags.h"
 
 namespace formation {
 namespace {
@@ -63,6 +64,7 @@ void AddRenderOptions(CLI::App& c, RenderOptions& o) {
   o.command = &c;
   c.add_option("--world", o.world, "World file of the run (default: DIR/world.yaml)");
   c.add_option("--out,-o", o.out_dir, "Output folder (default: DIR)");
+  AddAllowFolderFlag(c, o.allow_folders);
   c.add_option("--width", o.width, "Image width, pixels")->check(CLI::Range(16, 8192));
   c.add_option("--height", o.height, "Image height, pixels")->check(CLI::Range(16, 8192));
   c.add_option("--samples", o.samples, "Multisample anti-aliasing samples (0: none)")->check(CLI::Range(0, 16));
@@ -232,7 +234,9 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
     if (!found.path.empty()) {
       // The run is done: its length is no work here, and its laws are not run again (a plugin's
       // path, relative to the original world file, need not resolve from this copy).
-      world = LoadWorldFile(found.path, LoadOptions{.allow_large = true, .load_plugins = false});
+      // Its files are read only from the folders the user allowed.
+      world = LoadWorldFile(found.path, LoadOptions{.allow_large = true, .load_plugins = false,
+                                                    .allow_folders = options.allow_folders, .confine_keys = false});
       options = WithWorldSettings(options, world->render);
     } else {
       std::fprintf(stderr,

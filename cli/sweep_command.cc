@@ -11,6 +11,7 @@
 #include <new>
 
 #include "exit_codes.h"
+#include "trust_flags.h"
 #include "formation/sweeps/slurm.h"
 #include "formation/sweeps/sweep_file.h"
 #include "formation/sweeps/sweep_results.h"
@@ -108,7 +109,11 @@ int EmitSlurm(const SweepSpec& sweep, const SweepCommandOptions& o) {
 
 int Run(const SweepCommandOptions& o) {
   if (o.sweep_file.empty()) throw UsageError("name a sweep file (or --merge DIR... --out DIR)");
-  const SweepSpec sweep = LoadSweepFile(o.sweep_file, LoadOptions{o.allow_large});
+  // --dry-run checks the base world's plugins as a run would (found, allowed) but loads none.
+  const SweepSpec sweep = LoadSweepFile(o.sweep_file, LoadOptions{.allow_large = o.allow_large,
+                                                                  .allow_plugins = o.allow_plugins,
+                                                                  .check_plugins_only = o.dry_run,
+                                                                  .allow_folders = o.allow_folders});
   if (sweep.num_runs() > kLargeSweepRuns)
     std::fprintf(stderr, "formation sweep: note: %s: a large sweep (--allow-large): %s\n", o.sweep_file.c_str(),
                  WorkText(sweep).c_str());
@@ -180,6 +185,8 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions& o) {
   sweep->add_flag("--allow-large", o.allow_large,
                   "Accept more than " + std::to_string(kLargeSweepRuns) + " runs, or runs of more than " +
                       std::to_string(kLargeRunSteps) + " engine steps (the work is printed)");
+  AddAllowPluginsFlag(*sweep, o.allow_plugins);
+  AddAllowFolderFlag(*sweep, o.allow_folders);
   sweep->add_option("--merge", o.merge, "Join these sweep folders (shards) into --out")->expected(1, -1);
   sweep->add_flag("--emit-slurm", o.emit_slurm, "Write DIR/sweep.sbatch (a job array, one shard per task) and DIR/merge.sbatch");
   sweep->add_option("--cpus-per-task", o.cpus_per_task, "With --emit-slurm: CPUs per array task")

@@ -2,7 +2,7 @@
 // run in parallel, resumable, in Slurm shards if asked (docs/sweeps.md).
 //   formation sweep SWEEP --out DIR [--jobs N] [--shard I --shards N] [--keep-logs] [--quiet]
 //   formation sweep SWEEP --out DIR --emit-slurm [--shards N] [--cpus-per-task C] [--time T] [--partition P]
-//   formation sweep SWEEP --dry-run [--allow-large]
+//   formation sweep SWEEP --dry-run [--allow-large] [--allow-folder DIR]... (plugins never loaded)
 //   formation sweep --merge DIR1 DIR2 ... --out DIR
 //
 // Wiring (cli/formation_main.cc):
@@ -28,6 +28,8 @@ struct SweepCommandOptions {
   bool quiet = false;
   bool dry_run = false;
   bool allow_large = false;  // more than kLargeSweepRuns runs, or large runs
+  bool allow_plugins = false;               // load the base world's plugins (--dry-run checks, loads none)
+  std::vector<std::string> allow_folders;   // further folders its URDFs and meshes may be read from
   std::vector<std::string> merge;
   bool emit_slurm = false;
   int cpus_per_task = 2;

@@ -134,9 +134,11 @@ py::dict Run(const WorldSpec& world, std::optional<std::string> out, bool progre
 }
 
 py::dict RunSweepFile(const std::string& path, const std::string& out, int jobs, bool keep_logs, bool progress,
-                      bool allow_large) {
+                      bool allow_large, bool allow_plugins, const std::vector<std::string>& allow_folders) {
   LoadOptions load;
   load.allow_large = allow_large;
+  load.allow_plugins = allow_plugins;
+  load.allow_folders = allow_folders;
   const SweepSpec sweep = LoadSweepFile(path, load);
   SweepRunOptions options;
   options.out_dir = out;
@@ -214,17 +216,22 @@ PYBIND11_MODULE(formation, m) {
   m.def(
       "load_world",
       [](const std::string& path, std::optional<std::uint64_t> seed, std::optional<double> duration,
-         bool allow_large) {
+         bool allow_large, bool allow_plugins, const std::vector<std::string>& allow_folders) {
         LoadOptions load;
         load.allow_large = allow_large;
+        load.allow_plugins = allow_plugins;
+        load.allow_folders = allow_folders;
         WorldSpec w = LoadWorldFile(path, load);
         if (seed) w.seed = *seed;
         if (duration) SetDuration(w, *duration, load);
         return w;
       },
       py::arg("path"), py::kw_only(), py::arg("seed") = py::none(), py::arg("duration") = py::none(),
-      py::arg("allow_large") = false,
-      "Reads and checks a world file (errors name the file, line and key); seed and duration override the file's");
+      py::arg("allow_large") = false, py::arg("allow_plugins") = false,
+      py::arg("allow_folders") = std::vector<std::string>{},
+      "Reads and checks a world file (errors name the file, line and key); seed and duration override the file's. "
+      "allow_plugins: load the libraries its plugins: key names (else only those on FORMATION_PLUGIN_PATH). "
+      "allow_folders: further folders its URDFs and meshes may be read from (FORMATION_ALLOW_FOLDERS adds more)");
 
   m.def("run", &formation::python::Run, py::arg("world"), py::kw_only(), py::arg("out") = py::none(),
         py::arg("progress") = false, py::arg("controllers") = py::dict(),
@@ -237,7 +244,8 @@ PYBIND11_MODULE(formation, m) {
 
   m.def("run_sweep", &formation::python::RunSweepFile, py::arg("path"), py::arg("out"), py::kw_only(),
         py::arg("jobs") = 0, py::arg("keep_logs") = false, py::arg("progress") = false,
-        py::arg("allow_large") = false,
+        py::arg("allow_large") = false, py::arg("allow_plugins") = false,
+        py::arg("allow_folders") = std::vector<std::string>{},
         "Runs a sweep file into the folder out (resumable, as `formation sweep`). Returns {'total', 'ran', "
         "'already_done', 'failed', 'wall_seconds', 'results_csv', 'runs': [the run records]}");
 

@@ -57,6 +57,17 @@ std::string ResolveWorldPath(const WorldSpec& world, const std::string& path) {
   return fs::absolute(fs::path(world.source).parent_path() / p).lexically_normal().string();
 }
 
+std::string RerunFlags(const WorldSpec& world) {
+  std::string flags;
+  bool own_files = !world.package_path.empty() || !world.allowed_folders.empty();
+  for (const RobotSpec& r : world.robots)
+    if (r.physical && !r.physical->urdf.empty() && !Shipped(r.physical->urdf)) own_files = true;
+  if (own_files)
+    for (const std::string& root : world.read_roots) flags += " --allow-folder " + root;
+  if (!world.plugins.empty()) flags += " --allow-plugins";
+  return flags;
+}
+
 std::string EffectiveWorldText(const WorldSpec& world, const std::string& comment) {
   if (world.document.empty()) return "";
   YAML::Node root;

@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
@@ -13,8 +14,10 @@
 namespace formation {
 namespace fs = std::filesystem;
 
-std::string FindPlugin(const std::string& entry, const std::string& base, std::vector<std::string>* tried) {
+std::string FindPlugin(const std::string& entry, const std::string& base, std::vector<std::string>* tried,
+                       bool* on_search_path) {
   std::error_code ec;
+  if (on_search_path) *on_search_path = false;
   auto is_file = [&](const fs::path& p) {
     if (tried) tried->push_back(p.string());
     return fs::is_regular_file(p, ec);
@@ -25,7 +28,10 @@ std::string FindPlugin(const std::string& entry, const std::string& base, std::v
     for (std::size_t start = 0; start <= dirs.size();) {
       const std::size_t end = std::min(dirs.find(':', start), dirs.size());
       const std::string dir = dirs.substr(start, end - start);
-      if (!dir.empty() && is_file(fs::path(dir) / name)) return (fs::path(dir) / name).lexically_normal().string();
+      if (!dir.empty() && is_file(fs::path(dir) / name)) {
+        if (on_search_path) *on_search_path = true;
+        return (fs::path(dir) / name).lexically_normal().string();
+      }
       start = end + 1;
     }
   }
@@ -41,6 +47,7 @@ void LoadPlugin(const std::string& path) {
   std::error_code ec;
   const std::string key = fs::weakly_canonical(path, ec).string();
   if (loaded.count(key)) return;
+  std::fprintf(stderr, "formation: loading plugin %s\n", fs::absolute(path, ec).lexically_normal().c_str());
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
     const char* why = dlerror();

@@ -45,6 +45,20 @@ std::size_t EditDistance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+// Whether `path` (links resolved) lies in one of `folders` (each real).
+bool InsideAny(const std::string& path, const std::vector<std::string>& folders) {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::absolute(path), ec).lexically_normal();
+  for (const std::string& folder : folders) {
+    const fs::path f(folder);
+    auto fi = f.begin(), pi = p.begin();
+    for (; fi != f.end() && pi != p.end() && *fi == *pi; ++fi, ++pi) {
+    }
+    if (fi == f.end() || (std::next(fi) == f.end() && fi->empty())) return true;
+  }
+  return false;
+}
+
 const char* Kind(const fs::file_status& st) {
   switch (st.type()) {
     case fs::file_type::directory: return "a folder";
@@ -67,6 +81,11 @@ UrdfOptions WorldUrdfOptions(const WorldSpec& world) {
     else o.package_path.packages.emplace_back(entry.substr(0, eq), Resolve(world, entry.substr(eq + 1)));
   }
   for (const std::string& folder : world.allowed_folders) o.allowed_folders.push_back(Resolve(world, folder));
+  // The folders the user allowed are read from as allowed_folders are; the
+  // world's own folder only bounds them (its keys name folders inside it).
+  if (world.read_roots.size() > 1)
+    o.allowed_folders.insert(o.allowed_folders.end(), world.read_roots.begin() + 1, world.read_roots.end());
+  o.confine_to = world.read_roots;
   return o;
 }
 
@@ -79,6 +98,13 @@ std::string WorldUrdfPath(const WorldSpec& world, std::size_t index) {
   const fs::file_status st = fs::status(path, ec);
   if (fs::exists(st)) {
     if (!fs::is_regular_file(st)) throw WorldError(where + path + " is " + Kind(st) + ", not a URDF file");
+    UrdfOptions confined;
+    confined.confine_to = world.read_roots;
+    const std::vector<std::string> roots = ConfinementRoots(confined);
+    if (!roots.empty() && !InsideAny(path, roots))
+      throw WorldError(where + path + " is outside the world file's folder " + world.read_roots.front() +
+                       " and the folders allowed: to read it, pass --allow-folder " +
+                       fs::weakly_canonical(fs::absolute(path), ec).parent_path().string());
     return path;
   }
   const bool bare = value.find('/') == std::string::npos && fs::path(value).extension().empty();

@@ -74,7 +74,8 @@ RunResult RunWorld(const WorldSpec& world, const RunOptions& options) {
   out.Write("summary.json", result.summary.dump(2) + "\n");
   std::string comment = "The world of this run, as it ran: " + world.source + " with seed " +
                         std::to_string(world.seed) + " and duration " + FormatNumber(world.duration) +
-                        ", every path absolute.\n`formation run` on this file repeats the run.";
+                        ", every path absolute.\n`formation run` on this file repeats the run" +
+                        (RerunFlags(world).empty() ? "" : " (given" + RerunFlags(world) + ")") + ".";
   if (!options.world_comment.empty()) comment += "\n" + options.world_comment;
   const std::string effective = EffectiveWorldText(world, comment);
   if (!effective.empty()) out.Write("world.yaml", effective);

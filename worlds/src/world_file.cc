@@ -1,7 +1,9 @@
 #include "formation/core/format.h"
 #include "formation/worlds/world_file.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -9,6 +11,7 @@
 #include <set>
 
 #include "formation/robots/presets.h"
+#include "formation/robots/shipped.h"
 #include "formation/worlds/engines.h"
 #include "formation/worlds/input.h"
 #include "formation/worlds/plugins.h"
@@ -380,6 +383,74 @@ LinkContext PlaceholderLink(FormationKind kind, int targets) {
   return link;
 }
 
+namespace fs = std::filesystem;
+
+// `path` absolute, its symbolic links resolved as far as it exists.
+std::string RealPath(const std::string& path) {
+  std::error_code ec;
+  fs::path p = fs::absolute(path.empty() ? "." : path, ec);
+  const fs::path real = fs::weakly_canonical(p, ec);
+  return (ec ? p : real).lexically_normal().string();
+}
+
+// Whether the real path `path` is `folder` or lies below it (both real).
+bool InsideFolder(const std::string& path, const std::string& folder) {
+  const fs::path p(path), f(folder);
+  auto fi = f.begin(), pi = p.begin();
+  for (; fi != f.end() && pi != p.end() && *fi == *pi; ++fi, ++pi) {
+  }
+  return fi == f.end() || (std::next(fi) == f.end() && fi->empty());
+}
+
+// The world's folder, then the user's: LoadOptions::allow_folders and
+// FORMATION_ALLOW_FOLDERS (WorldSpec::read_roots).
+std::vector<std::string> ReadRoots(const std::string& source_name, const LoadOptions& options) {
+  std::vector<std::string> roots;
+  auto add = [&roots](const std::string& folder) {
+    if (folder.empty()) return;
+    const std::string real = RealPath(folder);
+    if (std::find(roots.begin(), roots.end(), real) == roots.end()) roots.push_back(real);
+  };
+  add(RealPath(fs::path(source_name).parent_path().string()));
+  for (const std::string& folder : options.allow_folders) add(folder);
+  if (const char* env = std::getenv(kAllowFoldersVariable)) {
+    const std::string dirs = env;
+    for (std::size_t start = 0; start <= dirs.size();) {
+      const std::size_t end = std::min(dirs.find(':', start), dirs.size());
+      add(dirs.substr(start, end - start));
+      start = end + 1;
+    }
+  }
+  return roots;
+}
+
+// A folder `allowed_folders` or `package_path` names must lie inside the
+// world's folder, a folder the user allowed, or robots/: a world file cannot
+// widen what it may read.
+void CheckFolderKey(YamlReader& r, const char* key, const std::string& entry, const std::string& folder,
+                    const WorldSpec& w) {
+  const fs::path given(folder);
+  const std::string real =
+      RealPath(given.is_absolute() ? folder : (fs::path(w.read_roots.front()) / given).string());
+  for (const std::string& root : w.read_roots)
+    if (InsideFolder(real, root)) return;
+  try {
+    if (InsideFolder(real, RealPath(ShippedRobotsDir()))) return;
+  } catch (const std::exception&) {
+    // no shipped data installed
+  }
+  r.Fail(key, "'" + entry + "' names " + real + ", outside the world file's folder " + w.read_roots.front() +
+                  ": a world file may only name folders inside its own; to read from there, pass --allow-folder " +
+                  real + " (or add it to " + kAllowFoldersVariable + ")");
+}
+
+// How a pass over the file treats `plugins:` (ParseWorld).
+enum class PluginStage {
+  kSkip,     // LoadOptions::load_plugins off: found or not, nothing is loaded; unknown laws kept by name
+  kResolve,  // each found and allowed, nothing loaded; unknown laws kept by name if there are plugins
+  kLoad,     // each found, allowed and loaded; every law read
+};
+
 // Whether laws not registered are kept by name (LoadOptions::load_plugins off).
 struct LawContextOptions {
   bool opaque_unknown = false;
@@ -520,7 +591,10 @@ void SetDuration(WorldSpec& world, double duration, const LoadOptions& options) 
   world.duration = duration;
 }
 
-WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_name, const LoadOptions& options) {
+namespace {
+
+WorldSpec ParseWorldPass(const std::string& yaml_text, const std::string& source_name, const LoadOptions& options,
+                         PluginStage stage) {
   CheckYamlText(yaml_text, source_name);
   YAML::Node root;
   try {
@@ -533,6 +607,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   WorldSpec w;
   w.source = source_name;
   w.document = yaml_text;
+  w.read_roots = ReadRoots(source_name, options);
   w.engine = r.String("engine", w.engine);
   if (!IsKnownEngine(w.engine)) r.Fail("engine", "unknown engine '" + w.engine + "' (known: " + KnownEngines() + ")");
   const bool physics = w.engine == "bullet";
@@ -577,6 +652,13 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
     }
     if (r.Has("package_path")) w.package_path = r.StringList("package_path", kMaxNames);
     if (r.Has("allowed_folders")) w.allowed_folders = r.StringList("allowed_folders", kMaxNames);
+    if (options.confine_keys) {
+      for (const std::string& entry : w.package_path) {
+        const auto eq = entry.find('=');
+        CheckFolderKey(r, "package_path", entry, eq == std::string::npos ? entry : entry.substr(eq + 1), w);
+      }
+      for (const std::string& entry : w.allowed_folders) CheckFolderKey(r, "allowed_folders", entry, entry, w);
+    }
   }
   w.time_step = r.Number("time_step", w.time_step, kTimeStep);
   w.duration = r.Number("duration", kDuration);
@@ -646,16 +728,32 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
     const std::string base = std::filesystem::path(source_name).parent_path().string();
     for (const std::string& entry : r.StringList("plugins", kMaxNames)) {
       std::vector<std::string> tried;
-      const std::string path = FindPlugin(entry, base, &tried);
+      bool on_search_path = false;
+      const std::string path = FindPlugin(entry, base, &tried, &on_search_path);
+      if (stage == PluginStage::kSkip) {
+        if (!path.empty()) w.plugins.push_back(path);
+        continue;
+      }
       if (path.empty()) {
-        if (!options.load_plugins) continue;
         std::string places;
         for (const std::string& t : tried) places += (places.empty() ? "" : ", ") + t;
         r.Fail("plugins", "plugin '" + entry + "' not found (looked at " + places +
                               "); build it, or give its path relative to the world file's folder, or set " +
                               kPluginPathVariable);
       }
-      if (options.load_plugins) {
+      // A library the user put on FORMATION_PLUGIN_PATH is theirs; any other
+      // is named by the file alone, and needs their leave.
+      if (!on_search_path) {
+        const std::string real = RealPath(path);
+        if (!fs::path(entry).is_absolute() && !InsideFolder(real, RealPath(base)))
+          r.Fail("plugins", "plugin '" + entry + "' is " + real + ", outside the world file's folder " +
+                                RealPath(base) + ": a relative entry must stay inside it (give an absolute path "
+                                "with --allow-plugins, or put the library in a folder of " + kPluginPathVariable + ")");
+        if (!options.allow_plugins)
+          r.Fail("plugins", "would load plugin " + real + ", native code the world file names: pass "
+                            "--allow-plugins to load it (or put it in a folder of " + kPluginPathVariable + ")");
+      }
+      if (stage == PluginStage::kLoad) {
         try {
           LoadPlugin(path);
         } catch (const std::runtime_error& e) {
@@ -665,7 +763,7 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
       w.plugins.push_back(path);
     }
   }
-  const LawContextOptions laws{!options.load_plugins};
+  const LawContextOptions laws{stage == PluginStage::kSkip || (stage == PluginStage::kResolve && !w.plugins.empty())};
   if (r.Has("formation"))
     for (YamlReader& link : r.List("formation", kMaxBodies)) w.links.push_back(ReadLink(link, laws));
   if (auto metrics = r.OptionalMap("metrics")) w.metrics = internal::ReadMetrics(*metrics);
@@ -674,6 +772,18 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   const int length_line = r.Has("duration") ? root["duration"].Mark().line + 1 : r.line();
   CheckRunLength(w, options, source_name + ":" + std::to_string(length_line) + ": duration: ");
   return w;
+}
+
+}  // namespace
+
+// The whole file is read and checked before any library is loaded: a world
+// with plugins is read twice, first with their laws kept by name, then,
+// once every library is found and allowed, with them loaded.
+WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_name, const LoadOptions& options) {
+  if (!options.load_plugins) return ParseWorldPass(yaml_text, source_name, options, PluginStage::kSkip);
+  WorldSpec w = ParseWorldPass(yaml_text, source_name, options, PluginStage::kResolve);
+  if (w.plugins.empty() || options.check_plugins_only) return w;
+  return ParseWorldPass(yaml_text, source_name, options, PluginStage::kLoad);
 }
 
 WorldSpec LoadWorldFile(const std::string& path, const LoadOptions& options) {

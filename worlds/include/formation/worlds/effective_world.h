@@ -17,6 +17,13 @@ namespace formation {
 // document is not YAML.
 std::string EffectiveWorldText(const WorldSpec& world, const std::string& comment);
 
+// The flags `formation run DIR/world.yaml` needs to read what this world
+// read, each with a leading space: --allow-folder for its own folder and
+// each folder its user allowed, when it reads files of its own (a URDF that
+// is no shipped robot, package_path, allowed_folders); --allow-plugins when
+// it loads a plugin. A file never grants these itself. "" when none.
+std::string RerunFlags(const WorldSpec& world);
+
 // A path as the world resolves it: absolute, or relative to the folder of
 // the world file, made absolute against the current directory.
 std::string ResolveWorldPath(const WorldSpec& world, const std::string& path);

@@ -16,7 +16,9 @@
 namespace formation {
 
 // The world's package_path and allowed_folders, relative entries against
-// the world file's folder.
+// the world file's folder, and the folders its user allowed
+// (WorldSpec::read_roots): every file is read from inside those, robots/ or
+// the environment's package folders (UrdfOptions::confine_to).
 UrdfOptions WorldUrdfOptions(const WorldSpec& world);
 
 // The URDF file robots[index].urdf names: a path relative to the world

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "formation/worlds/world_spec.h"
 
@@ -43,6 +44,10 @@ class WorldError : public std::runtime_error {
 // legal, but it needs LoadOptions::allow_large (`--allow-large`).
 inline constexpr std::int64_t kLargeRunSteps = 10'000'000;
 
+// Folders, ':'-separated, that the user allows every world's files to be
+// read from, as LoadOptions::allow_folders (`--allow-folder`) does.
+inline constexpr const char* kAllowFoldersVariable = "FORMATION_ALLOW_FOLDERS";
+
 struct LoadOptions {
   bool allow_large = false;  // accept a run of more than kLargeRunSteps steps
   // Load the shared libraries `plugins:` names (their laws register). Off
@@ -50,6 +55,22 @@ struct LoadOptions {
   // law type no loaded library registers is kept by name, its keys unread,
   // and it cannot be simulated.
   bool load_plugins = true;
+  // The user's leave to load the libraries `plugins:` names
+  // (`--allow-plugins`). Without it only a library found in a folder of
+  // FORMATION_PLUGIN_PATH is loaded; any other is an error naming the flag.
+  bool allow_plugins = false;
+  // Find and check the plugins (found, allowed), load none; their laws are
+  // kept by name (`formation sweep --dry-run`).
+  bool check_plugins_only = false;
+  // Folders beyond the world file's own that its URDFs and meshes may be
+  // read from (`--allow-folder`; FORMATION_ALLOW_FOLDERS adds more). The
+  // world's `allowed_folders` and `package_path` may name folders inside
+  // these or inside its own folder only.
+  std::vector<std::string> allow_folders;
+  // Refuse `allowed_folders` / `package_path` entries outside those folders.
+  // Off (drawing a finished run): they are kept, and still nothing outside
+  // the folders is read.
+  bool confine_keys = true;
 };
 
 // Reads the file (a regular file of at most kMaxInputFileBytes, input.h)

@@ -162,6 +162,11 @@ struct WorldSpec {
   std::vector<std::string> package_path;  // roots or NAME=DIR, searched for package:// URIs
   std::vector<std::string> allowed_folders;  // further folders URDF resources may be read from
   std::vector<std::string> plugins;  // law plugins, as found (plugins.h); loaded when the world was read
+  // Where the world's files (URDFs, meshes) may be read from, links resolved:
+  // its own folder and the folders its user allowed (LoadOptions::allow_folders,
+  // FORMATION_ALLOW_FOLDERS), besides robots/ and the environment's package
+  // folders. Set by ParseWorld; empty (a spec built in code): anywhere.
+  std::vector<std::string> read_roots;
   double time_step = 1e-3;    // s
   double duration = 10.0;     // s
   double control_rate = 0.0;  // Hz; 0: control at every engine step
