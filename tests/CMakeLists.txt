@@ -90,7 +90,7 @@ set_tests_properties(MutatedInputs.NoCrashHangOrMemoryFailure PROPERTIES TIMEOUT
 
 # Law plugins for the loader's tests (worlds/plugins_test.cc): shared
 # libraries built beside the tests, as examples/custom_law builds its own.
-foreach(plugin good_law old_abi no_register not_a_plugin)
+foreach(plugin good_law old_abi no_register not_a_plugin marks_file)
   add_library(test_plugin_${plugin} MODULE worlds/plugins/${plugin}.cc)
   target_link_libraries(test_plugin_${plugin} PRIVATE formation::controllers)
 endforeach()
@@ -102,6 +102,14 @@ foreach(plugin good_law old_abi no_register not_a_plugin)
   target_compile_definitions(plugins_test PRIVATE TEST_PLUGIN_${PLUGIN}="$<TARGET_FILE:test_plugin_${plugin}>")
   add_dependencies(plugins_test test_plugin_${plugin})
 endforeach()
+
+# What a world file from a stranger cannot make the program do without the
+# user's flags: load its plugins, read outside its folder (cli/trust_test.cc).
+formation_test(trust_test
+  SOURCES cli/trust_test.cc
+  LIBS formation::worlds)
+target_compile_definitions(trust_test PRIVATE TEST_PLUGIN_MARKS_FILE="$<TARGET_FILE:test_plugin_marks_file>")
+add_dependencies(trust_test formation test_plugin_marks_file)
 
 # Under the sanitizers the example is instrumented too (it links the
 # instrumented libformation_controllers.a).
@@ -138,5 +146,5 @@ if(TARGET formation_python)
   add_test(NAME Python.Pytest
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(Python.Pytest PROPERTIES LABELS python TIMEOUT 600
-                       ENVIRONMENT "FORMATION_PYTHON_DIR=${PROJECT_BINARY_DIR}/python;FORMATION_CLI=$<TARGET_FILE:formation>")
+                       ENVIRONMENT "FORMATION_PYTHON_DIR=${PROJECT_BINARY_DIR}/python;FORMATION_CLI=$<TARGET_FILE:formation>;FORMATION_TEST_PLUGIN=$<TARGET_FILE:test_plugin_marks_file>")
 endif()

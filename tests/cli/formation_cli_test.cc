@@ -568,8 +568,13 @@ TEST_F(FormationCli, ABulletWorldWithRelativePathsRepeatsFromAnotherFolder) {
   const std::string effective = Slurp(dir_ / "a" / "world.yaml");
   EXPECT_NE(effective.find("urdf: " + (w / "robots" / "burger.urdf").string()), std::string::npos) << effective;
   EXPECT_NE(effective.find("turtlebot3_description=" + (w / "tb3").string()), std::string::npos) << effective;
+  // It reads the world's folder, which the user allows when repeating it from elsewhere.
+  EXPECT_NE(effective.find("(given --allow-folder " + fs::canonical(w).string() + ")"), std::string::npos) << effective;
+  const Result refused = RunCliIn("/", "run " + (dir_ / "a" / "world.yaml").string() + " --quiet --out " +
+                                           (dir_ / "b").string());
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
   const Result again = RunCliIn("/", "run " + (dir_ / "a" / "world.yaml").string() + " --quiet --out " +
-                                         (dir_ / "b").string());
+                                         (dir_ / "b").string() + " --allow-folder " + w.string());
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_EQ(Slurp(dir_ / "a" / "log.csv"), Slurp(dir_ / "b" / "log.csv"));
 }

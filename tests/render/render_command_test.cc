@@ -210,18 +210,24 @@ robots:
   };
   const std::string cli = FORMATION_CLI;
   // Run from the root with relative paths; the run folder lies deeper than the world.
-  ASSERT_EQ(shell("cd '" + root.string() + "' && " + cli + " run worlds/pkg.yaml --quiet --out runs/today/out"), 0);
+  // The packages sit beside the world's folder, not in it: the user allows them.
+  ASSERT_EQ(shell("cd '" + root.string() + "' && " + cli + " run worlds/pkg.yaml --quiet --out runs/today/out"), 1);
+  ASSERT_EQ(shell("cd '" + root.string() + "' && " + cli +
+                  " run worlds/pkg.yaml --quiet --out runs/today/out --allow-folder packages"),
+            0);
   const fs::path out = root / "runs" / "today" / "out";
   // Render from elsewhere.
   ASSERT_EQ(shell("cd / && " + cli + " render '" + out.string() +
-                  "' --quiet --no-video --no-plots --width 320 --height 180 --samples 0"),
+                  "' --quiet --no-video --no-plots --width 320 --height 180 --samples 0 --allow-folder '" +
+                  (root / "packages").string() + "'"),
             0);
   const render::Image image = render::ReadPng((out / "snapshot_final.png").string());
   // Where the robot is in that picture: the scene as the command built it.
   const render::RunLog log = render::ReadRunLog((out / "log.csv").string());
   const RunWorldFile found = FindRunWorld(out.string(), "");
   EXPECT_EQ(fs::path(found.base_dir), root / "worlds");
-  const WorldSpec world = LoadWorldFile(found.path);
+  const WorldSpec world =
+      LoadWorldFile(found.path, LoadOptions{.allow_folders = {(root / "packages").string()}, .confine_keys = false});
   render::ReplayOptions ro;
   ro.visuals = RobotLooks(log, &world, found.base_dir, "auto", 0.0);
   ASSERT_EQ(ro.visuals.count("r1"), 1u) << "r1 drawn as a disc";

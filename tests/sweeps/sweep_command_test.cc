@@ -241,7 +241,7 @@ TEST_F(SweepCommand, AKeptRunRepeatsFromItsWorldFileInAnotherFolder) {
   const nlohmann::json record = nlohmann::json::parse(Slurp(dir_ / "out" / "runs" / "1.json"));
   EXPECT_NE(world.find("\nseed: " + record["seed"].get<std::string>() + "\n"), std::string::npos) << world;
   std::FILE* again = popen(("cd / && " + std::string(FORMATION_CLI) + " run " + (run / "world.yaml").string() +
-                            " --quiet --out " + (dir_ / "again").string() + " 2>&1")
+                            " --quiet --out " + (dir_ / "again").string() + " --allow-folder " + w.string() + " 2>&1")
                                .c_str(),
                            "r");
   ASSERT_NE(again, nullptr);

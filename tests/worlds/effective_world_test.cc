@@ -36,7 +36,7 @@ metrics: {settling_fraction: 0.05}
 )";
 
 TEST(EffectiveWorld, SeedDurationAndPathsAreWrittenIn) {
-  WorldSpec w = ParseWorld(kWorld, "/home/u/worlds/w.yaml");
+  WorldSpec w = ParseWorld(kWorld, "/home/u/worlds/w.yaml", LoadOptions{.allow_folders = {"/home/u"}});
   w.seed = 18446744073709551615ULL;
   w.duration = 2.5;
   const std::string text = EffectiveWorldText(w, "a note\nover two lines");
@@ -46,9 +46,12 @@ TEST(EffectiveWorld, SeedDurationAndPathsAreWrittenIn) {
                                "/home/u/worlds/pkgs", "turtlebot3_description=/home/u/tb3",
                                "radius: 2*pi/3"})
     EXPECT_NE(text.find(expected), std::string::npos) << expected << "\n" << text;
-  // Read back from anywhere: the same world.
-  const WorldSpec back = ParseWorld(text, "/elsewhere/world.yaml");
+  // Read back from anywhere, given the folders it was given: the same world.
+  const WorldSpec back = ParseWorld(text, "/elsewhere/world.yaml", LoadOptions{.allow_folders = {"/home/u"}});
   EXPECT_EQ(back.seed, w.seed);
+  // A file never grants those folders itself; its header says which to give.
+  EXPECT_THROW(ParseWorld(text, "/elsewhere/world.yaml"), WorldError);
+  EXPECT_EQ(RerunFlags(w), " --allow-folder /home/u/worlds --allow-folder /home/u");
   EXPECT_EQ(back.duration, 2.5);
   EXPECT_EQ(back.robots[1].physical->urdf, "/home/u/worlds/robots/mine.urdf");
   EXPECT_EQ(back.package_path, (std::vector<std::string>{"/home/u/worlds/pkgs", "turtlebot3_description=/home/u/tb3"}));

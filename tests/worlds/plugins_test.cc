@@ -1,6 +1,7 @@
-// Law plugins: a world's `plugins:` key loads a shared library whose law
-// then runs like a shipped one; a missing file, a library without the entry
-// symbols or of another ABI version is one line naming the world file and line.
+// Law plugins: a world's `plugins:` key loads (with the user's leave) a
+// shared library whose law then runs like a shipped one; a missing file, a
+// library without the entry symbols or of another ABI version is one line
+// naming the world file and line. tests/cli/trust_test.cc: the leave itself.
 #include "formation/worlds/plugins.h"
 
 #include <gtest/gtest.h>
@@ -29,7 +30,10 @@ formation:
     controller: {type: )" + law + ", tag: tagged}\n";
 }
 
-std::string ErrorOf(const std::string& text, const LoadOptions& options = {}) {
+// The user's leave to load what the world names (`--allow-plugins`).
+const LoadOptions kAllowPlugins{.allow_plugins = true};
+
+std::string ErrorOf(const std::string& text, const LoadOptions& options = kAllowPlugins) {
   try {
     ParseWorld(text, "plugin_world.yaml", options);
   } catch (const WorldError& e) {
@@ -42,7 +46,7 @@ std::string ErrorOf(const std::string& text, const LoadOptions& options = {}) {
 
 TEST(Plugins, APluginsLawRunsAndAppearsInTheSummary) {
   EXPECT_EQ(FindLaw("plugin_hold"), nullptr);  // not shipped: the plugin brings it
-  const WorldSpec w = ParseWorld(World(TEST_PLUGIN_GOOD_LAW), "plugin_world.yaml");
+  const WorldSpec w = ParseWorld(World(TEST_PLUGIN_GOOD_LAW), "plugin_world.yaml", kAllowPlugins);
   ASSERT_NE(FindLaw("plugin_hold"), nullptr);
   ASSERT_EQ(w.plugins.size(), 1u);
   RunOptions options;
@@ -51,7 +55,7 @@ TEST(Plugins, APluginsLawRunsAndAppearsInTheSummary) {
   EXPECT_EQ(r.summary["links"][0]["controller"], "plugin_hold");
   EXPECT_EQ(r.summary["links"][0]["variant"], "tagged");
   // Loading the same file again (a sweep reads its world many times) is no error.
-  EXPECT_NO_THROW(ParseWorld(World(TEST_PLUGIN_GOOD_LAW), "plugin_world.yaml"));
+  EXPECT_NO_THROW(ParseWorld(World(TEST_PLUGIN_GOOD_LAW), "plugin_world.yaml", kAllowPlugins));
 }
 
 TEST(Plugins, AMissingPluginIsOneLineWithFileLineAndWhatToDo) {

@@ -103,13 +103,15 @@ TEST(WorldDriveOverrides, BadValuesAreBlamedOnTheWorldFile) {
 TEST(WorldUrdfOptions, PackagePathAndAllowedFoldersAreRelativeToTheWorldFile) {
   const WorldSpec w = ParseWorld(World("    urdf: r.urdf\n", "package_path: [ws, my_pkg=pkgs/mine, /abs]\n"
                                                             "allowed_folders: [shared, /data/meshes]\n"),
-                                 "/worlds/here/w.yaml");
+                                 "/worlds/here/w.yaml", LoadOptions{.allow_folders = {"/abs", "/data"}});
   const UrdfOptions o = WorldUrdfOptions(w);
   EXPECT_EQ(o.package_path.roots, (std::vector<std::string>{"/worlds/here/ws", "/abs"}));
   ASSERT_EQ(o.package_path.packages.size(), 1u);
   EXPECT_EQ(o.package_path.packages[0].first, "my_pkg");
   EXPECT_EQ(o.package_path.packages[0].second, "/worlds/here/pkgs/mine");
-  EXPECT_EQ(o.allowed_folders, (std::vector<std::string>{"/worlds/here/shared", "/data/meshes"}));
+  // Then the folders the user allowed, which bound every read with the world's own.
+  EXPECT_EQ(o.allowed_folders, (std::vector<std::string>{"/worlds/here/shared", "/data/meshes", "/abs", "/data"}));
+  EXPECT_EQ(o.confine_to, (std::vector<std::string>{"/worlds/here", "/abs", "/data"}));
   EXPECT_FALSE(o.load_visual_meshes);  // physics reads collision geometry only
   // Kinematic worlds have no robots to load: the keys are errors there.
   EXPECT_TRUE(Contains(ErrorOf([] { ParseWorld("duration: 1\nallowed_folders: [x]\nrobots: [{name: a, pose: [0, 0, 0]}]\n", "k.yaml"); }),
