@@ -1,6 +1,7 @@
 # The default formation's l-psi follower under the example's own law,
 # formation_pi, loaded from the plugin built in build/ (a path relative to
-# this file; FORMATION_PLUGIN_PATH, if set, is searched first).
+# this file; FORMATION_PLUGIN_PATH, if set, is searched first). Native code:
+# run it with --allow-plugins (or with the library on FORMATION_PLUGIN_PATH).
 plugins: [build/libcustom_law.so]
 engine: kinematic
 time_step: 0.001
