@@ -101,8 +101,9 @@ int EmitSlurm(const SweepSpec& sweep, const SweepCommandOptions& o) {
   s.keep_logs = o.keep_logs;
   const std::string script = WriteSlurmScripts(sweep, s);
   std::printf("wrote %s and %s/merge.sbatch: %d array tasks for %zu runs. Submit with\n"
-              "  jid=$(sbatch --parsable %s) && sbatch --dependency=afterany:$jid %s/merge.sbatch\n",
-              script.c_str(), s.out_dir.c_str(), s.shards, sweep.num_runs(), script.c_str(), s.out_dir.c_str());
+              "  jid=$(sbatch --parsable %s) && sbatch --dependency=afterany:$jid %s\n",
+              script.c_str(), s.out_dir.c_str(), s.shards, sweep.num_runs(), ShellQuote(script).c_str(),
+              ShellQuote(s.out_dir + "/merge.sbatch").c_str());
   return 0;
 }
 

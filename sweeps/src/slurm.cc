@@ -10,21 +10,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// One word for the shell.
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out.push_back(c);
+// #SBATCH lines are read by sbatch, not by the shell, and are not quoted
+// here: a value there must be one word of the characters sbatch takes
+// literally. Control characters (a newline would end the line), spaces,
+// quotes, backslashes and '#' (which sbatch parses) and '%' (a file name pattern)
+// are refused.
+void CheckSbatchWord(const std::string& what, const std::string& s) {
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f || c == ' ' || c == '"' || c == '\'' || c == '\\' || c == '#' || c == '%')
+      throw WorldError(what + " '" + s + "': an #SBATCH line cannot hold control characters, spaces, quotes, '\\', "
+                       "'#' or '%'; choose another");
   }
-  return out + "'";
 }
 
-// #SBATCH lines are not shell: they cannot quote.
-void CheckSbatchWord(const std::string& what, const std::string& s) {
-  if (s.find_first_of(" \t\n\"'%#") != std::string::npos)
-    throw WorldError(what + " '" + s + "': an #SBATCH line cannot hold spaces, quotes, '%' or '#'; choose another");
-}
+// A value in a comment line: control characters shown escaped, so that it
+// stays on its line.
+std::string Comment(const std::string& s) { return WorldError::OneLine(s); }
 
 std::string JobName(const SweepSpec& sweep) {
   std::string name = "sweep-" + sweep.name;
@@ -34,6 +36,15 @@ std::string JobName(const SweepSpec& sweep) {
 }
 
 }  // namespace
+
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) {
+    if (c == '\'') out += "'\\''";
+    else out.push_back(c);
+  }
+  return out + "'";
+}
 
 SlurmScripts MakeSlurmScripts(const SweepSpec& sweep, const SlurmOptions& options) {
   if (options.shards < 1) throw WorldError("--shards: expected at least one shard");
@@ -49,33 +60,33 @@ SlurmScripts MakeSlurmScripts(const SweepSpec& sweep, const SlurmOptions& option
 
   SlurmScripts s;
   s.array = "#!/bin/bash\n"
-            "# Sweep " + sweep.name + " (" + std::to_string(sweep.num_runs()) + " runs) as a Slurm job array: task I\n"
-            "# runs shard I of " + n + " (the runs whose id % " + n + " == I) into " + dir + "/shards/I.\n"
+            "# Sweep " + Comment(sweep.name) + " (" + std::to_string(sweep.num_runs()) + " runs) as a Slurm job array: task I\n"
+            "# runs shard I of " + n + " (the runs whose id % " + n + " == I) into " + Comment(dir) + "/shards/I.\n"
             "# A resubmitted task resumes: runs already finished are kept. Submit, then merge\n"
             "# when every task has ended:\n"
-            "#   jid=$(sbatch --parsable " + Quote(dir + "/sweep.sbatch") + ")\n"
-            "#   sbatch --dependency=afterany:$jid " + Quote(dir + "/merge.sbatch") + "\n"
+            "#   jid=$(sbatch --parsable " + ShellQuote(dir + "/sweep.sbatch") + ")\n"
+            "#   sbatch --dependency=afterany:$jid " + ShellQuote(dir + "/merge.sbatch") + "\n"
             "#SBATCH --job-name=" + JobName(sweep) + "\n"
             "#SBATCH --array=0-" + std::to_string(options.shards - 1) + "\n"
             "#SBATCH --cpus-per-task=" + std::to_string(options.cpus_per_task) + "\n"
             "#SBATCH --output=" + dir + "/slurm/%A_%a.out\n" + header_options +
             "set -eu\n"
-            "exec " + Quote(options.formation) + " sweep " + Quote(options.sweep_file) + " --out " + Quote(dir) +
+            "exec " + ShellQuote(options.formation) + " sweep " + ShellQuote(options.sweep_file) + " --out " + ShellQuote(dir) +
             "/shards/\"${SLURM_ARRAY_TASK_ID}\" --shards " + n + " --jobs \"${SLURM_CPUS_PER_TASK:-" +
             std::to_string(options.cpus_per_task) + "}\"" + (options.keep_logs ? " --keep-logs" : "") + "\n";
 
   std::string shards;
   for (int i = 0; i < options.shards; ++i) {
     shards.push_back(' ');
-    shards += Quote(dir + "/shards/" + std::to_string(i));
+    shards += ShellQuote(dir + "/shards/" + std::to_string(i));
   }
   s.merge = "#!/bin/bash\n"
-            "# Joins the shards of sweep " + sweep.name + " into " + dir + " (results.csv, summary.md).\n"
+            "# Joins the shards of sweep " + Comment(sweep.name) + " into " + Comment(dir) + " (results.csv, summary.md).\n"
             "#SBATCH --job-name=" + JobName(sweep) + "-merge\n"
             "#SBATCH --cpus-per-task=1\n"
             "#SBATCH --output=" + dir + "/slurm/%j_merge.out\n" + header_options +
             "set -eu\n"
-            "exec " + Quote(options.formation) + " sweep --merge" + shards + " --out " + Quote(dir) + "\n";
+            "exec " + ShellQuote(options.formation) + " sweep --merge" + shards + " --out " + ShellQuote(dir) + "\n";
   return s;
 }
 

@@ -4,6 +4,13 @@
 // resubmitted task resumes. A second script merges the shards into DIR:
 //   jid=$(sbatch --parsable DIR/sweep.sbatch)
 //   sbatch --dependency=afterany:$jid DIR/merge.sbatch
+//
+// Nothing in a name, path or option runs: every value in a shell command
+// line of the scripts is one ShellQuote word; a value in an #SBATCH line
+// (DIR, --time, --partition) must be one word without control characters,
+// spaces, quotes, backslashes, '#' or '%', or is refused; the job name keeps only
+// letters, digits, '-', '_' and '.'; a value in a comment has its control
+// characters escaped (\n, \xHH).
 #pragma once
 
 #include <string>
@@ -28,8 +35,12 @@ struct SlurmScripts {
   std::string merge;  // DIR/merge.sbatch
 };
 
-// Throws WorldError for options Slurm cannot take (a path with spaces in an
-// #SBATCH line, no shards).
+// `s` as one shell word: between single quotes, each ' written as '\''.
+std::string ShellQuote(const std::string& s);
+
+// Throws WorldError, one line naming the option, for options Slurm cannot
+// take (a DIR, --time or --partition outside the #SBATCH characters above,
+// no shards).
 SlurmScripts MakeSlurmScripts(const SweepSpec& sweep, const SlurmOptions& options);
 
 // Writes both scripts into options.out_dir (executable) and creates
