@@ -96,6 +96,7 @@ std::string WriteSlurmScripts(const SweepSpec& sweep, const SlurmOptions& option
   std::error_code ec;
   fs::create_directories(dir / "slurm", ec);
   if (ec) throw std::runtime_error(options.out_dir + ": cannot create the output folder: " + ec.message());
+  const internal::SweepFolderWriter writer(options.out_dir);
   const fs::path array = dir / "sweep.sbatch", merge = dir / "merge.sbatch";
   internal::WriteFileAtomic(array.string(), scripts.array);
   internal::WriteFileAtomic(merge.string(), scripts.merge);

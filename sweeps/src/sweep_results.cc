@@ -402,6 +402,7 @@ SweepResultsReport MergeSweepResults(const std::vector<std::string>& dirs, const
   std::error_code ec;
   fs::create_directories(fs::path(out_dir) / "runs", ec);
   if (ec) throw std::runtime_error(out_dir + ": cannot create the output folder: " + ec.message());
+  const internal::SweepFolderWriter writer(out_dir);
   if (fs::exists(fs::path(out_dir) / "sweep.json")) {
     const Json existing = internal::ReadSweepMetadata(out_dir);
     if (existing["fingerprint"] != fingerprint)

@@ -291,6 +291,7 @@ SweepRunReport RunSweep(const SweepSpec& sweep, const SweepRunOptions& options) 
   std::error_code ec;
   fs::create_directories(dir / "runs", ec);
   if (ec) throw std::runtime_error(options.out_dir + ": cannot create the output folder: " + ec.message());
+  const internal::SweepFolderWriter writer(options.out_dir);
 
   // The folder's sweep: this one, or refuse.
   const Json meta = SweepMetadata(sweep);
@@ -323,13 +324,13 @@ SweepRunReport RunSweep(const SweepSpec& sweep, const SweepRunOptions& options) 
   report.warnings = warnings;
   report.total = sweep.num_runs();
   const auto shards = static_cast<std::size_t>(options.shards), shard = static_cast<std::size_t>(options.shard);
-  // Temporary files a killed run of this shard left behind.
+  // Temporary files a killed run of this shard left behind (the writer above
+  // removed every one when no other process was writing the folder).
   for (const fs::directory_entry& entry : fs::directory_iterator(dir / "runs")) {
     const std::string name = entry.path().filename().string();
-    const auto tmp = name.find(".json.tmp");
-    if (tmp == std::string::npos || tmp == 0 || name.find_first_not_of("0123456789") != tmp) continue;
+    if (!internal::IsTemporaryOf(name, "")) continue;
     std::size_t id = 0;  // too many digits for an id: not a file of ours
-    if (std::from_chars(name.data(), name.data() + tmp, id).ec != std::errc()) continue;
+    if (std::from_chars(name.data(), name.data() + name.find('.'), id).ec != std::errc()) continue;
     if (id % shards == shard) fs::remove(entry.path(), ec);
   }
   const auto done = internal::ReadRunRecords(options.out_dir, sweep.fingerprint);

@@ -4,6 +4,9 @@
 #include "formation/sweeps/sweep_runner.h"
 
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -209,6 +212,60 @@ formation:
   EXPECT_NE(csv.find(",second_order/published,diverged,false,diverged,"), std::string::npos) << csv;
   const nlohmann::json schema = nlohmann::json::parse(Slurp(dir_ / "out" / "results.schema.json"));
   EXPECT_EQ(schema["fields"].size(), static_cast<std::size_t>(std::count(csv.begin(), csv.begin() + csv.find('\n'), ',') + 1));
+}
+
+// Every file under `dir` whose name holds ".tmp", by path relative to it.
+std::vector<std::string> TemporaryFiles(const fs::path& dir) {
+  std::vector<std::string> found;
+  for (const auto& entry : fs::recursive_directory_iterator(dir))
+    if (entry.path().filename().string().find(".tmp") != std::string::npos)
+      found.push_back(fs::relative(entry.path(), dir).string());
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
+// A run, then a resume, leave no temporary file; and a resume removes those
+// that killed writers left (results.schema.json.tmp.<pid>.<n>, ...) in the
+// folder and in runs/, whichever shard wrote them, but no file of another
+// naming, and none while another process is writing the folder.
+TEST_F(SweepRunner, AResumeLeavesNoTemporaryFile) {
+  const SweepSpec s = LoadSweepFile(testing::WriteSmallSweep(dir_));
+  const fs::path out = dir_ / "out";
+  Run(s, "out", 2, /*shard=*/0, /*shards=*/2);
+  EXPECT_EQ(TemporaryFiles(out), std::vector<std::string>{});
+  Run(s, "out", 2);
+  EXPECT_EQ(TemporaryFiles(out), std::vector<std::string>{});
+  const std::string reference = Slurp(out / "results.schema.json");
+
+  const std::vector<std::string> stale = {"results.schema.json.tmp.4242.0", "results.csv.tmp.4242.1",
+                                          "summary.md.tmp.17.3", "sweep.json.tmp.9.0", "runs/3.json.tmp.4242.2",
+                                          "runs/4.json.tmp.5.0"};
+  const std::vector<std::string> foreign = {"notes.tmp", "results.csv.tmp.mine", "runs/x.json.tmp.1.2"};
+  for (const std::string& name : stale) testing::WriteText(out / name, "{\"partial");
+  for (const std::string& name : foreign) testing::WriteText(out / name, "kept");
+  const std::vector<std::string> only_foreign = {"notes.tmp", "results.csv.tmp.mine", "runs/x.json.tmp.1.2"};
+  const SweepRunReport resumed = Run(s, "out", 2);
+  EXPECT_EQ(resumed.already_done, 8u);
+  EXPECT_EQ(TemporaryFiles(out), only_foreign);
+  EXPECT_EQ(Slurp(out / "results.schema.json"), reference);
+  EXPECT_EQ(Slurp(out / "notes.tmp"), "kept");
+
+  // Another writer of the folder (a shard, say) may be writing the top-level
+  // ones: they stay while it holds the folder's lock; a shard removes those
+  // of its own runs only.
+  for (const std::string& name : stale) testing::WriteText(out / name, "{\"partial");
+  const int other = ::open((out / ".sweep.lock").c_str(), O_RDWR | O_CLOEXEC);
+  ASSERT_GE(other, 0);
+  ASSERT_EQ(::flock(other, LOCK_SH), 0);
+  Run(s, "out", 2, /*shard=*/1, /*shards=*/2);
+  EXPECT_EQ(TemporaryFiles(out),
+            (std::vector<std::string>{"notes.tmp", "results.csv.tmp.4242.1", "results.csv.tmp.mine",
+                                      "results.schema.json.tmp.4242.0", "runs/4.json.tmp.5.0", "runs/x.json.tmp.1.2",
+                                      "summary.md.tmp.17.3", "sweep.json.tmp.9.0"}));
+  ::close(other);
+  Run(s, "out", 2);
+  EXPECT_EQ(TemporaryFiles(out), only_foreign);
+  EXPECT_EQ(Slurp(out / "notes.tmp"), "kept");
 }
 
 }  // namespace

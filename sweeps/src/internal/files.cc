@@ -1,14 +1,18 @@
 #include "internal/files.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <cstring>
 #include <system_error>
 
 #include "formation/worlds/input.h"
@@ -43,6 +47,57 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
     fs::remove(tmp, ignored);
     throw std::runtime_error(path + ": cannot move the finished file into place: " + ec.message());
   }
+}
+
+namespace {
+
+bool Digits(const std::string& s, std::size_t from, std::size_t to) {
+  return to > from && s.find_first_not_of("0123456789", from) >= to;
+}
+
+// The files of a sweep folder that are written whole through a temporary.
+constexpr const char* kWrittenWhole[] = {"sweep.json", "results.csv", "results.schema.json", "summary.md",
+                                         "sweep.sbatch", "merge.sbatch"};
+
+}  // namespace
+
+bool IsTemporaryOf(const std::string& name, const std::string& target) {
+  std::size_t at = 0;
+  if (target.empty()) {
+    at = name.find(".json.tmp.");
+    if (at == std::string::npos || !Digits(name, 0, at)) return false;
+    at += 10;
+  } else {
+    const std::string prefix = target + ".tmp.";
+    if (name.compare(0, prefix.size(), prefix) != 0) return false;
+    at = prefix.size();
+  }
+  const std::size_t dot = name.find('.', at);  // <pid>.<n>
+  return dot != std::string::npos && Digits(name, at, dot) && Digits(name, dot + 1, name.size());
+}
+
+SweepFolderWriter::SweepFolderWriter(const std::string& dir) {
+  const fs::path folder(dir);
+  const std::string path = (folder / ".sweep.lock").string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd_ < 0) throw std::runtime_error(path + ": cannot create the lock file: " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) {
+    std::error_code ec;
+    for (const fs::path& sub : {folder, folder / "runs"})
+      for (fs::directory_iterator it(sub, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        bool ours = sub != folder && IsTemporaryOf(name, "");
+        for (const char* target : kWrittenWhole) ours = ours || (sub == folder && IsTemporaryOf(name, target));
+        std::error_code ignored;
+        if (ours) fs::remove(it->path(), ignored);
+      }
+  }
+  // Shared from here on: the other writers of the folder write at once.
+  ::flock(fd_, LOCK_SH);
+}
+
+SweepFolderWriter::~SweepFolderWriter() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
 std::string RunRecordPath(const std::string& dir, std::size_t id) {

@@ -22,6 +22,27 @@ std::optional<std::string> ReadFile(const std::string& path);
 // same PATH at once.
 void WriteFileAtomic(const std::string& path, const std::string& contents);
 
+// Whether `name` is a temporary file WriteFileAtomic made for `target`
+// (TARGET.tmp.<pid>.<n>); an empty target stands for any run record
+// (<id>.json).
+bool IsTemporaryOf(const std::string& name, const std::string& target);
+
+// While it lives, this process is one of the writers of sweep folder DIR (a
+// shared flock on DIR/.sweep.lock, a file that stays). When no other process
+// is (the lock could first be taken exclusively), it removes the temporary
+// files that killed writers left in DIR and DIR/runs/. On a file system
+// without flock it removes nothing and writes on.
+class SweepFolderWriter {
+ public:
+  explicit SweepFolderWriter(const std::string& dir);
+  ~SweepFolderWriter();
+  SweepFolderWriter(const SweepFolderWriter&) = delete;
+  SweepFolderWriter& operator=(const SweepFolderWriter&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // DIR/runs/<id>.json for a run id.
 std::string RunRecordPath(const std::string& dir, std::size_t id);
 
