@@ -1,6 +1,8 @@
 #include "sweep_command.h"
 
+#include <pthread.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <charconv>
@@ -23,32 +25,44 @@ namespace {
 namespace fs = std::filesystem;
 
 std::atomic<bool> g_stop{false};
+std::atomic<bool> g_writing{false};
 volatile sig_atomic_t g_signal = 0;
 
 extern "C" void OnStopSignal(int signal) {
+  if (!g_writing.load() || g_signal != 0) _exit(128 + signal);
   g_signal = signal;
   g_stop.store(true);
 }
 
-// SIGINT and SIGTERM (Slurm's scancel and time limit) stop the sweep between
-// engine steps; a second one, restored to the default, ends the process.
-class StopSignals {
- public:
-  StopSignals() {
-    struct sigaction action {};
-    action.sa_handler = OnStopSignal;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &action, &old_int_);
-    sigaction(SIGTERM, &action, &old_term_);
-  }
-  ~StopSignals() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
+// SIGINT and SIGTERM (Slurm's scancel and time limit), from the command's
+// first step to the process's end, whatever mask the process inherited: the
+// command exits with 128 + the signal. While nothing is being written
+// (loading the sweep, printing) it exits at once; while it writes (see
+// Writing) the first signal stops the sweep between engine steps and the
+// command returns once what it began is written whole; a second signal ends
+// the process at once.
+void CatchStopSignals() {
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaddset(&action.sa_mask, SIGINT);
+  sigaddset(&action.sa_mask, SIGTERM);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  sigset_t stop;
+  sigemptyset(&stop);
+  sigaddset(&stop, SIGINT);
+  sigaddset(&stop, SIGTERM);
+  pthread_sigmask(SIG_UNBLOCK, &stop, nullptr);
+}
 
- private:
-  struct sigaction old_int_ {}, old_term_ {};
+// While one lives, a stop signal is a request that the sweep polls.
+class Writing {
+ public:
+  Writing() { g_writing.store(true); }
+  ~Writing() { g_writing.store(false); }
+  Writing(const Writing&) = delete;
+  Writing& operator=(const Writing&) = delete;
 };
 
 int ShardFromEnvironment(int shards) {
@@ -75,7 +89,15 @@ void PrintMissing(const SweepResultsReport& r) {
 
 int Merge(const SweepCommandOptions& o) {
   if (!o.sweep_file.empty()) throw UsageError("give a sweep file or --merge DIR..., not both");
-  const SweepResultsReport r = MergeSweepResults(o.merge, o.out_dir);
+  SweepResultsReport r;
+  {
+    Writing writing;
+    r = MergeSweepResults(o.merge, o.out_dir);
+  }
+  if (g_signal) {
+    std::fprintf(stderr, "formation sweep: interrupted: the merge into %s was finished first\n", o.out_dir.c_str());
+    return 128 + g_signal;
+  }
   if (!o.quiet)
     std::printf("merged %zu of %zu runs from %zu folders, %zu passed -> %s/results.csv, %s/summary.md\n", r.present,
                 r.total, o.merge.size(), r.passed, o.out_dir.c_str(), o.out_dir.c_str());
@@ -99,7 +121,15 @@ int EmitSlurm(const SweepSpec& sweep, const SweepCommandOptions& o) {
   s.time_limit = o.time_limit;
   s.partition = o.partition;
   s.keep_logs = o.keep_logs;
-  const std::string script = WriteSlurmScripts(sweep, s);
+  std::string script;
+  {
+    Writing writing;
+    script = WriteSlurmScripts(sweep, s);
+  }
+  if (g_signal) {
+    std::fprintf(stderr, "formation sweep: interrupted: %s was written first\n", script.c_str());
+    return 128 + g_signal;
+  }
   std::printf("wrote %s and %s/merge.sbatch: %d array tasks for %zu runs. Submit with\n"
               "  jid=$(sbatch --parsable %s) && sbatch --dependency=afterany:$jid %s\n",
               script.c_str(), s.out_dir.c_str(), s.shards, sweep.num_runs(), ShellQuote(script).c_str(),
@@ -143,14 +173,14 @@ int Run(const SweepCommandOptions& o) {
 
   SweepRunReport report;
   {
-    StopSignals signals;
+    Writing writing;
     report = RunSweep(sweep, run);
   }
   for (const std::string& w : report.warnings) std::fprintf(stderr, "formation sweep: warning: %s\n", w.c_str());
   const std::string shard = run.shards > 1 ? " (shard " + std::to_string(run.shard) + " of " +
                                                  std::to_string(run.shards) + ")"
                                            : "";
-  if (report.interrupted) {
+  if (report.interrupted || g_signal) {
     std::fprintf(stderr,
                  "formation sweep: interrupted: %zu of %zu runs%s done; finished runs are kept in %s/runs/, run the "
                  "same command again to resume\n",
@@ -192,6 +222,7 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions& o) {
 }
 
 int SweepCommand(const SweepCommandOptions& options) {
+  CatchStopSignals();
   try {
     if (!options.merge.empty()) {
       if (options.out_dir.empty()) throw UsageError("--merge needs --out DIR");

@@ -40,8 +40,9 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions& options);
 
 // Runs what the options ask. Returns 0 when every run of the shard is done
 // (whether the runs passed or failed their criteria: the verdicts are the
-// sweep's results); 128 + the signal when interrupted by SIGINT or SIGTERM
-// (finished runs are kept: the same command resumes); otherwise prints
+// sweep's results); 128 + the signal when interrupted by SIGINT or SIGTERM,
+// which it catches from its first step to the process's end (finished runs
+// are kept: the same command resumes); otherwise prints
 // "formation: error: ..." and returns 2 for a usage error, 1 for others
 // (cli/exit_codes.h).
 int SweepCommand(const SweepCommandOptions& options);

@@ -39,9 +39,9 @@ struct Result {
 };
 
 // Starts `argv` with `env` added to this process's environment, its stdout
-// and stderr into `output`.
+// and stderr into `output`; with `block_sigint`, SIGINT blocked at its start.
 pid_t Spawn(const std::vector<std::string>& argv, const std::string& output,
-            const std::vector<std::string>& env = {}) {
+            const std::vector<std::string>& env = {}, bool block_sigint = false) {
   std::vector<std::string> environment(env);
   for (char** e = environ; *e; ++e) environment.emplace_back(*e);
   std::vector<char*> args, envp;
@@ -54,8 +54,18 @@ pid_t Spawn(const std::vector<std::string>& argv, const std::string& output,
   posix_spawn_file_actions_addopen(&actions, 1, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  if (block_sigint) {
+    sigset_t mask;
+    sigemptyset(&mask);
+    sigaddset(&mask, SIGINT);
+    posix_spawnattr_setsigmask(&attributes, &mask);
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
+  }
   pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), envp.data());
+  const int rc = posix_spawnp(&pid, args[0], &actions, &attributes, args.data(), envp.data());
+  posix_spawnattr_destroy(&attributes);
   posix_spawn_file_actions_destroy(&actions);
   return rc == 0 ? pid : -1;
 }
@@ -63,6 +73,22 @@ pid_t Spawn(const std::vector<std::string>& argv, const std::string& output,
 int Wait(pid_t pid) {
   int status = 0;
   if (waitpid(pid, &status, 0) != pid) return -1000;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? -WTERMSIG(status) : -1000;
+}
+
+// Wait, but killing the process (SIGKILL) when it has not ended within
+// `limit`: returns -1001 then.
+int WaitAtMost(pid_t pid, std::chrono::milliseconds limit) {
+  const auto deadline = Clock::now() + limit;
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (Clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return -1001;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   return WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? -WTERMSIG(status) : -1000;
 }
 
@@ -281,6 +307,55 @@ TEST_F(SweepCommand, InterruptedSweepSaysHowToResumeAndDoes) {
   ASSERT_EQ(Run({"sweep", sweep, "--out", (dir_ / "stopped").string(), "--quiet"}).exit_code, 0);
   EXPECT_EQ(JsonFiles(dir_ / "stopped"), 60u);
   ExpectSameResults(dir_ / "stopped", dir_ / "reference");
+}
+
+// SIGINT at any moment of `formation sweep`, from its start-up (reading a
+// sweep of 600 points takes a while) through its runs, ends it with 128 + 2,
+// never by the signal itself, and leaves no folder or a resumable one with
+// no temporary file. The processes sent a signal at a fixed delay start with
+// SIGINT blocked: one that arrives before the program has run a line of its
+// own (while the dynamic loader works, say) is held, not fatal, and must be
+// taken as soon as the command starts; later ones take the same path as
+// with an unblocked start. Two more start as usual and are sent SIGINT once
+// the folder is created, and once runs are recorded.
+TEST_F(SweepCommand, SigintAtAnyMomentExitsWith130AndLeavesAResumableFolder) {
+  const std::string sweep = (dir_ / "wide.yaml").string();
+  testing::WriteText(sweep, "base: " + testing::SourceFile("worlds/default_kinematic.yaml") +
+                                "\nset: {duration: 0.2}\naxes:\n  - name: latency\n"
+                                "    path: robots[sensor].sensor.latency\n"
+                                "    range: {from: 0, to: 0.1, steps: 300}\n  - name: law\n"
+                                "    path: formation[*].controller\n    values:\n"
+                                "      - {type: first_order, variant: published}\n      - {type: desai}\n");
+  const std::string kFolder = "folder", kRecords = "records";
+  const std::vector<std::string> moments = {"0", "2", "5", "10", "20", "40", "80", "160", "320", kFolder, kRecords};
+  fs::path last;
+  for (const std::string& moment : moments) {
+    const fs::path out = dir_ / ("out_" + moment);
+    const std::string said = (dir_ / ("said_" + moment)).string();
+    const bool timed = moment != kFolder && moment != kRecords;
+    const pid_t pid =
+        Spawn({FORMATION_CLI, "sweep", sweep, "--out", out.string(), "--jobs", "2"}, said, {}, /*block_sigint=*/timed);
+    ASSERT_GT(pid, 0);
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    if (timed) std::this_thread::sleep_for(std::chrono::milliseconds(std::stoi(moment)));
+    while (moment == kFolder && !fs::exists(out / "sweep.json") && Clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    while (moment == kRecords && JsonFiles(out) < 3 && Clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    kill(pid, SIGINT);
+    EXPECT_EQ(WaitAtMost(pid, std::chrono::seconds(10)), 128 + SIGINT) << "SIGINT at " << moment << ": " << Slurp(said);
+    if (!fs::exists(out)) continue;
+    last = out;
+    for (const auto& entry : fs::recursive_directory_iterator(out))
+      EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+    for (const auto& [name, text] : RunFiles(out))
+      EXPECT_FALSE(nlohmann::json::parse(text, nullptr, false).is_discarded()) << out << ": " << name;
+  }
+  ASSERT_FALSE(last.empty());
+  // The folder resumes (a few of its runs, to keep the test short).
+  const Result resumed = Run({"sweep", sweep, "--out", last.string(), "--shards", "100", "--shard", "0", "--quiet"});
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_GE(JsonFiles(last), 6u);
 }
 
 TEST_F(SweepCommand, SbatchArrayTasksRunAsSlurmWouldThenMergeEqualTheUnshardedSweep) {
