@@ -60,7 +60,8 @@ SlurmScripts MakeSlurmScripts(const SweepSpec& sweep, const SlurmOptions& option
 
   SlurmScripts s;
   s.array = "#!/bin/bash\n"
-            "# Sweep " + Comment(sweep.name) + " (" + std::to_string(sweep.num_runs()) + " runs) as a Slurm job array: task I\n"
+            "# Sweep " + Comment(sweep.name) + " (" + std::to_string(sweep.num_runs()) +
+            " runs) as a Slurm job array: task I\n"
             "# runs shard I of " + n + " (the runs whose id % " + n + " == I) into " + Comment(dir) + "/shards/I.\n"
             "# A resubmitted task resumes: runs already finished are kept. Submit, then merge\n"
             "# when every task has ended:\n"
@@ -71,8 +72,8 @@ SlurmScripts MakeSlurmScripts(const SweepSpec& sweep, const SlurmOptions& option
             "#SBATCH --cpus-per-task=" + std::to_string(options.cpus_per_task) + "\n"
             "#SBATCH --output=" + dir + "/slurm/%A_%a.out\n" + header_options +
             "set -eu\n"
-            "exec " + ShellQuote(options.formation) + " sweep " + ShellQuote(options.sweep_file) + " --out " + ShellQuote(dir) +
-            "/shards/\"${SLURM_ARRAY_TASK_ID}\" --shards " + n + " --jobs \"${SLURM_CPUS_PER_TASK:-" +
+            "exec " + ShellQuote(options.formation) + " sweep " + ShellQuote(options.sweep_file) + " --out " +
+            ShellQuote(dir) + "/shards/\"${SLURM_ARRAY_TASK_ID}\" --shards " + n + " --jobs \"${SLURM_CPUS_PER_TASK:-" +
             std::to_string(options.cpus_per_task) + "}\"" + (options.keep_logs ? " --keep-logs" : "") + "\n";
 
   std::string shards;
@@ -81,7 +82,8 @@ SlurmScripts MakeSlurmScripts(const SweepSpec& sweep, const SlurmOptions& option
     shards += ShellQuote(dir + "/shards/" + std::to_string(i));
   }
   s.merge = "#!/bin/bash\n"
-            "# Joins the shards of sweep " + Comment(sweep.name) + " into " + Comment(dir) + " (results.csv, summary.md).\n"
+            "# Joins the shards of sweep " + Comment(sweep.name) + " into " + Comment(dir) +
+            " (results.csv, summary.md).\n"
             "#SBATCH --job-name=" + JobName(sweep) + "-merge\n"
             "#SBATCH --cpus-per-task=1\n"
             "#SBATCH --output=" + dir + "/slurm/%j_merge.out\n" + header_options +
