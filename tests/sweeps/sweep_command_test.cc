@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -316,8 +317,9 @@ TEST_F(SweepCommand, InterruptedSweepSaysHowToResumeAndDoes) {
 // SIGINT blocked: one that arrives before the program has run a line of its
 // own (while the dynamic loader works, say) is held, not fatal, and must be
 // taken as soon as the command starts; later ones take the same path as
-// with an unblocked start. Two more start as usual and are sent SIGINT once
-// the folder is created, and once runs are recorded.
+// with an unblocked start. The others start as usual and are sent SIGINT
+// 100 and 200 ms after the start (well past the loader, while the sweep is
+// read), once the folder is created, and once runs are recorded.
 TEST_F(SweepCommand, SigintAtAnyMomentExitsWith130AndLeavesAResumableFolder) {
   const std::string sweep = (dir_ / "wide.yaml").string();
   testing::WriteText(sweep, "base: " + testing::SourceFile("worlds/default_kinematic.yaml") +
@@ -327,17 +329,19 @@ TEST_F(SweepCommand, SigintAtAnyMomentExitsWith130AndLeavesAResumableFolder) {
                                 "    path: formation[*].controller\n    values:\n"
                                 "      - {type: first_order, variant: published}\n      - {type: desai}\n");
   const std::string kFolder = "folder", kRecords = "records";
-  const std::vector<std::string> moments = {"0", "2", "5", "10", "20", "40", "80", "160", "320", kFolder, kRecords};
+  const std::vector<std::string> moments = {"0",  "2",   "5",    "10",   "20",    "40",
+                                            "80", "160", "320", "u100", "u200", kFolder, kRecords};
   fs::path last;
   for (const std::string& moment : moments) {
     const fs::path out = dir_ / ("out_" + moment);
     const std::string said = (dir_ / ("said_" + moment)).string();
-    const bool timed = moment != kFolder && moment != kRecords;
+    const bool blocked = std::isdigit(static_cast<unsigned char>(moment[0]));
     const pid_t pid =
-        Spawn({FORMATION_CLI, "sweep", sweep, "--out", out.string(), "--jobs", "2"}, said, {}, /*block_sigint=*/timed);
+        Spawn({FORMATION_CLI, "sweep", sweep, "--out", out.string(), "--jobs", "2"}, said, {}, blocked);
     ASSERT_GT(pid, 0);
     const auto deadline = Clock::now() + std::chrono::seconds(30);
-    if (timed) std::this_thread::sleep_for(std::chrono::milliseconds(std::stoi(moment)));
+    if (blocked || moment[0] == 'u')
+      std::this_thread::sleep_for(std::chrono::milliseconds(std::stoi(moment.substr(blocked ? 0 : 1))));
     while (moment == kFolder && !fs::exists(out / "sweep.json") && Clock::now() < deadline)
       std::this_thread::sleep_for(std::chrono::microseconds(200));
     while (moment == kRecords && JsonFiles(out) < 3 && Clock::now() < deadline)
