@@ -384,6 +384,54 @@ TEST_F(SweepCommand, SbatchArrayTasksRunAsSlurmWouldThenMergeEqualTheUnshardedSw
   EXPECT_EQ(JsonFiles(out), 12u);
 }
 
+// The same through the program, with a sweep file named
+// $'inj\ntouch PWNED\nx.yaml' in a folder whose name holds $(...), quotes
+// and a newline, and an output folder whose name holds $(...), backquotes
+// and ';': both scripts run the sweep and its merge from a scratch folder and
+// create nothing else, and the submit line the command prints, pasted into
+// bash with a stub sbatch on PATH, gives sbatch each script's path whole.
+TEST_F(SweepCommand, EmittedScriptsAndSubmitLineRunNothingFromNames) {
+  const fs::path folder = dir_ / "in $(touch INJ_A) 'q' \"dq\"\n`touch INJ_B`";
+  fs::create_directories(folder);
+  const fs::path sweep = folder / "inj\ntouch PWNED\nx.yaml";
+  fs::rename(testing::WriteSmallSweep(folder, /*reps=*/1), sweep);
+  const fs::path out = dir_ / "out$(touch${IFS}INJ_C)`touch${IFS}INJ_D`;touch${IFS}INJ_E";
+  const Result emitted = Run({"sweep", sweep.string(), "--out", out.string(), "--emit-slurm", "--shards", "1"});
+  ASSERT_EQ(emitted.exit_code, 0) << emitted.output;
+  const fs::path scratch = dir_ / "scratch";
+  fs::create_directories(scratch);
+  for (const char* script : {"sweep.sbatch", "merge.sbatch"}) {
+    const pid_t pid = Spawn({"bash", "-c", "cd \"$1\" && exec bash \"$2\"", "bash", scratch.string(),
+                             (out / script).string()},
+                            (dir_ / (std::string(script) + ".said")).string(), {"SLURM_ARRAY_TASK_ID=0"});
+    EXPECT_EQ(Wait(pid), 0) << script << ": " << Slurp(dir_ / (std::string(script) + ".said"));
+  }
+  EXPECT_EQ(JsonFiles(out), 4u);
+  EXPECT_TRUE(fs::exists(out / "results.csv"));
+
+  const fs::path stubs = dir_ / "stubs";
+  testing::WriteText(stubs / "sbatch", "#!/bin/bash\nprintf '%s\\0' \"$@\" >> \"$RECORD\"\necho 42\n");
+  fs::permissions(stubs / "sbatch", fs::perms::owner_all);
+  const std::size_t at = emitted.output.find("  jid=");
+  ASSERT_NE(at, std::string::npos) << emitted.output;
+  const std::string submit = emitted.output.substr(at, emitted.output.find('\n', at) - at);
+  const std::string record = (dir_ / "sbatch.args").string();
+  const pid_t pid = Spawn({"bash", "-c", "cd \"$1\" && PATH=\"$2:$PATH\" && eval \"$3\"", "bash", scratch.string(),
+                           stubs.string(), submit},
+                          (dir_ / "submit.said").string(), {"RECORD=" + record});
+  EXPECT_EQ(Wait(pid), 0) << submit << ": " << Slurp(dir_ / "submit.said");
+  const std::string args = Slurp(record);
+  EXPECT_EQ(args, std::string("--parsable") + '\0' + (out / "sweep.sbatch").string() + '\0' +
+                      "--dependency=afterany:42" + '\0' + (out / "merge.sbatch").string() + '\0')
+      << submit;
+
+  EXPECT_TRUE(fs::is_empty(scratch));
+  for (const auto& entry : fs::recursive_directory_iterator(dir_)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name.rfind("INJ", 0) != 0 && name != "PWNED") << "injected: " << entry.path();
+  }
+}
+
 // A real single-node Slurm: munged, slurmctld and slurmd started here with a
 // configuration of their own (ports, spool and state in the test's folder),
 // the array submitted with sbatch --wait, then the merge job. Skipped when
