@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -39,9 +40,9 @@ struct Result {
 };
 
 // Starts `argv` with `env` added to this process's environment, its stdout
-// and stderr into `output`.
+// and stderr into `output`; with `block_sigint`, SIGINT blocked at its start.
 pid_t Spawn(const std::vector<std::string>& argv, const std::string& output,
-            const std::vector<std::string>& env = {}) {
+            const std::vector<std::string>& env = {}, bool block_sigint = false) {
   std::vector<std::string> environment(env);
   for (char** e = environ; *e; ++e) environment.emplace_back(*e);
   std::vector<char*> args, envp;
@@ -54,8 +55,18 @@ pid_t Spawn(const std::vector<std::string>& argv, const std::string& output,
   posix_spawn_file_actions_addopen(&actions, 1, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  if (block_sigint) {
+    sigset_t mask;
+    sigemptyset(&mask);
+    sigaddset(&mask, SIGINT);
+    posix_spawnattr_setsigmask(&attributes, &mask);
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
+  }
   pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), envp.data());
+  const int rc = posix_spawnp(&pid, args[0], &actions, &attributes, args.data(), envp.data());
+  posix_spawnattr_destroy(&attributes);
   posix_spawn_file_actions_destroy(&actions);
   return rc == 0 ? pid : -1;
 }
@@ -63,6 +74,22 @@ pid_t Spawn(const std::vector<std::string>& argv, const std::string& output,
 int Wait(pid_t pid) {
   int status = 0;
   if (waitpid(pid, &status, 0) != pid) return -1000;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? -WTERMSIG(status) : -1000;
+}
+
+// Wait, but killing the process (SIGKILL) when it has not ended within
+// `limit`: returns -1001 then.
+int WaitAtMost(pid_t pid, std::chrono::milliseconds limit) {
+  const auto deadline = Clock::now() + limit;
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (Clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return -1001;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   return WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? -WTERMSIG(status) : -1000;
 }
 
@@ -283,6 +310,58 @@ TEST_F(SweepCommand, InterruptedSweepSaysHowToResumeAndDoes) {
   ExpectSameResults(dir_ / "stopped", dir_ / "reference");
 }
 
+// SIGINT at any moment of `formation sweep`, from its start-up (reading a
+// sweep of 600 points takes a while) through its runs, ends it with 128 + 2,
+// never by the signal itself, and leaves no folder or a resumable one with
+// no temporary file. The processes sent a signal at a fixed delay start with
+// SIGINT blocked: one that arrives before the program has run a line of its
+// own (while the dynamic loader works, say) is held, not fatal, and must be
+// taken as soon as the command starts; later ones take the same path as
+// with an unblocked start. The others start as usual and are sent SIGINT
+// 100 and 200 ms after the start (well past the loader, while the sweep is
+// read), once the folder is created, and once runs are recorded.
+TEST_F(SweepCommand, SigintAtAnyMomentExitsWith130AndLeavesAResumableFolder) {
+  const std::string sweep = (dir_ / "wide.yaml").string();
+  testing::WriteText(sweep, "base: " + testing::SourceFile("worlds/default_kinematic.yaml") +
+                                "\nset: {duration: 0.2}\naxes:\n  - name: latency\n"
+                                "    path: robots[sensor].sensor.latency\n"
+                                "    range: {from: 0, to: 0.1, steps: 300}\n  - name: law\n"
+                                "    path: formation[*].controller\n    values:\n"
+                                "      - {type: first_order, variant: published}\n      - {type: desai}\n");
+  const std::string kFolder = "folder", kRecords = "records";
+  const std::vector<std::string> moments = {"0",  "2",   "5",    "10",   "20",    "40",
+                                            "80", "160", "320", "u100", "u200", kFolder, kRecords};
+  fs::path last;
+  for (const std::string& moment : moments) {
+    const fs::path out = dir_ / ("out_" + moment);
+    const std::string said = (dir_ / ("said_" + moment)).string();
+    const bool blocked = std::isdigit(static_cast<unsigned char>(moment[0]));
+    const pid_t pid =
+        Spawn({FORMATION_CLI, "sweep", sweep, "--out", out.string(), "--jobs", "2"}, said, {}, blocked);
+    ASSERT_GT(pid, 0);
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    if (blocked || moment[0] == 'u')
+      std::this_thread::sleep_for(std::chrono::milliseconds(std::stoi(moment.substr(blocked ? 0 : 1))));
+    while (moment == kFolder && !fs::exists(out / "sweep.json") && Clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    while (moment == kRecords && JsonFiles(out) < 3 && Clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    kill(pid, SIGINT);
+    EXPECT_EQ(WaitAtMost(pid, std::chrono::seconds(10)), 128 + SIGINT) << "SIGINT at " << moment << ": " << Slurp(said);
+    if (!fs::exists(out)) continue;
+    last = out;
+    for (const auto& entry : fs::recursive_directory_iterator(out))
+      EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+    for (const auto& [name, text] : RunFiles(out))
+      EXPECT_FALSE(nlohmann::json::parse(text, nullptr, false).is_discarded()) << out << ": " << name;
+  }
+  ASSERT_FALSE(last.empty());
+  // The folder resumes (a few of its runs, to keep the test short).
+  const Result resumed = Run({"sweep", sweep, "--out", last.string(), "--shards", "100", "--shard", "0", "--quiet"});
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_GE(JsonFiles(last), 6u);
+}
+
 TEST_F(SweepCommand, SbatchArrayTasksRunAsSlurmWouldThenMergeEqualTheUnshardedSweep) {
   const std::string sweep = testing::WriteSmallSweep(dir_, /*reps=*/3);
   ASSERT_EQ(Run({"sweep", sweep, "--out", (dir_ / "whole").string(), "--quiet"}).exit_code, 0);
@@ -303,6 +382,54 @@ TEST_F(SweepCommand, SbatchArrayTasksRunAsSlurmWouldThenMergeEqualTheUnshardedSw
   ASSERT_EQ(Wait(merge), 0) << Slurp(dir_ / "merge");
   ExpectSameResults(out, dir_ / "whole");
   EXPECT_EQ(JsonFiles(out), 12u);
+}
+
+// The same through the program, with a sweep file named
+// $'inj\ntouch PWNED\nx.yaml' in a folder whose name holds $(...), quotes
+// and a newline, and an output folder whose name holds $(...), backquotes
+// and ';': both scripts run the sweep and its merge from a scratch folder and
+// create nothing else, and the submit line the command prints, pasted into
+// bash with a stub sbatch on PATH, gives sbatch each script's path whole.
+TEST_F(SweepCommand, EmittedScriptsAndSubmitLineRunNothingFromNames) {
+  const fs::path folder = dir_ / "in $(touch INJ_A) 'q' \"dq\"\n`touch INJ_B`";
+  fs::create_directories(folder);
+  const fs::path sweep = folder / "inj\ntouch PWNED\nx.yaml";
+  fs::rename(testing::WriteSmallSweep(folder, /*reps=*/1), sweep);
+  const fs::path out = dir_ / "out$(touch${IFS}INJ_C)`touch${IFS}INJ_D`;touch${IFS}INJ_E";
+  const Result emitted = Run({"sweep", sweep.string(), "--out", out.string(), "--emit-slurm", "--shards", "1"});
+  ASSERT_EQ(emitted.exit_code, 0) << emitted.output;
+  const fs::path scratch = dir_ / "scratch";
+  fs::create_directories(scratch);
+  for (const char* script : {"sweep.sbatch", "merge.sbatch"}) {
+    const pid_t pid = Spawn({"bash", "-c", "cd \"$1\" && exec bash \"$2\"", "bash", scratch.string(),
+                             (out / script).string()},
+                            (dir_ / (std::string(script) + ".said")).string(), {"SLURM_ARRAY_TASK_ID=0"});
+    EXPECT_EQ(Wait(pid), 0) << script << ": " << Slurp(dir_ / (std::string(script) + ".said"));
+  }
+  EXPECT_EQ(JsonFiles(out), 4u);
+  EXPECT_TRUE(fs::exists(out / "results.csv"));
+
+  const fs::path stubs = dir_ / "stubs";
+  testing::WriteText(stubs / "sbatch", "#!/bin/bash\nprintf '%s\\0' \"$@\" >> \"$RECORD\"\necho 42\n");
+  fs::permissions(stubs / "sbatch", fs::perms::owner_all);
+  const std::size_t at = emitted.output.find("  jid=");
+  ASSERT_NE(at, std::string::npos) << emitted.output;
+  const std::string submit = emitted.output.substr(at, emitted.output.find('\n', at) - at);
+  const std::string record = (dir_ / "sbatch.args").string();
+  const pid_t pid = Spawn({"bash", "-c", "cd \"$1\" && PATH=\"$2:$PATH\" && eval \"$3\"", "bash", scratch.string(),
+                           stubs.string(), submit},
+                          (dir_ / "submit.said").string(), {"RECORD=" + record});
+  EXPECT_EQ(Wait(pid), 0) << submit << ": " << Slurp(dir_ / "submit.said");
+  const std::string args = Slurp(record);
+  EXPECT_EQ(args, std::string("--parsable") + '\0' + (out / "sweep.sbatch").string() + '\0' +
+                      "--dependency=afterany:42" + '\0' + (out / "merge.sbatch").string() + '\0')
+      << submit;
+
+  EXPECT_TRUE(fs::is_empty(scratch));
+  for (const auto& entry : fs::recursive_directory_iterator(dir_)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name.rfind("INJ", 0) != 0 && name != "PWNED") << "injected: " << entry.path();
+  }
 }
 
 // A real single-node Slurm: munged, slurmctld and slurmd started here with a
