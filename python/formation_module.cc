@@ -22,6 +22,7 @@
 #include "formation/sweeps/sweep_runner.h"
 #include "formation/worlds/bullet_world.h"
 #include "formation/worlds/run.h"
+#include "formation/worlds/run_outputs.h"
 #include "formation/worlds/simulation.h"
 #include "formation/worlds/world_file.h"
 #include "python_controller.h"
@@ -119,7 +120,7 @@ py::dict Run(const WorldSpec& world, std::optional<std::string> out, bool progre
   }
   if (!law_names.empty()) {
     LabelPythonLaws(result.summary, law_names);
-    if (!in_memory) std::ofstream(dir / "summary.json") << result.summary.dump(2) << "\n";
+    if (!in_memory) WriteFileAtomically((dir / "summary.json").string(), result.summary.dump(2) + "\n");
   }
   py::dict r;
   r["summary"] = ToPython(result.summary);

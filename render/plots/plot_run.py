@@ -32,6 +32,7 @@ import csv
 import json
 import math
 import os
+import stat
 import sys
 
 try:
@@ -202,13 +203,28 @@ class Units:
         return "%s (%s)" % (what, unit) if unit else what
 
 
+def open_for_writing(path):
+    """PATH for writing, never through a link planted at its name: opened
+    with O_NOFOLLOW and checked to be a regular file of one name before it is
+    truncated. Raises OSError naming the path."""
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC, 0o644)
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode) or info.st_nlink > 1:
+        os.close(fd)
+        raise OSError("%s: not a regular file of one name; refusing to write to it" % path)
+    os.set_blocking(fd, True)
+    os.ftruncate(fd, 0)
+    return os.fdopen(fd, "wb")
+
+
 def save(fig, out_dir, name, style, written):
     for fmt in style.formats:
         path = os.path.join(out_dir, name + "." + fmt)
         tmp = path + ".tmp"
         # No dates: the same log gives the same files.
         metadata = {"png": {}, "pdf": {"CreationDate": None}, "svg": {"Date": None}}[fmt]
-        fig.savefig(tmp, format=fmt, dpi=style.dpi, metadata=metadata)
+        with open_for_writing(tmp) as f:
+            fig.savefig(f, format=fmt, dpi=style.dpi, metadata=metadata)
         os.replace(tmp, path)
         written.append(path)
     plt.close(fig)

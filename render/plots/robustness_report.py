@@ -28,6 +28,7 @@ import argparse
 import csv
 import json
 import os
+import stat
 import sys
 
 try:
@@ -163,6 +164,20 @@ def envelope(rates):
     return last
 
 
+def open_for_writing(path):
+    """PATH for writing, never through a link planted at its name: opened
+    with O_NOFOLLOW and checked to be a regular file of one name before it is
+    truncated. Raises OSError naming the path."""
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC, 0o644)
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode) or info.st_nlink > 1:
+        os.close(fd)
+        raise OSError("%s: not a regular file of one name; refusing to write to it" % path)
+    os.set_blocking(fd, True)
+    os.ftruncate(fd, 0)
+    return os.fdopen(fd, "wb")
+
+
 def save(fig, path):
     """PATH (a .png) and the same name in every other --format."""
     base = path[:-4] if path.endswith(".png") else path
@@ -170,7 +185,8 @@ def save(fig, path):
         out = base + "." + fmt
         tmp = out + ".tmp." + fmt
         metadata = {"png": {}, "pdf": {"CreationDate": None}, "svg": {"Date": None}}[fmt]
-        fig.savefig(tmp, dpi=100, format=fmt, metadata=metadata)
+        with open_for_writing(tmp) as f:
+            fig.savefig(f, dpi=100, format=fmt, metadata=metadata)
         os.replace(tmp, out)
         print("wrote " + out)
     plt.close(fig)
@@ -406,8 +422,8 @@ def main():
     out.append("\n\n".join(sections))
     text = "\n".join(out) + "\n"
     tmp = args.md + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
+    with open_for_writing(tmp) as f:
+        f.write(text.encode())
     os.replace(tmp, args.md)
     print("wrote " + args.md)
 

@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "formation/render/render_error.h"
+#include "formation/worlds/output_file.h"
 
 namespace formation::render {
 
@@ -15,8 +16,12 @@ void WritePng(const std::string& path, const Image& image) {
       image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3)
     throw RenderError(path + ": the image to write is empty or malformed");
   const std::string tmp = path + ".tmp";
-  std::FILE* file = std::fopen(tmp.c_str(), "wb");
-  if (!file) throw RenderError(tmp + ": cannot open for writing");
+  std::FILE* file = nullptr;
+  try {
+    file = OpenStreamForWriting(tmp);
+  } catch (const std::runtime_error& e) {
+    throw RenderError(e.what());
+  }
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
   png.width = static_cast<png_uint_32>(image.width);

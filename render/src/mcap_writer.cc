@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "formation/render/render_error.h"
+#include "formation/worlds/output_file.h"
 
 namespace formation::render {
 namespace {
@@ -70,8 +71,11 @@ std::uint32_t Crc32(std::string_view bytes, unsigned long crc = 0) {
 
 McapWriter::McapWriter(const std::string& path, const McapOptions& options)
     : path_(path), tmp_path_(path + ".tmp"), options_(options) {
-  file_ = std::fopen(tmp_path_.c_str(), "wb");
-  if (!file_) throw RenderError(tmp_path_ + ": cannot open for writing: " + std::strerror(errno));
+  try {
+    file_ = OpenStreamForWriting(tmp_path_);
+  } catch (const std::runtime_error& e) {
+    throw RenderError(e.what());
+  }
   data_crc_ = crc32(0L, Z_NULL, 0);
   Emit(std::string(kMagic, sizeof kMagic));
   std::string header;

@@ -14,6 +14,7 @@
 #include <system_error>
 
 #include "formation/render/render_error.h"
+#include "formation/worlds/output_file.h"
 #include "internal/process.h"
 
 namespace formation::render {
@@ -56,6 +57,13 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
       "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size, "-r", fps, "-i", "-",
       "-c:v", "libx264", "-preset", options.preset, "-crf", std::to_string(options.crf),
       "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", tmp_path_};
+  // ffmpeg follows links: the file it writes is first made here, a regular
+  // file of ours (a link planted at the name is refused).
+  try {
+    ::close(OpenFileForWriting(tmp_path_));
+  } catch (const std::runtime_error& e) {
+    throw RenderError(e.what());
+  }
   const internal::Child child = internal::Spawn(argv, /*pipe_stdin=*/true, log_path_);
   pid_ = child.pid;
   fd_ = child.stdin_fd;

@@ -57,5 +57,26 @@ TEST(Png, ErrorsNameThePathAndLeaveNothing) {
   fs::remove_all(dir);
 }
 
+// The temporary name PATH.tmp can be foreseen: a link planted there is not
+// written through (the file it points to is not created), and the old file stays.
+TEST(Png, ALinkPlantedAtTheTemporaryNameIsRefused) {
+  const fs::path dir = TempDir("planted");
+  const std::string path = (dir / "a.png").string();
+  std::ofstream(path) << "old";
+  fs::create_symlink(dir / "victim", path + ".tmp");
+  try {
+    WritePng(path, Image(4, 4));
+    FAIL();
+  } catch (const RenderError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ".tmp: is a symbolic link; refusing to write through it");
+  }
+  EXPECT_FALSE(fs::exists(dir / "victim"));
+  std::ifstream in(path);
+  std::string old;
+  in >> old;
+  EXPECT_EQ(old, "old");
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace formation::render

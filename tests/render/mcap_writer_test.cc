@@ -175,5 +175,17 @@ TEST_F(McapWriterTest, AFileNotClosedLeavesTheEarlierOneWhole) {
   EXPECT_THROW(w.Write(9, 0, "{}"), RenderError);
 }
 
+TEST_F(McapWriterTest, ALinkPlantedAtTheTemporaryNameIsRefused) {
+  const std::string path = (dir_ / "run.mcap").string();
+  fs::create_symlink(dir_ / "victim", path + ".tmp");
+  try {
+    McapWriter w(path);
+    FAIL();
+  } catch (const RenderError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ".tmp: is a symbolic link; refusing to write through it");
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "victim"));
+}
+
 }  // namespace
 }  // namespace formation::render

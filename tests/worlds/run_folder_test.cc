@@ -6,15 +6,18 @@
 #include "formation/worlds/run_folder.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
 
+#include "formation/worlds/output_file.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/world_file.h"
 
@@ -182,6 +185,40 @@ TEST_F(RunFolder, OnlyAnEmptyFolderOrARunIsReplaced) {
   empty.Commit();
   EXPECT_TRUE(fs::is_directory(dir_ / "empty"));
   EXPECT_EQ(Slurp(dir_ / "mine" / "notes.txt"), "x");
+}
+
+// What is planted at the lock's name, or at a file's temporary name, is never
+// written through: a link to a file that does not exist leaves it not
+// existing, and the error is one line naming the path.
+TEST_F(RunFolder, ALinkFifoOrHardLinkAtAWrittenNameIsRefused) {
+  const fs::path victim = dir_ / "victim";
+  auto expect_refused = [&](const std::function<void()>& write, const fs::path& at, const std::string& why) {
+    try {
+      write();
+      ADD_FAILURE() << "not refused: " << at;
+    } catch (const std::runtime_error& e) {
+      const std::string message = e.what();
+      EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+      EXPECT_NE(message.find(at.string() + ": " + why), std::string::npos) << message;
+    }
+  };
+  fs::create_symlink(victim, dir_ / ".out.lock");
+  expect_refused([&] { RunFolderLock lock((dir_ / "out").string()); }, dir_ / ".out.lock",
+                 "is a symbolic link; refusing to write through it");
+  expect_refused([&] { Write(dir_ / "out", 1); }, dir_ / ".out.lock", "is a symbolic link");
+  EXPECT_FALSE(fs::exists(victim));
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  EXPECT_TRUE(fs::is_symlink(dir_ / ".out.lock"));
+
+  // The lock as a FIFO: refused at once (not waiting for a reader), and as a second name of another file.
+  ASSERT_EQ(::mkfifo((dir_ / ".fifo.lock").c_str(), 0600), 0);
+  expect_refused([&] { RunFolderLock lock((dir_ / "fifo").string()); }, dir_ / ".fifo.lock",
+                 "not a regular file; refusing to write to it");
+  std::ofstream(dir_ / "precious") << "keep";
+  fs::create_hard_link(dir_ / "precious", dir_ / "summary.json.tmp");
+  expect_refused([&] { (void)OpenFileForWriting((dir_ / "summary.json.tmp").string()); }, dir_ / "summary.json.tmp",
+                 "has other hard links; refusing to write to it");
+  EXPECT_EQ(Slurp(dir_ / "precious"), "keep");
 }
 
 }  // namespace

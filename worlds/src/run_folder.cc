@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include "formation/worlds/output_file.h"
+
 namespace formation {
 namespace {
 
@@ -79,8 +81,8 @@ RunFolderLock::RunFolderLock(const std::string& dir) {
   // before that is no longer the lock, so the lock is taken again on the file
   // that is there.
   for (int attempt = 0; attempt < 100; ++attempt) {
-    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error(path_ + ": cannot create the lock file: " + Reason(errno));
+    // Never through a link planted at the name (a root run would create its target).
+    fd_ = OpenFileForWriting(path_, /*truncate=*/false, /*read_too=*/true);
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       const int error = errno;
       ::close(fd_);
@@ -151,8 +153,7 @@ void RunFolderWriter::Step(std::string_view what) {
 std::FILE* RunFolderWriter::Open(const std::string& name) {
   if (open_) throw std::logic_error("RunFolderWriter: one file at a time");
   const std::string path = (fs::path(staging_) / name).string();
-  open_ = std::fopen(path.c_str(), "wbe");
-  if (!open_) throw std::runtime_error(FinalPath(name) + ": cannot open for writing: " + Reason(errno));
+  open_ = OpenStreamForWriting(path);
   open_name_ = name;
   return open_;
 }
@@ -175,8 +176,7 @@ void RunFolderWriter::Close(const std::string& name) {
 
 void RunFolderWriter::Write(const std::string& name, const std::string& contents) {
   const std::string path = (fs::path(staging_) / name).string();
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(FinalPath(name) + ": cannot open for writing: " + Reason(errno));
+  const int fd = OpenFileForWriting(path);
   auto fail = [&](int error) {
     ::close(fd);
     throw std::runtime_error(FinalPath(name) + ": write failed: " + Reason(error));

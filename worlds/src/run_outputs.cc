@@ -16,6 +16,7 @@
 
 #include "formation/core/format.h"
 #include "formation/worlds/build_info.h"
+#include "formation/worlds/output_file.h"
 
 namespace formation {
 
@@ -38,8 +39,7 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
     ::unlink(tmp.c_str());
     throw std::runtime_error(path + ": " + what + ": " + std::strerror(error));
   };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(tmp + ": cannot open for writing: " + std::strerror(errno));
+  const int fd = OpenFileForWriting(tmp);
   for (std::size_t done = 0; done < contents.size();) {
     const ssize_t n = ::write(fd, contents.data() + done, contents.size() - done);
     if (n < 0 && errno == EINTR) continue;

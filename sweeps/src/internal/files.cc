@@ -6,12 +6,12 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
 
 #include "formation/worlds/input.h"
+#include "formation/worlds/output_file.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation::internal {
@@ -26,11 +26,9 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
   static std::atomic<unsigned long long> counter{0};
   const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.flush();
-    if (!out) {
+    std::FILE* out = OpenStreamForWriting(tmp);
+    const bool written = std::fwrite(contents.data(), 1, contents.size(), out) == contents.size();
+    if (std::fclose(out) != 0 || !written) {
       std::error_code ignored;
       fs::remove(tmp, ignored);
       throw std::runtime_error(tmp + ": write failed");
