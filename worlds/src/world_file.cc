@@ -34,7 +34,7 @@ const Range kSpeedLimit{1e-6, 1e4};           // m/s, rad/s
 const Range kAccelerationLimit{1e-6, 1e6};    // m/s^2, rad/s^2
 const Range kDistance{1e-6, 1e6};             // m, > 0
 const Range kLength{0.0, 1e6};                // m, >= 0
-const Range kOffset{0.0, 100.0};              // m (d)
+const Range kOffset{kMinOffset, 100.0, true};  // m (d): 0, or at least kMinOffset
 const Range kTime{0.0, 1e6};                  // s
 const Range kTimeConstant{0.0, 1e3};          // s
 const Range kRangeMax{1e-6, 1e7};             // m
@@ -607,7 +607,8 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
     view->Finish();
   }
 
-  for (YamlReader& robot : r.List("robots", kMaxBodies)) {
+  std::vector<YamlReader> robot_readers = r.List("robots", kMaxBodies);
+  for (YamlReader& robot : robot_readers) {
     RobotSpec spec = ReadRobot(robot, w.robots, physics, run);
     robot.Finish();
     w.robots.push_back(std::move(spec));
@@ -668,6 +669,13 @@ WorldSpec ParseWorld(const std::string& yaml_text, const std::string& source_nam
   const LawContextOptions laws{!options.load_plugins};
   if (r.Has("formation"))
     for (YamlReader& link : r.List("formation", kMaxBodies)) w.links.push_back(ReadLink(link, laws));
+  // A follower's point C is ahead of its axle: its law divides by d (w = u_y / d).
+  for (const LinkSpec& link : w.links)
+    for (std::size_t i = 0; i < robot_readers.size(); ++i)
+      if (w.robots[i].body.name == link.follower && !(w.robots[i].d >= kMinOffset))
+        robot_readers[i].Fail("d", "robot '" + link.follower + "' follows a formation link (line " +
+                                       std::to_string(link.line) + ") and needs d >= " + FormatNumber(kMinOffset) +
+                                       " m, got " + FormatNumber(w.robots[i].d));
   if (auto metrics = r.OptionalMap("metrics")) w.metrics = internal::ReadMetrics(*metrics);
   r.Finish();
   ValidateWorld(w);

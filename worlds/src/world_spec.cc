@@ -84,8 +84,9 @@ void ValidateWorld(const WorldSpec& w) {
       throw WorldError(at + "the robot has a trajectory and cannot also be a follower");
     if (!follower.sensor)
       throw WorldError(at + "the follower has no sensor (add a 'sensor:' map to robot '" + link.follower + "')");
-    if (!(follower.d > 0.0))
-      throw WorldError(at + "the follower needs a sensor offset d > 0 (robot '" + link.follower + "')");
+    if (!(follower.d >= kMinOffset))
+      throw WorldError(at + "the follower needs a sensor offset d >= " + FormatNumber(kMinOffset) + " m (robot '" +
+                       link.follower + "', d = " + FormatNumber(follower.d) + ")");
     if (link.kind == FormationKind::kGraph) {
       if (link.leaders.empty() || link.distances.size() != link.leaders.size())
         throw WorldError(at + "a graph link needs at least one neighbour and one desired distance per neighbour");

@@ -43,6 +43,11 @@ class WorldError : public std::runtime_error {
 // legal, but it needs LoadOptions::allow_large (`--allow-large`).
 inline constexpr std::int64_t kLargeRunSteps = 10'000'000;
 
+// The smallest sensor offset d (m) a follower may have, and the smallest
+// non-zero d of any robot: its law divides by d (w = u_y / d), and below a
+// micrometre a 1 m/s lateral command asks for more than 1e6 rad/s.
+inline constexpr double kMinOffset = 1e-6;
+
 struct LoadOptions {
   bool allow_large = false;  // accept a run of more than kLargeRunSteps steps
   // Load the shared libraries `plugins:` names (their laws register). Off
