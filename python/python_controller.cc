@@ -4,9 +4,12 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <set>
 #include <stdexcept>
 
 #include "formation/controllers/law_api.h"
+#include "formation/core/format.h"
+#include "formation/worlds/world_file.h"
 #include "formation/core/geometry.h"
 
 namespace py = pybind11;
@@ -16,10 +19,11 @@ namespace {
 
 class PythonController final : public Controller {
  public:
-  PythonController(py::object law, FormationKind kind, Command::Mode mode, std::vector<std::string> names,
-                   std::vector<double> initial, const Eigen::Vector2d& desired, double d)
+  PythonController(py::object law, std::string name, FormationKind kind, Command::Mode mode,
+                   std::vector<std::string> names, std::vector<double> initial, const Eigen::Vector2d& desired, double d)
       : law_(std::move(law)),
         update_(law_.attr("update")),
+        name_(std::move(name)),
         kind_(kind),
         mode_(mode),
         names_(std::move(names)),
@@ -84,20 +88,21 @@ class PythonController final : public Controller {
       const py::object result = update_(li);
       const py::tuple r = py::cast<py::tuple>(result);
       if (r.size() != 2 && r.size() != 3)
-        throw std::invalid_argument(PythonLawName(law_) + ".update must return (a, b) or (a, b, adaptive)");
+        throw std::invalid_argument(name_ + ".update must return (a, b) or (a, b, adaptive)");
       a = r[0].cast<double>();
       b = r[1].cast<double>();
       if (r.size() == 3) {
         const auto adaptive = r[2].cast<std::vector<double>>();
         if (adaptive.size() != names_.size())
-          throw std::invalid_argument(PythonLawName(law_) + ".update returned " + std::to_string(adaptive.size()) +
+          throw std::invalid_argument(name_ + ".update returned " + std::to_string(adaptive.size()) +
                                       " adaptive values for " + std::to_string(names_.size()) + " adaptive_names");
         for (std::size_t k = 0; k < adaptive.size(); ++k) state.adaptive(static_cast<int>(k)) = adaptive[k];
       }
     }
+    // Outside the lock: the name was read when the law was built (no Python call here).
     if (!std::isfinite(a) || !std::isfinite(b))
-      throw std::invalid_argument(PythonLawName(law_) + ".update returned a non-finite command at t = " +
-                                  std::to_string(in.t));
+      throw std::invalid_argument(name_ + ".update returned a non-finite command (" + FormatNumber(a) + ", " +
+                                  FormatNumber(b) + ") at t = " + FormatNumber(in.t));
     out.status = inv.near_singular ? ControlStatus::kNearSingular : ControlStatus::kOk;
     out.command = {mode_, a, b};
     state.last_command = out.command;
@@ -107,6 +112,7 @@ class PythonController final : public Controller {
  private:
   py::object law_;
   py::object update_;
+  std::string name_;  // the class name, for messages
   FormationKind kind_;
   Command::Mode mode_;
   std::vector<std::string> names_;
@@ -116,6 +122,13 @@ class PythonController final : public Controller {
 };
 
 }  // namespace
+
+bool ValidAdaptiveName(const std::string& name) {
+  if (name.empty() || name.size() > kMaxAdaptiveNameLength) return false;
+  for (const char c : name)
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_')) return false;
+  return true;
+}
 
 std::string PythonLawName(const py::object& law) {
   return py::str(py::type::of(law).attr("__name__")).cast<std::string>();
@@ -151,6 +164,15 @@ PythonLawTraits ReadPythonLawTraits(const py::object& law, const std::string& na
   }
   if (traits.adaptive_names.size() > static_cast<std::size_t>(ControllerState::kMaxAdaptive))
     throw std::invalid_argument(name + ".adaptive_names: at most " + std::to_string(ControllerState::kMaxAdaptive));
+  // Each becomes a log column F.<name>: one CSV field, its own.
+  std::set<std::string> seen;
+  for (const std::string& a : traits.adaptive_names) {
+    if (!ValidAdaptiveName(a))
+      throw std::invalid_argument(name + ".adaptive_names: '" + WorldError::OneLine(a) + "' is not a valid name: use 1 to " +
+                                  std::to_string(kMaxAdaptiveNameLength) +
+                                  " letters, digits or '_' (it names a log column)");
+    if (!seen.insert(a).second) throw std::invalid_argument(name + ".adaptive_names: '" + a + "' is given twice");
+  }
   if (!traits.initial_adaptive.empty() && traits.initial_adaptive.size() != traits.adaptive_names.size())
     throw std::invalid_argument(name + ".initial_adaptive: " + std::to_string(traits.initial_adaptive.size()) +
                                 " values for " + std::to_string(traits.adaptive_names.size()) + " adaptive_names");
@@ -159,8 +181,9 @@ PythonLawTraits ReadPythonLawTraits(const py::object& law, const std::string& na
 
 std::unique_ptr<Controller> MakePythonController(py::object law, FormationKind link_kind,
                                                  const Eigen::Vector2d& desired, double d) {
-  PythonLawTraits traits = ReadPythonLawTraits(law, PythonLawName(law));
-  return std::make_unique<PythonController>(std::move(law), traits.kind.value_or(link_kind), traits.mode,
+  std::string name = PythonLawName(law);
+  PythonLawTraits traits = ReadPythonLawTraits(law, name);
+  return std::make_unique<PythonController>(std::move(law), std::move(name), traits.kind.value_or(link_kind), traits.mode,
                                             std::move(traits.adaptive_names), std::move(traits.initial_adaptive),
                                             desired, d);
 }

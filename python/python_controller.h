@@ -44,9 +44,14 @@ struct PythonLawTraits {
   std::vector<double> initial_adaptive;
 };
 
+// An adaptive name (a log column F.<name>): 1 to kMaxAdaptiveNameLength
+// letters, digits or '_'.
+inline constexpr std::size_t kMaxAdaptiveNameLength = 64;
+bool ValidAdaptiveName(const std::string& name);
+
 // Reads them from `law`, named `name` in messages. Throws
-// std::invalid_argument naming the attribute when one is wrong, or when
-// there is no callable update.
+// std::invalid_argument naming the attribute when one is wrong (an
+// adaptive name not valid or given twice), or when there is no callable update.
 PythonLawTraits ReadPythonLawTraits(const pybind11::object& law, const std::string& name);
 
 // The adapter around `law` for a link of kind `link_kind`. Throws

@@ -3,6 +3,9 @@
 import json
 import math
 import os
+import re
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -175,3 +178,56 @@ def test_python_law_errors_reach_the_caller(tmp_path, default_world_path):
         formation.run(w, controllers={"r1": WrongKind()})
     with pytest.raises(ValueError, match="update"):
         formation.run(w, controllers={"r2": object()})
+
+
+# Run in a child interpreter: a law's NaN once crashed the process (SIGSEGV).
+NON_FINITE_SCRIPT = """
+import sys
+import formation
+w = formation.load_world(sys.argv[1], duration=2)
+class NonFiniteLaw:
+    def update(self, inp):
+        return 0.1, %s
+try:
+    formation.run(w, controllers={"r2": NonFiniteLaw()})
+    print("no error")
+except ValueError as e:
+    print("ValueError:", e)
+formation.run(w)  # the interpreter goes on
+print("survived")
+"""
+
+
+@pytest.mark.parametrize("value", ['float("nan")', 'float("inf")', '-float("inf")'])
+def test_a_non_finite_command_is_a_value_error_naming_the_law(value, default_world_path):
+    env = dict(os.environ)
+    if os.environ.get("FORMATION_PYTHON_DIR"):
+        env["PYTHONPATH"] = os.environ["FORMATION_PYTHON_DIR"]
+    r = subprocess.run([sys.executable, "-c", NON_FINITE_SCRIPT % value, default_world_path], env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, (r.returncode, r.stderr[-2000:])
+    assert "ValueError: NonFiniteLaw.update returned a non-finite command (0.1, " in r.stdout, r.stdout
+    assert "survived" in r.stdout
+
+
+@pytest.mark.parametrize("names, message", [
+    (["a,b"], "'a,b' is not a valid name"),
+    (["a\nb"], r"'a\nb' is not a valid name"),
+    ([""], "'' is not a valid name"),
+    (["x" * 65], "'" + "x" * 65 + "' is not a valid name: use 1 to 64 letters, digits or '_'"),
+    (["gain", "gain"], "'gain' is given twice"),
+])
+def test_bad_adaptive_names_are_value_errors_naming_the_law(names, message, default_world_path):
+    w = formation.load_world(default_world_path, duration=1)
+
+    class BadNames:
+        adaptive_names = names
+
+        def update(self, inp):
+            return 0.0, 0.0, [0.0] * len(names)
+
+    with pytest.raises(ValueError, match="BadNames.adaptive_names: " + re.escape(message)):
+        formation.run(w, controllers={"r2": BadNames()})
+    BadNames.adaptive_names = ["gain_1", "Gain2"]  # letters, digits and '_' are names
+    BadNames.update = lambda self, inp: (0.0, 0.0, [0.0, 0.0])
+    assert "r2.gain_1" in formation.run(w, controllers={"r2": BadNames()})["log"]

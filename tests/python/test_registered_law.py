@@ -231,6 +231,10 @@ def test_registration_errors_are_clear(tmp_path, default_world_path):
         ({"kind": "lpsi"}, r"Bad\.kind: 'lpsi'"),
         ({"command_mode": "torque"}, r"Bad\.command_mode: 'torque'"),
         ({"adaptive_names": [f"a{i}" for i in range(9)]}, r"Bad\.adaptive_names: at most 8"),
+        ({"adaptive_names": ["a,b"]}, r"Bad\.adaptive_names: 'a,b' is not a valid name"),
+        ({"adaptive_names": ["a\nb"]}, r"Bad\.adaptive_names: 'a\\nb' is not a valid name"),
+        ({"adaptive_names": ["a", "a"]}, r"Bad\.adaptive_names: 'a' is given twice"),
+        ({"adaptive_names": [""]}, r"Bad\.adaptive_names: '' is not a valid name"),
     ]:
         with pytest.raises(ValueError, match=message):
             formation.register_law("py_bad", law(**attributes))
