@@ -26,6 +26,7 @@
 #include "formation/sweeps/regions.h"
 #include "formation/worlds/build_info.h"
 #include "formation/worlds/bullet_world.h"
+#include "formation/worlds/output_budget.h"
 #include "formation/worlds/reproduction.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/run_outputs.h"
@@ -43,6 +44,31 @@ void NoteLargeRun(const std::string& world_path, const WorldSpec& world) {
   if (RunSteps(world) > kLargeRunSteps)
     std::fprintf(stderr, "formation: note: %s: a large run (--allow-large): %s\n", world_path.c_str(),
                  WorkText(world).c_str());
+}
+
+// What `run` will write, --render and --mcap included (the world's `render:`
+// settings as `formation run --render` applies them).
+OutputEstimate RunOutputEstimate(const Simulation& sim, bool render, const RenderOptions& r, bool mcap) {
+  const RenderSettings& w = sim.world().render;
+  OutputExtras extras;
+  extras.render = render;
+  extras.video = w.video.value_or(r.video);
+  extras.width = w.width.value_or(r.width);
+  extras.height = w.height.value_or(r.height);
+  extras.fps = w.fps.value_or(r.fps);
+  extras.speed = w.speed.value_or(r.speed);
+  extras.pictures = 2 * (1 + static_cast<int>(w.snapshots.size() + r.snapshot_times.size()));
+  extras.plot_formats = 1 + static_cast<int>(std::count(r.plot_format.begin(), r.plot_format.end(), ','));
+  extras.mcap = mcap;
+  return EstimateRunOutput(sim, extras);
+}
+
+// Refuses an output beyond the budget unless --allow-large; with it, says how large.
+void CheckRunOutput(const std::string& world_path, const OutputEstimate& estimate, bool allow_large) {
+  CheckOutputBudget(estimate, allow_large, world_path + ": ");
+  if (estimate.total() > kLargeOutputBytes)
+    std::fprintf(stderr, "formation: note: %s: a large output (--allow-large): an estimated %s\n", world_path.c_str(),
+                 OutputText(estimate).c_str());
 }
 
 std::uint64_t ParseSeed(const std::string& text) {
@@ -109,6 +135,9 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, const 
   RunOptions options;
   options.out_dir = out_dir;
   options.progress = !quiet;
+  options.prepare = [&](Simulation& sim) {  // before anything is written
+    CheckRunOutput(world_path, RunOutputEstimate(sim, render, render_options, mcap), load.allow_large);
+  };
   const RunResult result = RunWorld(world, options);
   const nlohmann::json& summary = result.summary;
   const std::string status = summary["status"].get<std::string>();
@@ -204,7 +233,8 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet,-q", quiet, "No progress line or summary on the terminal");
   LoadOptions load;
   const std::string allow_large_help = "Accept a run of more than " + std::to_string(kLargeRunSteps) +
-                                       " engine steps (the work is printed)";
+                                       " engine steps, or one estimated to write more than " +
+                                       BytesText(kLargeOutputBytes) + " (the work is printed)";
   run->add_flag("--allow-large", load.allow_large, allow_large_help);
   bool render_after = false;
   run->add_flag("--render", render_after,
@@ -305,10 +335,15 @@ int main(int argc, char** argv) {
       // Everything `run` builds before its first step: robots from their
       // URDFs and meshes, drives, the engine, the controllers.
       const Simulation sim(world);
+      const OutputEstimate output = EstimateRunOutput(sim);
+      CheckOutputBudget(output, load.allow_large, check_path + ": ");
       for (const std::string& w : WorldWarnings(world)) std::fprintf(stderr, "formation: warning: %s\n", w.c_str());
-      std::printf("%s: ok (%zu robots, %zu formation links; %s)\n", check_path.c_str(), world.robots.size(),
-                  world.links.size(), WorkText(world).c_str());
+      std::printf("%s: ok (%zu robots, %zu formation links; %s; writes an estimated %s)\n", check_path.c_str(),
+                  world.robots.size(), world.links.size(), WorkText(world).c_str(), OutputText(output).c_str());
       NoteLargeRun(check_path, world);
+      if (output.total() > kLargeOutputBytes)
+        std::fprintf(stderr, "formation: note: %s: a large output (--allow-large): an estimated %s\n",
+                     check_path.c_str(), OutputText(output).c_str());
       return kExitOk;
     }
   } catch (const UsageError& e) {

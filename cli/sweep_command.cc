@@ -15,6 +15,7 @@
 #include "formation/sweeps/sweep_file.h"
 #include "formation/sweeps/sweep_results.h"
 #include "formation/sweeps/sweep_runner.h"
+#include "formation/worlds/output_budget.h"
 #include "formation/worlds/world_file.h"
 
 namespace formation {
@@ -112,9 +113,21 @@ int Run(const SweepCommandOptions& o) {
   if (sweep.num_runs() > kLargeSweepRuns)
     std::fprintf(stderr, "formation sweep: note: %s: a large sweep (--allow-large): %s\n", o.sweep_file.c_str(),
                  WorkText(sweep).c_str());
+  // What every run of it writes, in all (with --keep-logs, their folders).
+  const std::uint64_t output = EstimateSweepOutput(sweep, o.keep_logs);
+  const std::string output_text = "an estimated " + BytesText(output) + " for " + std::to_string(sweep.num_runs()) +
+                                  " runs" + (o.keep_logs ? " with their logs (--keep-logs)" : "");
+  if (output > kLargeOutputBytes && !o.allow_large)
+    throw WorldError(o.sweep_file + ": a large output: " + output_text + ", more than " +
+                     BytesText(kLargeOutputBytes) + "; use fewer runs" + (o.keep_logs ? " or no --keep-logs" : "") +
+                     ", or pass --allow-large to write it anyway");
+  if (output > kLargeOutputBytes)
+    std::fprintf(stderr, "formation sweep: note: %s: a large output (--allow-large): %s\n", o.sweep_file.c_str(),
+                 output_text.c_str());
   if (o.dry_run) {
-    std::printf("%s: ok: %zu points x %d repetitions = %zu runs on %s (%s sampling)\n", o.sweep_file.c_str(),
-                sweep.points.size(), sweep.repetitions, sweep.num_runs(), sweep.base.c_str(), sweep.sampling.c_str());
+    std::printf("%s: ok: %zu points x %d repetitions = %zu runs on %s (%s sampling); writes %s\n",
+                o.sweep_file.c_str(), sweep.points.size(), sweep.repetitions, sweep.num_runs(), sweep.base.c_str(),
+                sweep.sampling.c_str(), output_text.c_str());
     for (const SweepAxis& axis : sweep.axes) {
       std::printf("  %s:", axis.name.c_str());
       if (axis.continuous) std::printf(" uniform in [%g, %g]", axis.from, axis.to);
@@ -179,7 +192,8 @@ CLI::App* AddSweepCommand(CLI::App& app, SweepCommandOptions& o) {
   sweep->add_flag("--dry-run", o.dry_run, "Validate the sweep file, print its points and exit");
   sweep->add_flag("--allow-large", o.allow_large,
                   "Accept more than " + std::to_string(kLargeSweepRuns) + " runs, or runs of more than " +
-                      std::to_string(kLargeRunSteps) + " engine steps (the work is printed)");
+                      std::to_string(kLargeRunSteps) + " engine steps, or more than " + BytesText(kLargeOutputBytes) +
+                      " of output in all (the work is printed)");
   sweep->add_option("--merge", o.merge, "Join these sweep folders (shards) into --out")->expected(1, -1);
   sweep->add_flag("--emit-slurm", o.emit_slurm, "Write DIR/sweep.sbatch (a job array, one shard per task) and DIR/merge.sbatch");
   sweep->add_option("--cpus-per-task", o.cpus_per_task, "With --emit-slurm: CPUs per array task")

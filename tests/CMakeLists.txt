@@ -31,7 +31,7 @@ formation_test(engine_test
 
 formation_test(worlds_test
   SOURCES worlds/world_file_test.cc worlds/input_test.cc worlds/simulation_test.cc worlds/paper_worlds_test.cc
-          worlds/robot_files_test.cc worlds/run_folder_test.cc worlds/run_outputs_test.cc worlds/effective_world_test.cc
+          worlds/robot_files_test.cc worlds/run_folder_test.cc worlds/run_outputs_test.cc worlds/output_budget_test.cc worlds/effective_world_test.cc
           worlds/step_study_test.cc worlds/reproduction_test.cc
           controllers/law_registry_test.cc
   LIBS formation::worlds)

@@ -20,6 +20,7 @@ add_library(formation_worlds
   src/effective_world.cc
   src/input.cc
   src/metrics_settings.cc
+  src/output_budget.cc
   src/output_file.cc
   src/plugins.cc
   src/reproduction.cc

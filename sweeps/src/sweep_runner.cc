@@ -23,6 +23,7 @@
 #include "formation/core/format.h"
 #include "formation/worlds/build_info.h"
 #include "formation/worlds/effective_world.h"
+#include "formation/worlds/output_budget.h"
 #include "formation/worlds/run_folder.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/simulation.h"
@@ -280,6 +281,16 @@ Json RunOne(const SweepSpec& sweep, std::size_t id, const RunOneOptions& options
   }
   record["wall_seconds"] = std::chrono::duration<double>(Clock::now() - start).count();
   return record;
+}
+
+std::uint64_t EstimateSweepOutput(const SweepSpec& sweep, bool keep_logs) {
+  std::uint64_t total = 0;
+  for (const SweepPoint& point : sweep.points) {
+    std::uint64_t run = kSweepRunBytes + point.world.links.size() * kSummaryLinkBytes;
+    if (keep_logs) run = SaturatingAdd(run, EstimateRunOutput(Simulation(point.world)).total());
+    total = SaturatingAdd(total, SaturatingMul(run, static_cast<std::uint64_t>(sweep.repetitions)));
+  }
+  return total;
 }
 
 SweepRunReport RunSweep(const SweepSpec& sweep, const SweepRunOptions& options) {

@@ -241,6 +241,67 @@ TEST_F(HostileInput, LargeRunsAndSweepsNeedAllowLargeAndSayTheirWork) {
       << big.output;
 }
 
+// 1,000 kinematic robots logged at 1 kHz for 10,000 s: exactly 10,000,000 steps
+// (not a large run by its steps), but about 280 GB of log.csv.
+std::string ThousandRobots() {
+  std::string yaml = "time_step: 0.001\nduration: 10000\nlog_rate: 1000\nrobots:\n";
+  for (int i = 0; i < 1000; ++i)
+    yaml += "  - {name: r" + std::to_string(i) + ", pose: [" + std::to_string(i) + ", 0, 0]}\n";
+  return yaml;
+}
+
+TEST_F(HostileInput, AnOutputBeyondTheBudgetNeedsAllowLargeAndNothingIsWritten) {
+  const std::string world = Write("thousand.yaml", ThousandRobots());
+  const std::string estimate = "a large output: an estimated 1.14 TiB (log.csv 10000002 rows x 5001 columns x 25 B";
+  ExpectOneLineError(Within("check " + world), world + ": " + estimate);
+  ExpectOneLineError(Within("check " + world), "pass --allow-large");
+  const fs::path out = dir_ / "out";
+  const Result run = Within("run " + world + " --quiet --out " + out.string());
+  ExpectOneLineError(run, world + ": " + estimate);
+  ExpectOneLineError(Within("run " + world + " --quiet --mcap --render --out " + out.string()), ", --render ");
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(dir_ / ".out.lock"));
+  // Allowed, `check` says how large (and the estimate is always in its line).
+  const Result allowed = Within("check " + world + " --allow-large");
+  EXPECT_EQ(allowed.exit_code, 0) << allowed.output;
+  EXPECT_NE(allowed.output.find("note: " + world + ": a large output (--allow-large): an estimated 1.14 TiB"),
+            std::string::npos)
+      << allowed.output;
+  const Result small = Within("check " + World("default_kinematic.yaml"));
+  EXPECT_EQ(small.exit_code, 0) << small.output;
+  EXPECT_NE(small.output.find("; writes an estimated "), std::string::npos) << small.output;
+}
+
+TEST_F(HostileInput, ASweepBeyondTheBudgetNeedsAllowLarge) {
+  // Two runs of 9,000,000 steps logged at 1 kHz: each log about 5 GiB, kept with --keep-logs.
+  const std::string sweep = Write("logged.yaml", "base: " + World("default_kinematic.yaml") +
+                                                     "\nrepetitions: 2\nset: {duration: 9000, log_rate: 1000}\n");
+  const fs::path out = dir_ / "sweep";
+  ExpectOneLineError(Within("sweep " + sweep + " --keep-logs --quiet --out " + out.string()),
+                     sweep + ": a large output: an estimated ");
+  ExpectOneLineError(Within("sweep " + sweep + " --keep-logs --dry-run"), "for 2 runs with their logs (--keep-logs)");
+  EXPECT_FALSE(fs::exists(out));
+  // Without the logs a run writes its record only.
+  const Result dry = Within("sweep " + sweep + " --dry-run");
+  EXPECT_EQ(dry.exit_code, 0) << dry.output;
+  EXPECT_NE(dry.output.find("; writes an estimated "), std::string::npos) << dry.output;
+  const Result allowed = Within("sweep " + sweep + " --keep-logs --dry-run --allow-large");
+  EXPECT_EQ(allowed.exit_code, 0) << allowed.output;
+  EXPECT_NE(allowed.output.find("a large output (--allow-large): an estimated "), std::string::npos) << allowed.output;
+}
+
+// A link planted at the lock's name (PARENT/.DIR.lock) is not followed: a
+// run as root would otherwise create the file it points to.
+TEST_F(HostileInput, APlantedLinkAtTheLockIsRefused) {
+  const fs::path target = dir_ / "victim";
+  fs::create_symlink(target, dir_ / ".out.lock");
+  const Result run = Within("run " + World("default_kinematic.yaml") + " --quiet --duration 0.1 --out " +
+                            (dir_ / "out").string());
+  ExpectOneLineError(run, (dir_ / ".out.lock").string() + ": is a symbolic link; refusing to write through it");
+  EXPECT_FALSE(fs::exists(target));
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 TEST_F(FormationCli, MissingWorldAndBadOptionsAreErrors) {
   const Result missing = RunCli("run " + (dir_ / "nope.yaml").string() + " --out " + (dir_ / "o").string());
   EXPECT_NE(missing.exit_code, 0);

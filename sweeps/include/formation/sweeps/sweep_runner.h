@@ -15,6 +15,7 @@
 
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -58,6 +59,14 @@ struct RunOneOptions {
 // One run, in memory: the record RunSweep writes as DIR/runs/<id>.json.
 // Returns an empty (null) json when stopped.
 nlohmann::ordered_json RunOne(const SweepSpec& sweep, std::size_t id, const RunOneOptions& options = {});
+
+// Above kLargeOutputBytes (formation/worlds/output_budget.h) a sweep needs
+// --allow-large. Per run: its record and results.csv row, at most
+// kSweepRunBytes + kSummaryLinkBytes per link; with keep_logs also its folder
+// (EstimateRunOutput of its point's world).
+inline constexpr std::uint64_t kSweepRunBytes = 8 * 1024;
+// The bytes a whole sweep (every shard) will write, saturating.
+std::uint64_t EstimateSweepOutput(const SweepSpec& sweep, bool keep_logs);
 
 // DIR/sweep.json's content for a sweep.
 nlohmann::ordered_json SweepMetadata(const SweepSpec& sweep);
