@@ -2,7 +2,8 @@
 // writing (as kill -9 would stop it), or failing any write (a full disk),
 // the folder holds the complete previous result or the complete new one;
 // what a stopped writer leaves beside the folder is removed by the next;
-// two writers of one folder never write at once.
+// two writers of one folder never write at once. Files added to a finished
+// folder are each the previous version or the new one.
 #include "formation/worlds/run_folder.h"
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -29,6 +31,16 @@ std::string Slurp(const fs::path& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// Every file under a folder, by path relative to it (plots/paths.png).
+Files Tree(const fs::path& dir) {
+  Files files;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (!e.is_directory()) files[e.path().lexically_relative(dir).string()] = Slurp(e.path());
+  return files;
 }
 
 Files Snapshot(const fs::path& dir) {
@@ -61,15 +73,17 @@ class RunFolder : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   // A complete run of `seed` into `out`.
-  Files Write(const fs::path& out, std::uint64_t seed, RunFolderWriter::StepHook hook = {}) {
+  Files Write(const fs::path& out, std::uint64_t seed, RunFolderWriter::StepHook hook = {},
+              std::function<void(RunFolderWriter&)> before_commit = {}) {
     WorldSpec w = world_;
     w.seed = seed;
     RunOptions o;
     o.out_dir = out.string();
     o.progress = false;
     o.after_step = std::move(hook);
+    o.before_commit = std::move(before_commit);
     RunWorld(w, o);
-    return Snapshot(out);
+    return Tree(out);
   }
   fs::path dir_;
   WorldSpec world_;
@@ -113,6 +127,128 @@ TEST_F(RunFolder, StoppedAfterAnyStepTheFolderIsTheOldResultOrTheNew) {
     EXPECT_TRUE(Beside(out).empty()) << Beside(out).front();
   }
   EXPECT_TRUE(saw_old && saw_new);
+}
+
+// A file made by path in the temporary folder (as the pictures and run.mcap
+// of `formation run --render --mcap` are), stopped after any step, its own
+// included: the folder is the old run with its old picture or the new run with its new one.
+TEST_F(RunFolder, AFileAddedBeforeTheCommitIsPartOfTheUnit) {
+  auto picture = [](std::uint64_t seed) {
+    return [seed](RunFolderWriter& out) {
+      fs::create_directories(fs::path(out.staging_dir()) / "plots");
+      std::ofstream(fs::path(out.staging_dir()) / "plots" / "paths.png") << "paths of seed " << seed;
+      out.Add("plots/paths.png");
+    };
+  };
+  const Files old_result = Write(dir_ / "old", 1, {}, picture(1)), new_result = Write(dir_ / "new", 2, {}, picture(2));
+  ASSERT_EQ(old_result.at("plots/paths.png"), "paths of seed 1");
+  ASSERT_EQ(old_result.size(), 5u);
+  const fs::path out = dir_ / "out";
+  bool saw_old = false, saw_new = false;
+  for (int k = 0;; ++k) {
+    SCOPED_TRACE("stopped after step " + std::to_string(k));
+    fs::remove_all(out);
+    Write(out, 1, {}, picture(1));
+    const pid_t pid = fork();
+    if (pid == 0) {
+      try {
+        Write(out, 2, [k](int step, std::string_view) {
+          if (step == k) _exit(0);
+        }, picture(2));
+      } catch (...) {
+      }
+      _exit(1);  // past the last step
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status));
+    if (WEXITSTATUS(status) == 1) break;
+    const Files now = Tree(out);
+    EXPECT_TRUE(now == old_result || now == new_result) << now.size() << " files";
+    saw_old |= now == old_result;
+    saw_new |= now == new_result;
+    EXPECT_EQ(Write(out, 2, {}, picture(2)), new_result);
+    EXPECT_TRUE(Beside(out).empty());
+  }
+  EXPECT_TRUE(saw_old && saw_new);
+}
+
+// Files added to a finished folder (Mode::kAddFiles, as `formation render`
+// and `formation export` add theirs): stopped after any step, every file of
+// the folder is there, each its old version or its new one, the run's own
+// files untouched and nothing temporary inside; the next writer removes what
+// the stopped one left beside the folder.
+TEST_F(RunFolder, AddedFilesStoppedAfterAnyStepAreEachTheOldOrTheNew) {
+  const fs::path out = dir_ / "out";
+  auto add = [&out](const std::string& version, RunFolderWriter::StepHook hook) {
+    RunFolderWriter w(out.string(), std::move(hook), RunFolderWriter::Mode::kAddFiles);
+    w.Write("picture.png", "picture " + version);
+    fs::create_directories(fs::path(w.staging_dir()) / "plots");
+    std::ofstream(fs::path(w.staging_dir()) / "plots" / "paths.png") << "paths " << version;
+    w.Add("plots/paths.png");
+    w.Commit();
+  };
+  Write(out, 1);
+  add("old", {});
+  const Files old_result = Tree(out);
+  Files new_result = old_result;
+  new_result["picture.png"] = "picture new";
+  new_result["plots/paths.png"] = "paths new";
+  bool saw_old = false, saw_new = false, saw_mixed = false;
+  for (int k = 0;; ++k) {
+    SCOPED_TRACE("stopped after step " + std::to_string(k));
+    fs::remove_all(out);
+    Write(out, 1);
+    add("old", {});
+    ASSERT_EQ(Tree(out), old_result);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      try {
+        add("new", [k](int step, std::string_view) {
+          if (step == k) _exit(0);
+        });
+      } catch (...) {
+      }
+      _exit(1);  // past the last step
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status));
+    if (WEXITSTATUS(status) == 1) break;
+    const Files now = Tree(out);
+    ASSERT_EQ(now.size(), old_result.size());  // nothing missing, nothing temporary
+    for (const auto& [name, contents] : now) {
+      ASSERT_TRUE(old_result.count(name)) << name;
+      EXPECT_TRUE(contents == old_result.at(name) || contents == new_result.at(name)) << name << ": " << contents;
+    }
+    saw_old |= now == old_result;
+    saw_new |= now == new_result;
+    saw_mixed |= now != old_result && now != new_result;
+    add("new", {});
+    EXPECT_EQ(Tree(out), new_result);
+    EXPECT_TRUE(Beside(out).empty());
+  }
+  EXPECT_TRUE(saw_old && saw_new && saw_mixed);
+}
+
+TEST_F(RunFolder, AddedFilesNeverGoThroughALinkedSubfolder) {
+  const fs::path out = dir_ / "out", elsewhere = dir_ / "elsewhere";
+  Write(out, 1);
+  fs::create_directories(elsewhere);
+  fs::create_directory_symlink(elsewhere, out / "plots");
+  RunFolderWriter w(out.string(), {}, RunFolderWriter::Mode::kAddFiles);
+  EXPECT_THROW(w.Add("plots/paths.png"), std::runtime_error);  // not made
+  fs::create_directories(fs::path(w.staging_dir()) / "plots");
+  std::ofstream(fs::path(w.staging_dir()) / "plots" / "paths.png") << "paths";
+  w.Add("plots/paths.png");
+  try {
+    w.Commit();
+    ADD_FAILURE() << "went through the link";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(out.string() + "/plots: not a folder (a link or a file)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(fs::is_empty(elsewhere));
 }
 
 TEST_F(RunFolder, AFailedWriteAtAnyStepKeepsTheOldResult) {

@@ -78,6 +78,7 @@ RunResult RunWorld(const WorldSpec& world, const RunOptions& options) {
   if (!options.world_comment.empty()) comment += "\n" + options.world_comment;
   const std::string effective = EffectiveWorldText(world, comment);
   if (!effective.empty()) out.Write("world.yaml", effective);
+  if (options.before_commit) options.before_commit(out);
   out.Commit();
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;

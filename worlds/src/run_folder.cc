@@ -6,10 +6,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <set>
 #include <system_error>
 
 namespace formation {
@@ -106,7 +108,8 @@ RunFolderLock::~RunFolderLock() {
   ::close(fd_);
 }
 
-RunFolderWriter::RunFolderWriter(const std::string& dir, StepHook hook) : dir_(dir), hook_(std::move(hook)) {
+RunFolderWriter::RunFolderWriter(const std::string& dir, StepHook hook, Mode mode)
+    : mode_(mode), dir_(dir), hook_(std::move(hook)) {
   const fs::path target = Target(dir);
   target_ = target.string();
   std::error_code ec;
@@ -116,7 +119,8 @@ RunFolderWriter::RunFolderWriter(const std::string& dir, StepHook hook) : dir_(d
   if (ec) throw std::runtime_error(dir + ": cannot create its parent folder: " + ec.message());
   lock_ = std::make_unique<RunFolderLock>(dir);
   CleanUp(target);
-  if (fs::is_directory(target, ec) && !fs::is_empty(target, ec) && !fs::exists(target / "summary.json", ec))
+  if (mode_ == Mode::kReplace && fs::is_directory(target, ec) && !fs::is_empty(target, ec) &&
+      !fs::exists(target / "summary.json", ec))
     throw std::runtime_error(dir + ": the folder is not empty and holds no run (no summary.json); a run replaces "
                                    "its folder as a whole, so choose a new or empty folder for --out");
   static std::atomic<unsigned> counter{0};
@@ -170,7 +174,7 @@ void RunFolderWriter::Close(const std::string& name) {
   if (flushed && synced && !closed) error = errno;
   if (!flushed || !synced || !closed)
     throw std::runtime_error(FinalPath(name) + ": write failed: " + Reason(error ? error : EIO));
-  Step(name + " written");
+  Written(name);
 }
 
 void RunFolderWriter::Write(const std::string& name, const std::string& contents) {
@@ -189,15 +193,90 @@ void RunFolderWriter::Write(const std::string& name, const std::string& contents
   }
   if (::fsync(fd) != 0) fail(errno);
   if (::close(fd) != 0) throw std::runtime_error(FinalPath(name) + ": write failed: " + Reason(errno));
+  Written(name);
+}
+
+void RunFolderWriter::Written(const std::string& name) {
+  files_.push_back(name);
   Step(name + " written");
+}
+
+void RunFolderWriter::Add(const std::string& name) {
+  const fs::path relative = fs::path(name).lexically_normal();
+  if (relative.empty() || relative.is_absolute() || *relative.begin() == "..")
+    throw std::logic_error("RunFolderWriter: " + name + " is not a name inside the folder");
+  if (std::find(files_.begin(), files_.end(), relative.string()) != files_.end()) return;
+  const fs::path path = fs::path(staging_) / relative;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  struct stat st {};
+  if (fd < 0 || ::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const int error = fd < 0 ? errno : EINVAL;
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error(FinalPath(relative.string()) + ": not written (" + Reason(error) + ")");
+  }
+  const int rc = ::fsync(fd);
+  const int error = errno;
+  ::close(fd);
+  if (rc != 0) throw std::runtime_error(FinalPath(relative.string()) + ": cannot flush to disk: " + Reason(error));
+  Written(relative.string());
+}
+
+std::string RunFolderWriter::Shown(std::string message) const {
+  if (staging_.empty()) return message;
+  std::string shown = dir_;
+  while (shown.size() > 1 && shown.back() == '/') shown.pop_back();
+  for (std::size_t at = message.find(staging_); at != std::string::npos; at = message.find(staging_, at + shown.size()))
+    message.replace(at, staging_.size(), shown);
+  return message;
+}
+
+// Each file renamed into DIR over the one of its name (a subfolder such as
+// plots/ made when missing, never followed when it is a link), then DIR's
+// folders flushed; the temporary folder goes last.
+void RunFolderWriter::CommitFiles() {
+  const fs::path target(target_), staging(staging_);
+  std::vector<fs::path> folders = {target};
+  for (const std::string& name : files_) {
+    const fs::path to = target / name;
+    fs::path folder = target;
+    for (const fs::path& part : fs::path(name).parent_path()) {
+      folder /= part;
+      struct stat st {};
+      if (::lstat(folder.c_str(), &st) != 0 && ::mkdir(folder.c_str(), 0755) != 0 && errno != EEXIST)
+        throw std::runtime_error(FinalPath(name) + ": cannot create its folder: " + Reason(errno));
+      if (::lstat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+        throw std::runtime_error((fs::path(dir_) / fs::path(name).parent_path()).string() +
+                                 ": not a folder (a link or a file); move it away to write " + name);
+      if (std::find(folders.begin(), folders.end(), folder) == folders.end()) folders.push_back(folder);
+    }
+    if (::rename((staging / name).c_str(), to.c_str()) != 0)
+      throw std::runtime_error(FinalPath(name) + ": cannot move the new file into place: " + Reason(errno));
+    Step(name + " moved into place");
+  }
+  for (const fs::path& folder : folders) SyncPath(folder, folder.string());
+  committed_ = true;
+  Step("folder flushed");
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  Step("temporary folder removed");
 }
 
 void RunFolderWriter::Commit() {
   if (open_) throw std::logic_error("RunFolderWriter: " + open_name_ + " is still open");
   const fs::path target(target_), staging(staging_);
+  // The subfolders of the unit's files (plots/), then the folder itself.
+  std::set<fs::path> subfolders;
+  for (const std::string& name : files_)
+    for (fs::path folder = fs::path(name).parent_path(); !folder.empty(); folder = folder.parent_path())
+      subfolders.insert(folder);
+  for (const fs::path& folder : subfolders) SyncPath(staging / folder, FinalPath(folder.string()));
   SyncPath(staging, dir_);
   Step("temporary folder flushed");
   std::error_code ec;
+  if (mode_ == Mode::kAddFiles && fs::is_directory(target, ec)) {
+    CommitFiles();
+    return;
+  }
   if (!fs::exists(target, ec)) {
     if (::rename(staging.c_str(), target.c_str()) != 0)
       throw std::runtime_error(dir_ + ": cannot move the finished run into place: " + Reason(errno));

@@ -4,7 +4,8 @@
 //   DIR/summary.json     the run's status, metrics per link, provenance
 //   DIR/world.yaml       the effective world: `formation run DIR/world.yaml`
 //                        repeats the run, from any working directory
-// An interrupted or failed run leaves DIR as it was.
+// and what RunOptions::before_commit adds. An interrupted or failed run
+// leaves DIR as it was.
 #pragma once
 
 #include <functional>
@@ -28,6 +29,10 @@ struct RunOptions {
   // replace a law: Simulation::ReplaceController).
   std::function<void(Simulation&)> prepare;
   std::string world_comment;  // more lines for the head of DIR/world.yaml
+  // Called once the run's own files are written, before the folder is put in
+  // place: more files of the same unit (pictures, run.mcap), made from them
+  // through `out` (RunFolderWriter::staging_dir, Add, Write). Throwing leaves DIR as it was.
+  std::function<void(RunFolderWriter& out)> before_commit;
   RunFolderWriter::StepHook after_step;  // test seam (run_folder.h)
 };
 

@@ -14,6 +14,13 @@
 //
 // Only a folder that is empty or holds a run (summary.json) is replaced; any
 // other existing folder is refused, so that `--out` never wipes unrelated files.
+//
+// Files added to a finished folder (formation render, formation export) are
+// written the same way, into a temporary folder beside it under its lock,
+// each flushed to disk; then each is renamed into the folder over the file of
+// its name, which stays whole until that rename (Mode::kAddFiles). Killed at
+// any moment, each file is its previous version or its new one, and the
+// folder holds nothing temporary.
 #pragma once
 
 #include <cstdio>
@@ -22,6 +29,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace formation {
 
@@ -52,10 +60,15 @@ class RunFolderWriter {
   // process there, or throw to stand for a failed write). `step` counts from 0.
   using StepHook = std::function<void(int step, std::string_view what)>;
 
+  enum class Mode {
+    kReplace,   // Commit replaces DIR as a whole (formation run)
+    kAddFiles,  // Commit renames each file into DIR, over the one of its name; DIR keeps its other files
+  };
+
   // Takes the lock, removes temporary folders a killed writer left, checks
-  // that DIR may be replaced and creates the temporary folder. Throws
-  // RunFolderBusy or std::runtime_error ("DIR: ...").
-  explicit RunFolderWriter(const std::string& dir, StepHook hook = {});
+  // that DIR may be replaced (kReplace) and creates the temporary folder.
+  // Throws RunFolderBusy or std::runtime_error ("DIR: ...").
+  explicit RunFolderWriter(const std::string& dir, StepHook hook = {}, Mode mode = Mode::kReplace);
   // Not committed: the temporary folder is removed and DIR left as it was.
   ~RunFolderWriter();
   RunFolderWriter(const RunFolderWriter&) = delete;
@@ -70,12 +83,26 @@ class RunFolderWriter {
   void Close(const std::string& name);
   // A whole file, written and flushed to disk.
   void Write(const std::string& name, const std::string& contents);
-  // Puts the folder in place (see above). Throws std::runtime_error.
+  // The temporary folder, for files made by path (pictures, a video encoder,
+  // plots): each, once complete, is handed to Add.
+  const std::string& staging_dir() const { return staging_; }
+  // A file made at staging_dir()/NAME (NAME relative, e.g. plots/paths.png):
+  // flushed to disk and made part of the unit. Throws std::runtime_error
+  // when it is not a regular file there.
+  void Add(const std::string& name);
+  // `message` with the temporary folder's path shown as DIR.
+  std::string Shown(std::string message) const;
+  // Puts the folder, or with kAddFiles its files, in place (see above).
+  // Throws std::runtime_error.
   void Commit();
 
  private:
   void Step(std::string_view what);
+  void Written(const std::string& name);  // a file of the unit is complete
+  void CommitFiles();
 
+  Mode mode_;
+  std::vector<std::string> files_;  // written or added, in order
   std::string dir_;        // as given
   std::string target_;     // absolute, normalised
   std::string staging_;    // the temporary folder
