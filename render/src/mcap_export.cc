@@ -440,11 +440,12 @@ McapExportResult ExportMcap(const RunLog& log, const WorldSpec* world, const std
     const std::string name = "formation" + topic.topic;  // e.g. formation/r2/link
     topic_channels.push_back(channel(w.AddSchema(name, "jsonschema", TopicSchema(log, topic)), topic.topic));
   }
+  // Names, not paths: the same run gives the same bytes wherever its folder is.
   std::map<std::string, std::string> metadata = {
-      {"log", log.source},
+      {"log", std::filesystem::path(log.source).filename().string()},
       {"frames", "world: the ground, z up; R/base_footprint: robot R's axle centre on the ground, x forward"},
       {"length_unit", log.Unit(robots.empty() ? "" : robots.front() + ".x", "m")}};
-  if (world) metadata["world"] = world->source;
+  if (world) metadata["world"] = std::filesystem::path(world->source).filename().string();
   w.AddMetadata("formation", metadata);
 
   MeshCache cache;
@@ -454,8 +455,10 @@ McapExportResult ExportMcap(const RunLog& log, const WorldSpec* world, const std
             StaticScene(scenes, first, options.robot_triangles, cache).dump());
   }
   std::set<std::string> ghosts_shown;
-  double next_scene = scenes.t_begin();
+  // A dynamic scene at the first row at or past each multiple of 1 / scene_rate
+  // from the start: at most one a row, whatever the times are.
   const double scene_step = 1.0 / options.scene_rate;
+  double next_scene = scenes.t_begin();
   for (std::size_t row = 0; row < log.rows; ++row) {
     const std::uint64_t time = Nanoseconds(t[row]);
     for (std::size_t i = 0; i < robots.size(); ++i) {
@@ -476,7 +479,8 @@ McapExportResult ExportMcap(const RunLog& log, const WorldSpec* world, const std
       w.Write(topic_channels[k], time, TopicMessage(log, topics[k], row, t[row]).dump());
     if (t[row] >= next_scene - 1e-9 || row + 1 == log.rows) {
       w.Write(scene_dynamic, time, DynamicScene(scenes.At(t[row]), t[row], scenes.robot_radius(), ghosts_shown).dump());
-      while (next_scene <= t[row] + 1e-9) next_scene += scene_step;
+      const double steps = std::floor((t[row] + 1e-9 - scenes.t_begin()) / scene_step) + 1.0;
+      next_scene = std::max(next_scene, scenes.t_begin() + steps * scene_step);
     }
   }
   w.Close();

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -265,6 +266,44 @@ TEST_F(BulletRunMcap, ExportFromTheFinishedRunGivesTheSameFile) {
   EXPECT_NE(output.find("--mcap"), std::string::npos) << output;
   EXPECT_EQ(RunCli("export " + (*dir_ / "nowhere").string() + " --mcap", &output), 1);
   EXPECT_NE(output.find("log.csv"), std::string::npos) << output;
+}
+
+// What the file records names the run's files, not where its folder is: two
+// identical runs, in two folders, give the same bytes, and so does an export
+// of either into a third.
+TEST(McapExport, TheSameRunGivesTheSameBytesWhereverItsFolderIs) {
+  const fs::path dir = TestDir();
+  fs::remove_all(dir);
+  const std::string run = "run " + std::string(FORMATION_SOURCE_DIR) + "/worlds/default_kinematic.yaml --quiet --duration 2 --mcap --out ";
+  std::string output;
+  ASSERT_EQ(RunCli(run + (dir / "a").string(), &output), 0) << output;
+  ASSERT_EQ(RunCli(run + (dir / "elsewhere" / "b").string(), &output), 0) << output;
+  ASSERT_EQ(Slurp(dir / "a" / "log.csv"), Slurp(dir / "elsewhere" / "b" / "log.csv"));
+  const std::string bytes = Slurp(dir / "a" / "run.mcap");
+  ASSERT_GT(bytes.size(), 1000u);
+  EXPECT_TRUE(bytes == Slurp(dir / "elsewhere" / "b" / "run.mcap"));
+  ASSERT_EQ(RunCli("export " + (dir / "a").string() + " --mcap --quiet --out " + (dir / "c").string(), &output), 0)
+      << output;
+  EXPECT_TRUE(bytes == Slurp(dir / "c" / "run.mcap"));
+  fs::remove_all(dir);
+}
+
+// The dynamic scene comes at most once a row, whatever the times and the
+// rate: a log of two rows a million seconds apart at 10,000 scenes a second
+// is as quick as at 10 (a loop stepping through the gap took 10^10 turns).
+TEST(McapExport, TheWorkIsBoundedByTheLogsRowsNotItsTimes) {
+  const fs::path dir = TestDir();
+  fs::remove_all(dir);
+  const RunLog log = ParseRunLog("t,r1.x,r1.y,r1.theta\n0,0,0,0\n1000000,1,0,0\n", "log.csv");
+  McapExportOptions slow, fast;
+  slow.scene_rate = 10;
+  fast.scene_rate = 1e4;
+  const auto start = std::chrono::steady_clock::now();
+  const McapExportResult few = ExportMcap(log, nullptr, (dir / "few.mcap").string(), ReplayOptions{}, slow);
+  const McapExportResult many = ExportMcap(log, nullptr, (dir / "many.mcap").string(), ReplayOptions{}, fast);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
+  EXPECT_EQ(few.messages, many.messages);
+  fs::remove_all(dir);
 }
 
 // A log whose first rows have blank (not yet measured) cells, with a table
