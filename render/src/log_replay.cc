@@ -58,7 +58,8 @@ bool IntersectCircles(const Point2& a, double ra, const Point2& b, double rb, co
 
 int VideoFrameCount(double t_begin, double t_end, double fps, double speed) {
   if (!(fps > 0.0) || !(speed > 0.0) || !(t_end >= t_begin)) return 0;
-  return static_cast<int>(std::floor((t_end - t_begin) * fps / speed + 1e-9)) + 1;
+  const double intervals = std::floor((t_end - t_begin) * fps / speed + 1e-9);
+  return intervals < kMaxVideoFrames ? static_cast<int>(intervals) + 1 : kMaxVideoFrames + 1;
 }
 
 LogScene::LogScene(const RunLog& log, const WorldSpec* world, const ReplayOptions& options)
@@ -389,6 +390,10 @@ ReplayResult ReplayLog(const RunLog& log, const WorldSpec* world, const std::str
     throw RenderError("video frame rate must be > 0, not " + FormatTime(options.fps));
   if (options.video && (!(options.speed > 0.0) || !std::isfinite(options.speed)))
     throw RenderError("video speed must be > 0, not " + FormatTime(options.speed));
+  if (options.video && VideoFrameCount(scenes.t_begin(), scenes.t_end(), options.fps, options.speed) > kMaxVideoFrames)
+    throw RenderError("video.mp4: " + FormatTime(scenes.t_end() - scenes.t_begin()) + " s of run at speed " +
+                      FormatTime(options.speed) + " and " + FormatTime(options.fps) + " fps would take more than " +
+                      std::to_string(kMaxVideoFrames) + " frames; raise --speed, lower --fps or pass --no-video");
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw RenderError(out_dir + ": cannot create the output folder: " + ec.message());

@@ -199,6 +199,9 @@ RunLog ParseRunLog(std::string_view text, const std::string& source, const Table
       const auto [p, ec] = std::from_chars(b, e, v);
       if (ec != std::errc() || p != e)
         throw RenderError(where + col.name + ": expected a number, found '" + std::string(cells[i]) + "'");
+      if (i == 0 && !(v >= 0.0 && v <= kMaxLogTime))  // NaN too
+        throw RenderError(where + "t: expected a time from 0 to 1e6 s, found '" + std::string(cells[i].substr(0, 32)) +
+                          (cells[i].size() > 32 ? "...'" : "'"));
       col.numbers.push_back(v);
     }
     const std::vector<double>& t = log.columns[0].numbers;

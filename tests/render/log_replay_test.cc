@@ -5,6 +5,7 @@
 #include "formation/render/log_replay.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -279,6 +280,27 @@ TEST(VideoFrameCount, OneFrameAtTheStartThenOnePerIntervalToTheEnd) {
   EXPECT_EQ(VideoFrameCount(0.0, 40.0, 30.0, 4.0), 301);
   EXPECT_EQ(VideoFrameCount(0.0, 0.0, 30.0, 1.0), 1);
   EXPECT_EQ(VideoFrameCount(0.0, 1.0, 0.0, 1.0), 0);
+  // Beyond the limit: one more than it, never an overflow.
+  EXPECT_EQ(VideoFrameCount(0.0, 1e6, 240.0, 1e-3), kMaxVideoFrames + 1);
+  EXPECT_EQ(VideoFrameCount(0.0, (kMaxVideoFrames - 1) / 30.0, 30.0, 1.0), kMaxVideoFrames);
+}
+
+// A video longer than the limit is refused before anything is drawn or written.
+TEST(VideoFrameCount, AVideoBeyondTheLimitIsAnErrorBeforeAnyFile) {
+  const fs::path dir = fs::temp_directory_path() / ("formation_log_replay_long_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const RunLog log = ParseRunLog("t,r1.x,r1.y,r1.theta\n0,0,0,0\n100000,1,0,0\n", "log.csv");
+  ReplayOptions o;
+  o.plots = false;
+  o.fps = 30.0;  // 3,000,001 frames
+  try {
+    ReplayLog(log, nullptr, dir.string(), o);
+    ADD_FAILURE() << "no error";
+  } catch (const RenderError& e) {
+    EXPECT_STREQ(e.what(), "video.mp4: 100000 s of run at speed 1 and 30 fps would take more than 1000000 frames; "
+                           "raise --speed, lower --fps or pass --no-video");
+  }
+  EXPECT_FALSE(fs::exists(dir));
 }
 
 // The end-to-end replay of a real (short) run, small and fast.

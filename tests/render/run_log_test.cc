@@ -80,6 +80,18 @@ TEST(RunLog, RejectsMalformedFilesWithTheLine) {
   EXPECT_THROW(ReadRunLog("/nonexistent/log.csv"), RenderError);
 }
 
+// Times no run writes: the work of drawing or exporting a log is bounded by
+// its size only when its times are finite and within a run's length.
+TEST(RunLog, RejectsTimesNoRunWrites) {
+  ExpectError("t,a.x\n0,1\n1e308,1\n", "log.csv:3: t: expected a time from 0 to 1e6 s, found '1e308'");
+  ExpectError("t,a.x\nnan,1\n0.1,1\n", "log.csv:2: t: expected a time from 0 to 1e6 s, found 'nan'");
+  ExpectError("t,a.x\n0,1\ninf,1\n", "log.csv:3: t: expected a time from 0 to 1e6 s, found 'inf'");
+  ExpectError("t,a.x\n-0.5,1\n0,1\n", "log.csv:2: t: expected a time from 0 to 1e6 s, found '-0.5'");
+  ExpectError("t,a.x\n0,1\n1000000.5,1\n", "log.csv:3: t: expected a time from 0 to 1e6 s");
+  ExpectError("t,a.x\n0,1\n0." + std::string(100, '0') + "1e309,1\n", "found '0.000000000000000000000000000000...'");
+  EXPECT_EQ(ParseRunLog("t,a.x\n0,1\n1e6,nan\n", "log.csv").rows, 2u);  // other columns may hold any number
+}
+
 TEST(RunLog, ReadsOnlyRegularFilesWithinBounds) {
   const fs::path dir = fs::temp_directory_path() / ("formation_run_log_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);

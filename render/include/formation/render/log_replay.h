@@ -145,11 +145,16 @@ class LogScene {
 };
 
 // Frames a video of [t_begin, t_end] has at `fps` and `speed`: one at t_begin,
-// then one every speed / fps simulated seconds up to t_end.
+// then one every speed / fps simulated seconds up to t_end (kMaxVideoFrames + 1
+// for any more than kMaxVideoFrames).
 int VideoFrameCount(double t_begin, double t_end, double fps, double speed);
+// The most frames a video may have: 1,000,000 (9 h at 30 fps). A longer one is
+// an error before anything is drawn (a higher --speed makes it shorter).
+inline constexpr int kMaxVideoFrames = 1'000'000;
 
 // Renders what the options ask for into out_dir. Throws RenderError (nothing
-// half-written is left behind) when OSMesa is missing, or a required output fails.
+// half-written is left behind) when OSMesa is missing, a video would have more
+// than kMaxVideoFrames, or a required output fails.
 ReplayResult ReplayLog(const RunLog& log, const WorldSpec* world, const std::string& out_dir,
                        const ReplayOptions& options);
 

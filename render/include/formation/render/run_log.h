@@ -64,9 +64,14 @@ inline constexpr std::size_t kMaxLogBytes = std::size_t{1} << 30;
 inline constexpr std::size_t kMaxLogColumns = 100000;
 inline constexpr std::size_t kMaxLogMemoryBytes = std::size_t{4} << 30;
 
+// A log's times: finite, from 0 to the longest a run may last (a world's
+// duration is at most 1e6 s), never going backwards. So the work of reading,
+// drawing or exporting a log is bounded by its size, whatever its numbers.
+inline constexpr double kMaxLogTime = 1e6;
+
 // Throws RenderError "FILE:LINE: ..." for a ragged row, a bad number, an
-// empty file, a time column that goes backwards (or is blank) or a log
-// beyond the bounds.
+// empty file, a time that is blank, not finite, outside [0, kMaxLogTime] or
+// goes backwards, or a log beyond the bounds.
 RunLog ParseRunLog(std::string_view text, const std::string& source, const TableSchema* schema = nullptr);
 // With the schema beside the file when there is one. Throws RenderError
 // "PATH: cannot open the log (why)" for a missing file, a folder, a FIFO, a
