@@ -7,7 +7,6 @@
 
 #include "formation/render/mcap_export.h"
 #include "formation/render/run_log.h"
-#include "formation/worlds/run_outputs.h"
 #include "formation/worlds/world_file.h"
 #include "render_command.h"
 
@@ -27,11 +26,7 @@ void AddExportOptions(CLI::App& c, ExportOptions& o) {
   c.add_flag("--quiet,-q", o.quiet, "Print nothing but errors");
 }
 
-int ExportCommand(const std::string& log_dir, const ExportOptions& options) {
-  if (!options.mcap) {
-    std::fprintf(stderr, "formation: error: export: choose a format (--mcap)\n");
-    return 2;
-  }
+render::McapExportResult ExportInto(const std::string& log_dir, RunFolderWriter& out, const ExportOptions& options) {
   try {
     const fs::path dir(log_dir);
     const render::RunLog log = render::ReadRunLog((dir / "log.csv").string());
@@ -43,7 +38,7 @@ int ExportCommand(const std::string& log_dir, const ExportOptions& options) {
       std::fprintf(stderr,
                    "formation: warning: %s has no world.yaml (and --world was not given): exporting the robots "
                    "from the log only, without desired positions, sensors or roles\n",
-                   log_dir.c_str());
+                   out.Shown(log_dir).c_str());
     }
     const WorldSpec* w = world ? &*world : nullptr;
     render::ReplayOptions looks;
@@ -51,16 +46,39 @@ int ExportCommand(const std::string& log_dir, const ExportOptions& options) {
     looks.visuals = RobotLooks(log, w, found.base_dir, options.robot_model, options.robot_radius);
     render::McapExportOptions mcap;
     mcap.scene_rate = options.scene_rate;
-    const fs::path out = options.out_dir.empty() ? dir : fs::path(options.out_dir);
-    const std::string path = (out / "run.mcap").string();
-    const render::McapExportResult result = render::ExportMcap(log, w, path, looks, mcap);
-    const std::string layout = (out / "foxglove_layout.json").string();
-    WriteFileAtomically(layout, render::FoxgloveLayout(log, w, looks));
-    if (!options.quiet) {
-      std::printf("%s: %llu messages on %zu topics\n  %s\n", path.c_str(),
-                  static_cast<unsigned long long>(result.messages), result.topics.size(), layout.c_str());
-      std::fflush(stdout);
-    }
+    render::McapExportResult result =
+        render::ExportMcap(log, w, (fs::path(out.staging_dir()) / "run.mcap").string(), looks, mcap);
+    out.Add("run.mcap");
+    result.path = out.FinalPath("run.mcap");
+    out.Write("foxglove_layout.json", render::FoxgloveLayout(log, w, looks));
+    return result;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(out.Shown(e.what()));
+  }
+}
+
+void PrintExported(const std::string& out_dir, const render::McapExportResult& result, bool quiet) {
+  if (quiet) return;
+  std::printf("%s: %llu messages on %zu topics\n  %s\n", result.path.c_str(),
+              static_cast<unsigned long long>(result.messages), result.topics.size(),
+              (fs::path(out_dir) / "foxglove_layout.json").string().c_str());
+  std::fflush(stdout);
+}
+
+int ExportCommand(const std::string& log_dir, const ExportOptions& options) {
+  if (!options.mcap) {
+    std::fprintf(stderr, "formation: error: export: choose a format (--mcap)\n");
+    return 2;
+  }
+  try {
+    const std::string out_dir = options.out_dir.empty() ? log_dir : options.out_dir;
+    // As for render: both folders locked, each file made beside the one
+    // written and renamed into it, over the previous one (run_folder.h).
+    const std::optional<RunFolderLock> source = LockSourceFolder(log_dir, out_dir);
+    RunFolderWriter out(out_dir, options.after_step, RunFolderWriter::Mode::kAddFiles);
+    const render::McapExportResult result = ExportInto(log_dir, out, options);
+    out.Commit();
+    PrintExported(out_dir, result, options.quiet);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "formation: error: %s\n", e.what());

@@ -109,6 +109,19 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, const 
   RunOptions options;
   options.out_dir = out_dir;
   options.progress = !quiet;
+  // Pictures, video and plots, and the MCAP file for Foxglove, made from the
+  // log just written: files of the run's folder like the log, in place with it or not at all.
+  std::optional<render::ReplayResult> rendered;
+  std::optional<render::McapExportResult> exported;
+  ExportOptions export_options;
+  export_options.mcap = true;
+  export_options.quiet = quiet;
+  render_options.quiet = quiet;
+  if (render || mcap)
+    options.before_commit = [&](RunFolderWriter& out) {
+      if (render) rendered = RenderInto(out.staging_dir(), out, render_options);
+      if (mcap) exported = ExportInto(out.staging_dir(), out, export_options);
+    };
   const RunResult result = RunWorld(world, options);
   const nlohmann::json& summary = result.summary;
   const std::string status = summary["status"].get<std::string>();
@@ -144,18 +157,8 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, const 
   else if (status == "never_sensed") code = kExitNeverSensed;
   if (quiet && code != kExitOk)
     std::fprintf(stderr, "formation: %s: %s (outputs in %s/)\n", world_path.c_str(), ending.c_str(), out_dir.c_str());
-  if (render) {
-    // Pictures, video and plots of the run just written, from its log.
-    render_options.quiet = quiet;
-    if (const int rendered = RenderCommand(out_dir, render_options); rendered != kExitOk) return rendered;
-  }
-  if (mcap) {
-    // The run as an MCAP file for Foxglove, from its log.
-    ExportOptions export_options;
-    export_options.mcap = true;
-    export_options.quiet = quiet;
-    if (const int exported = ExportCommand(out_dir, export_options); exported != kExitOk) return exported;
-  }
+  if (rendered) PrintRendered(out_dir, *rendered, quiet);
+  if (exported) PrintExported(out_dir, *exported, quiet);
   return code;
 }
 

@@ -33,16 +33,30 @@ namespace fs = std::filesystem;
 struct SummaryWorld {
   std::string as_given, absolute;
 };
+// A folder without summary.json records nothing; one that has it must hold
+// a JSON object whose "world" and "world_path", when present, are strings
+// (else a one-line error naming the file).
+constexpr std::size_t kMaxSummaryBytes = std::size_t{64} << 20;
 SummaryWorld ReadSummaryWorld(const fs::path& dir) {
   SummaryWorld w;
-  const std::optional<std::string> text = TryReadInputFile((dir / "summary.json").string(), kMaxInputFileBytes, nullptr);
-  if (!text) return w;
+  const std::string path = (dir / "summary.json").string();
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(path, ec))) return w;
+  const std::string text = ReadInputFile(path, "run summary", kMaxSummaryBytes);
+  nlohmann::json j;
   try {
-    const nlohmann::json j = nlohmann::json::parse(*text);
-    if (j.contains("world") && j["world"].is_string()) w.as_given = j["world"].get<std::string>();
-    if (j.contains("world_path") && j["world_path"].is_string()) w.absolute = j["world_path"].get<std::string>();
-  } catch (const std::exception&) {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::runtime_error(path + ": not JSON (" + e.what() + ")");
   }
+  if (!j.is_object()) throw std::runtime_error(path + ": expected a run summary, a JSON object");
+  auto text_of = [&](const char* key, std::string& out) {
+    if (!j.contains(key)) return;
+    if (!j[key].is_string()) throw std::runtime_error(path + ": " + key + ": expected a string (a world file's path)");
+    out = j[key].get<std::string>();
+  };
+  text_of("world", w.as_given);
+  text_of("world_path", w.absolute);
   return w;
 }
 
@@ -218,14 +232,10 @@ std::vector<std::string> PlotFormats(const std::string& list) {
 
 }  // namespace
 
-int RenderCommand(const std::string& log_dir, const RenderOptions& given_options) {
+render::ReplayResult RenderInto(const std::string& log_dir, RunFolderWriter& out, const RenderOptions& given_options) {
   RenderOptions options = given_options;
   try {
     const fs::path dir(log_dir);
-    const std::string out = options.out_dir.empty() ? log_dir : options.out_dir;
-    // Each picture is written atomically on its own; the folder's lock keeps
-    // a run from replacing the folder while they are added to it.
-    const RunFolderLock lock(out);
     const render::RunLog log = render::ReadRunLog((dir / "log.csv").string());
     const RunWorldFile found = FindRunWorld(log_dir, options.world);
     std::optional<WorldSpec> world;
@@ -238,7 +248,7 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
       std::fprintf(stderr,
                    "formation: warning: %s has no world.yaml (and --world was not given): drawing the robots "
                    "from the log only, without desired positions, sensors or roles\n",
-                   log_dir.c_str());
+                   out.Shown(log_dir).c_str());
     }
 
     render::ReplayOptions ro;
@@ -265,16 +275,52 @@ int RenderCommand(const std::string& log_dir, const RenderOptions& given_options
     if (!found.title.empty()) ro.title = found.title;
     ro.visuals = RobotLooks(log, world ? &*world : nullptr, found.base_dir, options.robot_model, options.robot_radius);
 
-    const render::ReplayResult result = render::ReplayLog(log, world ? &*world : nullptr, out, ro);
-    if (!options.quiet) {
-      std::printf("%s: %zu files in %.1f s (drawing %.1f s, waiting for the video encoder %.1f s, plots %.1f s; "
-                  "the encoder's processor time %.1f s, beside the drawing)\n",
-                  out.c_str(), result.written.size(), result.wall_seconds, result.render_seconds, result.encode_seconds,
-                  result.plot_seconds, result.encoder_cpu_seconds);
-      for (const std::string& f : result.written) std::printf("  %s\n", f.c_str());
-      std::fflush(stdout);
+    render::ReplayResult result = render::ReplayLog(log, world ? &*world : nullptr, out.staging_dir(), ro);
+    for (std::string& f : result.written) {
+      const std::string name = fs::path(f).lexically_relative(out.staging_dir()).string();
+      out.Add(name);
+      f = out.FinalPath(name);
     }
-    for (const std::string& s : result.skipped) std::fprintf(stderr, "formation: warning: %s\n", s.c_str());
+    for (std::string& s : result.skipped) s = out.Shown(s);
+    return result;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(out.Shown(e.what()));
+  }
+}
+
+void PrintRendered(const std::string& out_dir, const render::ReplayResult& result, bool quiet) {
+  if (!quiet) {
+    std::printf("%s: %zu files in %.1f s (drawing %.1f s, waiting for the video encoder %.1f s, plots %.1f s; "
+                "the encoder's processor time %.1f s, beside the drawing)\n",
+                out_dir.c_str(), result.written.size(), result.wall_seconds, result.render_seconds,
+                result.encode_seconds, result.plot_seconds, result.encoder_cpu_seconds);
+    for (const std::string& f : result.written) std::printf("  %s\n", f.c_str());
+    std::fflush(stdout);
+  }
+  for (const std::string& s : result.skipped) std::fprintf(stderr, "formation: warning: %s\n", s.c_str());
+}
+
+std::optional<RunFolderLock> LockSourceFolder(const std::string& log_dir, const std::string& out_dir) {
+  std::error_code ec;
+  // A folder that is not there is an error before anything is made beside it.
+  if (!fs::is_directory(log_dir, ec))
+    throw std::runtime_error((fs::path(log_dir) / "log.csv").string() + ": cannot open the log (no folder " +
+                             log_dir + ")");
+  const fs::path a = fs::absolute(log_dir).lexically_normal(), b = fs::absolute(out_dir).lexically_normal();
+  if (fs::equivalent(a, b, ec) || a == b) return std::nullopt;  // the writer's lock is the folder's
+  return std::optional<RunFolderLock>(std::in_place, log_dir);
+}
+
+int RenderCommand(const std::string& log_dir, const RenderOptions& options) {
+  try {
+    const std::string out_dir = options.out_dir.empty() ? log_dir : options.out_dir;
+    // The folder read and the folder written are locked; the files are made
+    // beside the latter and each renamed into it, over the previous one (run_folder.h).
+    const std::optional<RunFolderLock> source = LockSourceFolder(log_dir, out_dir);
+    RunFolderWriter out(out_dir, options.after_step, RunFolderWriter::Mode::kAddFiles);
+    const render::ReplayResult result = RenderInto(log_dir, out, options);
+    out.Commit();
+    PrintRendered(out_dir, result, options.quiet);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "formation: error: %s\n", e.what());

@@ -1,7 +1,8 @@
 // formation render LOG_DIR: pictures, video and plots of a finished run,
 // re-rendered from DIR/log.csv and the world (DIR/world.yaml, the world as
 // it ran, that `formation run` leaves there) without re-simulating. It holds
-// the run folder's lock while it adds its files (run_folder.h).
+// the run folder's lock while it adds its files, each made beside the folder
+// and renamed into it over the previous one (run_folder.h, Mode::kAddFiles).
 //
 // Wiring (cli/formation_main.cc, cli/CMakeLists.txt):
 //   add render_command.cc to the formation executable, link formation::render;
@@ -14,11 +15,14 @@
 
 #include <CLI/CLI.hpp>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "formation/render/log_replay.h"
 #include "formation/render/run_log.h"
 #include "formation/render/scene.h"
+#include "formation/worlds/run_folder.h"
 #include "formation/worlds/world_spec.h"
 
 namespace formation {
@@ -49,6 +53,7 @@ struct RenderOptions {
   // flag given there wins over the world file's `render:`; otherwise the
   // world's value, then the default above.
   const CLI::App* command = nullptr;
+  RunFolderWriter::StepHook after_step;  // test seam (run_folder.h)
 };
 
 // Registers --world, --out, --width, --height, --samples, --fps, --speed,
@@ -79,6 +84,18 @@ RunWorldFile FindRunWorld(const std::string& log_dir, const std::string& given);
 std::map<std::string, std::vector<render::MeshPart>> RobotLooks(const render::RunLog& log, const WorldSpec* world,
                                                                 const std::string& base_dir,
                                                                 const std::string& robot_model, double robot_radius);
+
+// The pictures, video and plots of the run in LOG_DIR, made in `out`'s
+// temporary folder and added to its unit (they are in place once `out` is
+// committed). Written paths and messages name `out`'s folder. Throws
+// std::runtime_error.
+render::ReplayResult RenderInto(const std::string& log_dir, RunFolderWriter& out, const RenderOptions& options);
+// What RenderInto made, on stdout unless quiet, and the skipped outputs as warnings on stderr.
+void PrintRendered(const std::string& out_dir, const render::ReplayResult& result, bool quiet);
+// The lock of the run folder LOG_DIR when it is not OUT_DIR (a writer of
+// OUT_DIR holds that one): no run replaces the folder while it is read.
+// Throws RunFolderBusy, or std::runtime_error when LOG_DIR is not a folder.
+std::optional<RunFolderLock> LockSourceFolder(const std::string& log_dir, const std::string& out_dir);
 
 // Returns 0 when everything asked for was written (a video skipped for lack
 // of ffmpeg is reported on stderr and is not a failure unless

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "../robots/test_urdfs.h"
+#include "formation/worlds/run_folder.h"
 
 namespace {
 
@@ -239,6 +240,79 @@ TEST_F(HostileInput, LargeRunsAndSweepsNeedAllowLargeAndSayTheirWork) {
                             "steps in all"),
             std::string::npos)
       << big.output;
+}
+
+// A run folder from someone else: `render` and `export` answer a log whose
+// times no run writes (far beyond a run's length, not a number, going
+// backwards) and a malformed summary.json with one line naming the file and
+// line, at once; the folder is left as it was, with nothing beside it.
+TEST_F(HostileInput, HostileRunFoldersAreOneLineErrorsAtOnceAndChangeNothing) {
+  const fs::path run = dir_ / "run";
+  const Result made = Within("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --mcap --out " + run.string());
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  const std::string log = Slurp(run / "log.csv"), summary = Slurp(run / "summary.json");
+  // The log with the time of its third row (line 4) replaced.
+  auto with_time = [&](const std::string& t) {
+    std::string text = log;
+    std::size_t at = 0;
+    for (int line = 1; line < 4; ++line) at = text.find('\n', at) + 1;
+    return text.replace(at, text.find(',', at) - at, t);
+  };
+  struct Case {
+    std::string file, contents, error;
+  };
+  const std::vector<Case> cases = {
+      {"log.csv", with_time("1e308"), "log.csv:4: t: expected a time from 0 to 1e6 s, found '1e308'"},
+      {"log.csv", with_time("nan"), "log.csv:4: t: expected a time from 0 to 1e6 s, found 'nan'"},
+      {"log.csv", with_time("0"), "log.csv:4: t goes backwards"},
+      {"summary.json", "{\"world\": ", "summary.json: not JSON ("},
+      {"summary.json", "{\"world\": 7}", "summary.json: world: expected a string"},
+      {"summary.json", "[]", "summary.json: expected a run summary, a JSON object"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file + ": " + c.error);
+    std::ofstream(run / c.file, std::ios::binary) << c.contents;
+    std::map<std::string, std::string> before;
+    for (const auto& e : fs::directory_iterator(run)) before[e.path().filename().string()] = Slurp(e.path());
+    for (const std::string& command : {"export " + run.string() + " --mcap", "render " + run.string() + " --no-video --no-plots"}) {
+      SCOPED_TRACE(command);
+      const auto start = std::chrono::steady_clock::now();
+      const Result r = Within(command);
+      EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
+      ExpectOneLineError(r, (run / c.error).string());
+      std::map<std::string, std::string> after;
+      for (const auto& e : fs::directory_iterator(run)) after[e.path().filename().string()] = Slurp(e.path());
+      EXPECT_TRUE(after == before) << after.size() << " files";
+      std::set<std::string> beside;
+      for (const auto& e : fs::directory_iterator(dir_)) beside.insert(e.path().filename().string());
+      EXPECT_EQ(beside, (std::set<std::string>{"run"}));
+    }
+    std::ofstream(run / "log.csv", std::ios::binary) << log;
+    std::ofstream(run / "summary.json", std::ios::binary) << summary;
+  }
+}
+
+// While another process holds a run folder (a run writing it), `render` and
+// `export` of it are refused with the busy message and touch nothing.
+TEST_F(FormationCli, ALockedRunFolderIsBusyForRenderAndExport) {
+  const fs::path run = dir_ / "run";
+  ASSERT_EQ(RunCli("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --out " + run.string()).exit_code, 0);
+  std::set<std::string> before;
+  for (const auto& e : fs::directory_iterator(run)) before.insert(e.path().filename().string());
+  const formation::RunFolderLock held(run.string());
+  for (const std::string& command : {"export " + run.string() + " --mcap", "render " + run.string() + " --no-video --no-plots",
+                                     "export " + run.string() + " --mcap --out " + (dir_ / "elsewhere").string()}) {
+    const Result r = RunCli(command);
+    EXPECT_EQ(r.exit_code, 1) << command << ": " << r.output;
+    EXPECT_EQ(r.output, "formation: error: " + run.string() +
+                            ": another formation process is writing this folder; wait for it to finish, or choose "
+                            "another --out\n")
+        << command;
+  }
+  std::set<std::string> after;
+  for (const auto& e : fs::directory_iterator(run)) after.insert(e.path().filename().string());
+  EXPECT_EQ(after, before);
+  EXPECT_FALSE(fs::exists(dir_ / "elsewhere"));
 }
 
 TEST_F(FormationCli, MissingWorldAndBadOptionsAreErrors) {
@@ -868,7 +942,9 @@ class RunFolderFaults : public FormationCli {
     std::ofstream(slow_) << text;
   }
   std::vector<std::string> Args(const std::string& seed, const fs::path& out) const {
-    return {"run", slow_, "--quiet", "--seed", seed, "--out", out.string()};
+    std::vector<std::string> args = {"run", slow_, "--quiet", "--seed", seed, "--out", out.string()};
+    args.insert(args.end(), more_.begin(), more_.end());
+    return args;
   }
   // The complete result of a seed, written elsewhere.
   Files Reference(const std::string& seed) {
@@ -876,10 +952,24 @@ class RunFolderFaults : public FormationCli {
     EXPECT_EQ(Wait(Start(Args(seed, out), dir_ / "reference.log")), 0) << Slurp(dir_ / "reference.log");
     return Snapshot(out);
   }
+  // Kills a run of seed 2 over a run of seed 1 at fractions of its length,
+  // from its start to past its end: each leaves the old result or the new one, whole.
+  void KillAtFractions(std::size_t files);
   std::string slow_;
+  std::vector<std::string> more_;  // more arguments of every run
 };
 
-TEST_F(RunFolderFaults, AKilledRunLeavesTheOldResultOrTheNewOneWhole) {
+TEST_F(RunFolderFaults, AKilledRunLeavesTheOldResultOrTheNewOneWhole) { KillAtFractions(4); }
+
+// With --mcap the MCAP file and its layout are files of the same unit: a
+// kill while they are written, or after, leaves the old run with its old
+// run.mcap or the new run with its new one.
+TEST_F(RunFolderFaults, AKilledRunWithMcapLeavesTheOldResultOrTheNewOneWhole) {
+  more_ = {"--mcap"};
+  KillAtFractions(6);
+}
+
+void RunFolderFaults::KillAtFractions(std::size_t files) {
   // The run's length, the shorter of two (a run slowed by the machine's other
   // work would put the later kills after the end).
   auto timed = [](auto&& f) {
@@ -889,7 +979,7 @@ TEST_F(RunFolderFaults, AKilledRunLeavesTheOldResultOrTheNewOneWhole) {
   };
   Files old_result, new_result;
   const double seconds = std::min(timed([&] { old_result = Reference("1"); }), timed([&] { new_result = Reference("2"); }));
-  ASSERT_EQ(old_result.size(), 4u);
+  ASSERT_EQ(old_result.size(), files);
   ASSERT_NE(old_result.at("log.csv"), new_result.at("log.csv"));
   const fs::path out = dir_ / "out";
   ASSERT_EQ(Wait(Start(Args("1", out), dir_ / "old.log")), 0);

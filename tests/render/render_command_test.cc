@@ -1,16 +1,21 @@
 // `formation render LOG_DIR` as cli/render_command.h runs it: a run folder
 // with its world copy gets snapshots, video and plots; a folder without a
-// log is an error, one without a world still gets pictures.
+// log is an error, one without a world still gets pictures. Stopped at any
+// step, `formation run --render --mcap` leaves the old folder or the new one,
+// and `render` / `export` of a folder leave each file old or new.
 #include "render_command.h"
 
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <sstream>
 
 #include "formation/render/camera.h"
@@ -20,6 +25,7 @@
 #include "formation/render/video_writer.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/world_file.h"
+#include "export_command.h"
 
 namespace formation {
 namespace {
@@ -238,6 +244,224 @@ robots:
   EXPECT_NEAR(got.g, tinted(1.0f, role.g), 3);
   EXPECT_NEAR(got.b, tinted(1.0f, role.b), 3);
   fs::remove_all(root);
+}
+
+
+// Outputs under faults. Every write runs in a child process, stopped dead
+// (as by kill -9) after step k of its writing; the renderer is never started
+// in the test's own process, so each child starts it afresh.
+using Files = std::map<std::string, std::string>;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Every file under a folder, by path relative to it (plots/paths.png).
+Files Tree(const fs::path& dir) {
+  Files files;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (!e.is_directory()) files[e.path().lexically_relative(dir).string()] = Slurp(e.path());
+  return files;
+}
+
+// What writers left beside a folder (temporary and set-aside folders).
+std::vector<std::string> Beside(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir.parent_path())) {
+    const std::string n = e.path().filename().string();
+    const std::string hidden = "." + dir.filename().string() + ".";
+    if (n.rfind(hidden, 0) == 0 && n != hidden + "lock") names.push_back(n);
+  }
+  return names;
+}
+
+constexpr int kStopped = 3;
+
+// `write` in a child process: 0 when it returned, 1 when it threw, kStopped
+// when `stop_at` (>= 0) was reached: the child's steps are counted across
+// every writer it opens, and it ends there with no cleanup of any kind.
+int InChild(const std::function<void(RunFolderWriter::StepHook)>& write, int stop_at = -1) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    int steps = 0;
+    try {
+      write([&steps, stop_at](int, std::string_view) {
+        if (steps++ == stop_at) _exit(kStopped);
+      });
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      _exit(1);
+    }
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// Whether an OpenGL library is loaded in this process (an earlier test of the
+// same program drew something): its threads do not survive a fork, and a
+// child drawing again would wait on them for ever.
+bool RendererStartedHere() {
+  std::ifstream maps("/proc/self/maps");
+  for (std::string line; std::getline(maps, line);)
+    for (const char* gl : {"libOSMesa", "libEGL", "libGLX", "libOpenGL", "libGL."})
+      if (line.find(gl) != std::string::npos) return true;
+  return false;
+}
+
+class OutputFaults : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (RendererStartedHere()) {
+      // This test alone, in a fresh process of this program (as CTest runs each test).
+      const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+      const std::string command = fs::read_symlink("/proc/self/exe").string() + " --gtest_filter=" +
+                                  test->test_suite_name() + "." + test->name() + " 2>&1";
+      std::FILE* pipe = popen(command.c_str(), "r");
+      ASSERT_TRUE(pipe);
+      std::string output;
+      char buffer[4096];
+      for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) output.append(buffer, n);
+      const int status = pclose(pipe);
+      ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
+      GTEST_SKIP() << "passed in a process of its own";
+    }
+    dir_ = fs::temp_directory_path() /
+           ("formation_output_faults_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    render_.width = 96;
+    render_.height = 64;
+    render_.samples = 0;
+    render_.fps = 4;
+    render_.plots = false;  // matplotlib takes seconds a call; the plots are files like the others
+    render_.video = !render::FindProgram("ffmpeg").empty();
+    render_.robot_model = "disc";
+    render_.quiet = true;
+    export_.mcap = true;
+    export_.quiet = true;
+  }
+  void TearDown() override {
+    if (!dir_.empty()) fs::remove_all(dir_);
+  }
+  // `formation run --render --mcap` as the command runs it: the run of
+  // `duration` seconds, its pictures and video, run.mcap and its layout.
+  void RunWithOutputs(const fs::path& out, double duration, RunFolderWriter::StepHook hook) const {
+    WorldSpec world = ParseWorld(kWorld, "cmd.yaml");
+    world.duration = duration;
+    RunOptions run;
+    run.out_dir = out.string();
+    run.progress = false;
+    run.after_step = std::move(hook);
+    run.before_commit = [this](RunFolderWriter& w) {
+      RenderInto(w.staging_dir(), w, render_);
+      ExportInto(w.staging_dir(), w, export_);
+    };
+    RunWorld(world, run);
+  }
+  fs::path dir_;
+  RenderOptions render_;
+  ExportOptions export_;
+};
+
+// A run with --render and --mcap, stopped after any step of its writing
+// (the log, the pictures, the video, run.mcap, the commit): the folder is
+// the whole previous run with its own pictures and run.mcap, or the whole new one.
+TEST_F(OutputFaults, ARunWithPicturesAndMcapStoppedAnywhereIsTheOldRunOrTheNew) {
+  const fs::path old_dir = dir_ / "old", new_dir = dir_ / "new", out = dir_ / "out";
+  auto old_run = [&](const fs::path& at) { return [&, at](RunFolderWriter::StepHook h) { RunWithOutputs(at, 1.0, h); }; };
+  auto new_run = [&](const fs::path& at) { return [&, at](RunFolderWriter::StepHook h) { RunWithOutputs(at, 1.5, h); }; };
+  ASSERT_EQ(InChild(old_run(old_dir)), 0);
+  ASSERT_EQ(InChild(new_run(new_dir)), 0);
+  const Files old_result = Tree(old_dir), new_result = Tree(new_dir);
+  ASSERT_TRUE(old_result.count("foxglove_layout.json"));  // the same for both
+  for (const char* f : {"log.csv", "snapshot_final.png", "snapshot_chase_final.png", "run.mcap"}) {
+    ASSERT_TRUE(old_result.count(f)) << f;
+    ASSERT_NE(old_result.at(f), new_result.at(f)) << f;
+  }
+  // The same run gives the same bytes: a repeat is the result, not a mix.
+  ASSERT_EQ(InChild(new_run(dir_ / "again")), 0);
+  ASSERT_EQ(Tree(dir_ / "again"), new_result);
+  bool saw_old = false, saw_new = false;
+  int k = 0;
+  for (;; ++k) {
+    SCOPED_TRACE("stopped after step " + std::to_string(k));
+    fs::remove_all(out);
+    ASSERT_EQ(InChild(old_run(out)), 0);
+    const int code = InChild(new_run(out), k);
+    if (code == 0) break;  // past the last step
+    ASSERT_EQ(code, kStopped);
+    const Files now = Tree(out);
+    EXPECT_TRUE(now == old_result || now == new_result) << now.size() << " files";
+    saw_old |= now == old_result;
+    saw_new |= now == new_result;
+    // The next writer finds what this one left and removes it.
+    ASSERT_EQ(InChild(new_run(out)), 0);
+    EXPECT_EQ(Tree(out), new_result);
+    EXPECT_TRUE(Beside(out).empty());
+  }
+  EXPECT_GE(k, 13) << "the run's 9 steps, 2 snapshots, run.mcap and its layout";
+  EXPECT_TRUE(saw_old && saw_new);
+}
+
+// `formation render DIR` and `formation export DIR --mcap` of a finished
+// run, stopped after any step: every file of the folder is there, each its
+// previous version or its new one (never removed first), the run's own files
+// untouched, nothing temporary inside; the next render removes what was left beside it.
+TEST_F(OutputFaults, RenderAndExportOfAFolderStoppedAnywhereKeepEachFileWhole) {
+  const fs::path made = dir_ / "made", out = dir_ / "out";
+  ASSERT_EQ(InChild([&](RunFolderWriter::StepHook h) { RunWithOutputs(made, 1.5, h); }), 0);
+  const Files old_result = Tree(made);
+  RenderOptions again = render_;
+  again.width = 80;  // other pictures
+  ExportOptions other = export_;
+  other.scene_rate = 4;  // another run.mcap
+  auto update_at = [&](const fs::path& at) {
+    return [&, at](RunFolderWriter::StepHook h) {
+      again.after_step = h;
+      other.after_step = h;
+      if (RenderCommand(at.string(), again) != 0) throw std::runtime_error("render failed");
+      if (ExportCommand(at.string(), other) != 0) throw std::runtime_error("export failed");
+    };
+  };
+  const auto update = update_at(out);
+  fs::copy(made, dir_ / "new", fs::copy_options::recursive);
+  ASSERT_EQ(InChild(update_at(dir_ / "new")), 0);
+  const Files new_result = Tree(dir_ / "new");
+  ASSERT_EQ(new_result.size(), old_result.size());
+  for (const char* f : {"snapshot_final.png", "snapshot_chase_final.png", "run.mcap"})
+    ASSERT_NE(old_result.at(f), new_result.at(f)) << f;
+  bool saw_old = false, saw_new = false, saw_mixed = false;
+  int k = 0;
+  for (;; ++k) {
+    SCOPED_TRACE("stopped after step " + std::to_string(k));
+    fs::remove_all(out);
+    fs::copy(made, out, fs::copy_options::recursive);
+    const int code = InChild(update, k);
+    if (code == 0) break;
+    ASSERT_EQ(code, kStopped);
+    const Files now = Tree(out);
+    ASSERT_EQ(now.size(), old_result.size());  // nothing missing, nothing temporary
+    for (const auto& [name, contents] : now) {
+      ASSERT_TRUE(old_result.count(name)) << name;
+      EXPECT_TRUE(contents == old_result.at(name) || contents == new_result.at(name)) << name;
+    }
+    for (const char* f : {"log.csv", "summary.json", "world.yaml"}) EXPECT_EQ(now.at(f), old_result.at(f));
+    saw_old |= now == old_result;
+    saw_new |= now == new_result;
+    saw_mixed |= now != old_result && now != new_result;
+    ASSERT_EQ(InChild(update), 0);
+    EXPECT_EQ(Tree(out), new_result);
+    EXPECT_TRUE(Beside(out).empty());
+  }
+  EXPECT_GE(k, 10) << "render: temporary folder, snapshots, flush, renames; export the same";
+  EXPECT_TRUE(saw_old && saw_new && saw_mixed);
 }
 
 }  // namespace
