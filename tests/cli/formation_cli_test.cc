@@ -251,20 +251,24 @@ TEST_F(HostileInput, HostileRunFoldersAreOneLineErrorsAtOnceAndChangeNothing) {
   const Result made = Within("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --mcap --out " + run.string());
   ASSERT_EQ(made.exit_code, 0) << made.output;
   const std::string log = Slurp(run / "log.csv"), summary = Slurp(run / "summary.json");
-  // The log with the time of its third row (line 4) replaced.
-  auto with_time = [&](const std::string& t) {
+  // The log with the time on a line replaced (the last: where a huge time
+  // goes unnoticed as going backwards).
+  const int last = static_cast<int>(std::count(log.begin(), log.end(), '\n'));
+  auto with_time = [&](int line, const std::string& t) {
     std::string text = log;
     std::size_t at = 0;
-    for (int line = 1; line < 4; ++line) at = text.find('\n', at) + 1;
+    for (int k = 1; k < line; ++k) at = text.find('\n', at) + 1;
     return text.replace(at, text.find(',', at) - at, t);
   };
+  const std::string at_last = "log.csv:" + std::to_string(last) + ": ";
   struct Case {
     std::string file, contents, error;
   };
   const std::vector<Case> cases = {
-      {"log.csv", with_time("1e308"), "log.csv:4: t: expected a time from 0 to 1e6 s, found '1e308'"},
-      {"log.csv", with_time("nan"), "log.csv:4: t: expected a time from 0 to 1e6 s, found 'nan'"},
-      {"log.csv", with_time("0"), "log.csv:4: t goes backwards"},
+      {"log.csv", with_time(last, "1e308"), at_last + "t: expected a time from 0 to 1e6 s, found '1e308'"},
+      {"log.csv", with_time(last, "nan"), at_last + "t: expected a time from 0 to 1e6 s, found 'nan'"},
+      {"log.csv", with_time(2, "nan"), "log.csv:2: t: expected a time from 0 to 1e6 s, found 'nan'"},
+      {"log.csv", with_time(4, "0"), "log.csv:4: t goes backwards"},
       {"summary.json", "{\"world\": ", "summary.json: not JSON ("},
       {"summary.json", "{\"world\": 7}", "summary.json: world: expected a string"},
       {"summary.json", "[]", "summary.json: expected a run summary, a JSON object"},
