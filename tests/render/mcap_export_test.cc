@@ -289,15 +289,15 @@ TEST(McapExport, TheSameRunGivesTheSameBytesWhereverItsFolderIs) {
 }
 
 // The dynamic scene comes at most once a row, whatever the times and the
-// rate: a log of two rows a million seconds apart at 10,000 scenes a second
-// is as quick as at 10 (a loop stepping through the gap took 10^10 turns).
+// rate: a log of two rows a million seconds apart at 100,000 scenes a second
+// is as quick as at 10 (a loop stepping through the gap took 10^11 turns).
 TEST(McapExport, TheWorkIsBoundedByTheLogsRowsNotItsTimes) {
   const fs::path dir = TestDir();
   fs::remove_all(dir);
   const RunLog log = ParseRunLog("t,r1.x,r1.y,r1.theta\n0,0,0,0\n1000000,1,0,0\n", "log.csv");
   McapExportOptions slow, fast;
   slow.scene_rate = 10;
-  fast.scene_rate = 1e4;
+  fast.scene_rate = 1e5;
   const auto start = std::chrono::steady_clock::now();
   const McapExportResult few = ExportMcap(log, nullptr, (dir / "few.mcap").string(), ReplayOptions{}, slow);
   const McapExportResult many = ExportMcap(log, nullptr, (dir / "many.mcap").string(), ReplayOptions{}, fast);
