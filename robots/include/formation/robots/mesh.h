@@ -44,7 +44,7 @@ struct MeshLoadOptions {
   // Folders every file read must lie in (symbolic links resolved); empty: anywhere.
   std::vector<std::string> allowed_folders;
   // And folders every file read must also lie in (UrdfOptions::confine_to); empty: no such limit.
-  std::vector<std::string> confine_to;
+  std::vector<std::string> confine_to = {};
 };
 
 // File extensions LoadMesh reads (lower case, compared case-insensitively).

@@ -61,7 +61,7 @@ struct UrdfOptions {
   // also lie inside one of these folders, the environment's package folders
   // (if use_environment) or robots/ (if use_shipped_packages): the roots a
   // world's user allowed (ConfinementRoots). Empty: no such limit.
-  std::vector<std::string> confine_to;
+  std::vector<std::string> confine_to = {};
   bool use_environment = true;        // then FORMATION_PACKAGE_PATH, ROS_PACKAGE_PATH, AMENT_PREFIX_PATH
   bool use_shipped_packages = true;   // last, the packages in robots/
   bool load_visual_meshes = true;     // read visual mesh files (a renderer needs them)

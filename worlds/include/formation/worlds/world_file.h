@@ -71,7 +71,7 @@ struct LoadOptions {
   // read from (`--allow-folder`; FORMATION_ALLOW_FOLDERS adds more). The
   // world's `allowed_folders` and `package_path` may name folders inside
   // these or inside its own folder only.
-  std::vector<std::string> allow_folders;
+  std::vector<std::string> allow_folders = {};
   // Refuse `allowed_folders` / `package_path` entries outside those folders.
   // Off (drawing a finished run): they are kept, and still nothing outside
   // the folders is read.
