@@ -21,6 +21,7 @@
 #include "formation/robots/shipped.h"
 #include "formation/sweeps/sweep_runner.h"
 #include "formation/worlds/bullet_world.h"
+#include "formation/worlds/output_budget.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/run_outputs.h"
 #include "formation/worlds/simulation.h"
@@ -91,7 +92,7 @@ void LabelPythonLaws(nlohmann::json& summary, const std::map<std::string, std::s
   }
 }
 
-py::dict Run(const WorldSpec& world, std::optional<std::string> out, bool progress, py::dict laws) {
+py::dict Run(const WorldSpec& world, std::optional<std::string> out, bool progress, py::dict laws, bool allow_large) {
   std::map<std::string, std::string> law_names;
   std::vector<std::pair<std::string, std::unique_ptr<Controller>>> replacements;
   for (auto [key, law] : laws) {
@@ -108,6 +109,8 @@ py::dict Run(const WorldSpec& world, std::optional<std::string> out, bool progre
   options.progress = progress;
   options.prepare = [&](Simulation& sim) {
     for (auto& [follower, controller] : replacements) sim.ReplaceController(follower, std::move(controller));
+    // The output budget, as `formation run` holds it (an in-memory run writes to a temporary folder too).
+    CheckOutputBudget(EstimateRunOutput(sim), allow_large, world.source);
   };
   RunResult result;
   try {
@@ -235,9 +238,10 @@ PYBIND11_MODULE(formation, m) {
       "allow_folders: further folders its URDFs and meshes may be read from (FORMATION_ALLOW_FOLDERS adds more)");
 
   m.def("run", &formation::python::Run, py::arg("world"), py::kw_only(), py::arg("out") = py::none(),
-        py::arg("progress") = false, py::arg("controllers") = py::dict(),
+        py::arg("progress") = false, py::arg("controllers") = py::dict(), py::arg("allow_large") = false,
         "Runs a world. out: a folder for log.csv, summary.json and world.yaml (None: in memory). controllers: "
-        "{follower: Python law} replacing those followers' laws. Returns {'summary': dict, 'log': {column: "
+        "{follower: Python law} replacing those followers' laws. allow_large: write more than the 1 GiB output "
+        "budget (as --allow-large). Returns {'summary': dict, 'log': {column: "
         "numpy array}, 'wall_seconds': float, 'out': folder or None}");
 
   m.def("read_log", &formation::python::LogArrays, py::arg("path"),

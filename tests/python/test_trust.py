@@ -67,3 +67,18 @@ def test_allowed_folders_outside_the_world_need_allow_folders(tmp_path):
     with pytest.raises(formation.WorldError, match=r"world\.yaml:3: allowed_folders: '/' names /, outside.*--allow-folder /"):
         formation.load_world(str(world))
     assert formation.load_world(str(world), allow_folders=["/"]).robots == ["r1"]
+
+
+def test_run_holds_the_output_budget_unless_allow_large(tmp_path):
+    # 1,000 robots logged at 1 kHz for 10,000 s: 10,000,000 steps, not a large
+    # run by its steps, but more than a terabyte of log.csv.
+    robots = "".join(f"  - {{name: r{i}, pose: [{i}, 0, 0]}}\n" for i in range(1000))
+    path = tmp_path / "thousand.yaml"
+    path.write_text("time_step: 0.001\nduration: 10000\nlog_rate: 1000\nrobots:\n" + robots)
+    world = formation.load_world(str(path))
+    out = tmp_path / "out"
+    for target in (str(out), None):
+        with pytest.raises(formation.WorldError, match=r"a large output: an estimated 1\.14 TiB .*--allow-large"):
+            formation.run(world, out=target)
+    assert not out.exists()
+    assert not (tmp_path / ".out.lock").exists()
