@@ -149,6 +149,7 @@ int RunCommand(const std::string& world_path, const std::string& out_dir, const 
   export_options.quiet = quiet;
   render_options.quiet = quiet;
   render_options.allow_folders = world.read_roots;  // what the run read, it draws
+  render_options.allow_large = load.allow_large;  // checked with the run's estimate above
   export_options.allow_folders = world.read_roots;
   if (render || mcap)
     options.before_commit = [&](RunFolderWriter& out) {

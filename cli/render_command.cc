@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -19,6 +20,7 @@
 #include "formation/robots/shipped.h"
 #include "formation/robots/urdf.h"
 #include "formation/worlds/input.h"
+#include "formation/worlds/output_budget.h"
 #include "formation/worlds/robot_files.h"
 #include "formation/worlds/run_folder.h"
 #include "formation/worlds/world_file.h"
@@ -79,6 +81,8 @@ void AddRenderOptions(CLI::App& c, RenderOptions& o) {
   c.add_option("--world", o.world, "World file of the run (default: DIR/world.yaml)");
   c.add_option("--out,-o", o.out_dir, "Output folder (default: DIR)");
   AddAllowFolderFlag(c, o.allow_folders);
+  c.add_flag("--allow-large", o.allow_large,
+             "Accept pictures and video estimated to take more than " + BytesText(kLargeOutputBytes));
   c.add_option("--width", o.width, "Image width, pixels")->check(CLI::Range(16, 8192));
   c.add_option("--height", o.height, "Image height, pixels")->check(CLI::Range(16, 8192));
   c.add_option("--samples", o.samples, "Multisample anti-aliasing samples (0: none)")->check(CLI::Range(0, 16));
@@ -234,6 +238,28 @@ std::vector<std::string> PlotFormats(const std::string& list) {
 
 }  // namespace
 
+// The pictures, video and plots are held to the output budget as `run
+// --render` is (output_budget.h): a finished run's folder, perhaps someone
+// else's, sets their number and size through its log's length and its
+// world's `render:`.
+void CheckRenderBudget(const render::RunLog& log, const WorldSpec* world, const RenderOptions& o,
+                       const std::string& where) {
+  OutputExtras extras;
+  extras.render = true;
+  extras.video = o.video;
+  extras.width = o.width;
+  extras.height = o.height;
+  extras.fps = o.fps;
+  extras.speed = o.speed;
+  extras.pictures = o.snapshots ? 2 * (1 + static_cast<int>(o.snapshot_times.size())) : 0;
+  extras.plot_formats = 1 + static_cast<int>(std::count(o.plot_format.begin(), o.plot_format.end(), ','));
+  const std::vector<double>& t = log.t();
+  OutputEstimate estimate;
+  estimate.render_bytes = EstimateRenderBytes(t.empty() ? 0.0 : t.back(), world ? world->links.size() : 0, extras);
+  CheckOutputBudget(estimate, o.allow_large, where + ": ",
+                    "lower --fps, --width or --height, raise --speed or pass --no-video");
+}
+
 render::ReplayResult RenderInto(const std::string& log_dir, RunFolderWriter& out, const RenderOptions& given_options) {
   RenderOptions options = given_options;
   try {
@@ -254,6 +280,8 @@ render::ReplayResult RenderInto(const std::string& log_dir, RunFolderWriter& out
                    "from the log only, without desired positions, sensors or roles\n",
                    out.Shown(log_dir).c_str());
     }
+
+    CheckRenderBudget(log, world ? &*world : nullptr, options, out.Shown(log_dir));
 
     render::ReplayOptions ro;
     ro.renderer.width = options.width;

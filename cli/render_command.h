@@ -50,6 +50,7 @@ struct RenderOptions {
   std::string plot_size = "screen";    // screen | one-column (3.5 in wide) | two-column (7.16 in wide)
   bool quiet = false;
   std::vector<std::string> allow_folders;  // --allow-folder: further folders URDFs and meshes are drawn from
+  bool allow_large = false;  // --allow-large: pictures and video beyond the output budget (output_budget.h)
   // The command line these options came from (AddRenderOptions sets it): a
   // flag given there wins over the world file's `render:`; otherwise the
   // world's value, then the default above.

@@ -110,7 +110,7 @@ py::dict Run(const WorldSpec& world, std::optional<std::string> out, bool progre
   options.prepare = [&](Simulation& sim) {
     for (auto& [follower, controller] : replacements) sim.ReplaceController(follower, std::move(controller));
     // The output budget, as `formation run` holds it (an in-memory run writes to a temporary folder too).
-    CheckOutputBudget(EstimateRunOutput(sim), allow_large, world.source);
+    CheckOutputBudget(EstimateRunOutput(sim), allow_large, world.source + ": ");
   };
   RunResult result;
   try {

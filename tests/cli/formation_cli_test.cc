@@ -357,6 +357,46 @@ TEST_F(HostileInput, HostileRunFoldersAreOneLineErrorsAtOnceAndChangeNothing) {
   }
 }
 
+// `render` of a finished run is held to the output budget as `run --render`
+// is: a run folder from someone else sets the pictures' size and number
+// (its world's `render:`) and the video's length (its log's last time), and
+// cannot make `render` draw for hours or fill the disk.
+TEST_F(HostileInput, RenderOfAHostileRunFolderIsHeldToTheOutputBudget) {
+  const fs::path run = dir_ / "run";
+  ASSERT_EQ(Within("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --out " + run.string()).exit_code,
+            0);
+  const std::string log = Slurp(run / "log.csv"), world = Slurp(run / "world.yaml");
+  std::set<std::string> before;
+  for (const auto& e : fs::directory_iterator(run)) before.insert(e.path().filename().string());
+  auto render_is_refused = [&](const std::string& flags) {
+    const auto start = std::chrono::steady_clock::now();
+    const Result r = Within("render " + run.string() + " --no-plots" + flags);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
+    ExpectOneLineError(r, run.string() + ": a large output: an estimated ");
+    ExpectOneLineError(r, "or pass --allow-large to write it anyway");
+    std::set<std::string> after;
+    for (const auto& e : fs::directory_iterator(run)) after.insert(e.path().filename().string());
+    EXPECT_EQ(after, before);
+  };
+  // Huge pictures, many of them, and a slow-motion video, from the world's `render:`.
+  std::string snapshots;
+  for (int k = 0; k < 500; ++k) snapshots += (k ? ", " : "") + std::to_string(k * 0.002);
+  std::ofstream(run / "world.yaml") << world << "render:\n  width: 8192\n  height: 8192\n  fps: 240\n  speed: 0.001\n"
+                                    << "  snapshots: [" << snapshots << "]\n";
+  render_is_refused("");
+  std::ofstream(run / "world.yaml") << world;
+  // A last time far beyond the run's (monotonic, finite, within the log's
+  // range): a video of a million frames from a log of a hundred rows.
+  std::string far = log;
+  const std::size_t last = far.rfind('\n', far.size() - 2) + 1;
+  far.replace(last, far.find(',', last) - last, "33333");
+  std::ofstream(run / "log.csv", std::ios::binary) << far;
+  render_is_refused(" --no-snapshots");
+  // The user may still ask for it (here without the video, so that it is quick).
+  const Result allowed = Within("render " + run.string() + " --no-plots --no-video --allow-large --quiet");
+  EXPECT_EQ(allowed.exit_code, 0) << allowed.output;
+}
+
 // While another process holds a run folder (a run writing it), `render` and
 // `export` of it are refused with the busy message and touch nothing.
 TEST_F(FormationCli, ALockedRunFolderIsBusyForRenderAndExport) {

@@ -78,7 +78,7 @@ def test_run_holds_the_output_budget_unless_allow_large(tmp_path):
     world = formation.load_world(str(path))
     out = tmp_path / "out"
     for target in (str(out), None):
-        with pytest.raises(formation.WorldError, match=r"a large output: an estimated 1\.14 TiB .*--allow-large"):
+        with pytest.raises(formation.WorldError, match=r"thousand\.yaml: a large output: an estimated 1\.14 TiB .*--allow-large"):
             formation.run(world, out=target)
     assert not out.exists()
     assert not (tmp_path / ".out.lock").exists()

@@ -52,21 +52,24 @@ OutputEstimate EstimateRunOutput(const Simulation& sim, const OutputExtras& extr
   const std::uint64_t links = sim.links().size();
   e.other_bytes = TableSchemaJson(columns).size() + 2 * w.document.size() + 4096 + kSummaryBytes +
                   links * kSummaryLinkBytes;
-  if (extras.render) {
-    const std::uint64_t pixels = static_cast<std::uint64_t>(std::max(0, extras.width)) *
-                                 static_cast<std::uint64_t>(std::max(0, extras.height));
-    if (extras.video && extras.speed > 0.0) {
-      const std::uint64_t frames = SaturatingAdd(Count(w.duration / extras.speed * extras.fps), 1);
-      e.render_bytes = SaturatingMul(frames, pixels / 8);
-    }
-    e.render_bytes = SaturatingAdd(e.render_bytes, SaturatingMul(std::max(0, extras.pictures), pixels * 4));
-    e.render_bytes = SaturatingAdd(e.render_bytes, (links + 1) * std::max(1, extras.plot_formats) * kPlotBytes);
-  }
+  if (extras.render) e.render_bytes = EstimateRenderBytes(w.duration, links, extras);
   if (extras.mcap) {
     const std::uint64_t per_row = w.robots.size() * kMcapRobotRowBytes + e.log_columns * kMcapFieldBytes;
     e.mcap_bytes = SaturatingMul(e.log_rows, per_row);
   }
   return e;
+}
+
+std::uint64_t EstimateRenderBytes(double duration, std::uint64_t links, const OutputExtras& extras) {
+  const std::uint64_t pixels = static_cast<std::uint64_t>(std::max(0, extras.width)) *
+                               static_cast<std::uint64_t>(std::max(0, extras.height));
+  std::uint64_t bytes = 0;
+  if (extras.video && extras.speed > 0.0) {
+    const std::uint64_t frames = SaturatingAdd(Count(duration / extras.speed * extras.fps), 1);
+    bytes = SaturatingMul(frames, pixels / 8);
+  }
+  bytes = SaturatingAdd(bytes, SaturatingMul(std::max(0, extras.pictures), pixels * 4));
+  return SaturatingAdd(bytes, SaturatingMul((links + 1) * std::max(1, extras.plot_formats), kPlotBytes));
 }
 
 std::string BytesText(std::uint64_t bytes) {
@@ -84,19 +87,21 @@ std::string BytesText(std::uint64_t bytes) {
 }
 
 std::string OutputText(const OutputEstimate& e) {
-  std::string text = BytesText(e.total()) + " (log.csv " + std::to_string(e.log_rows) + " rows x " +
-                     std::to_string(e.log_columns) + " columns x " + std::to_string(kLogFieldBytes) +
-                     " B = " + BytesText(e.log_bytes) + ", other files " + BytesText(e.other_bytes);
-  if (e.render_bytes) text += ", --render " + BytesText(e.render_bytes);
-  if (e.mcap_bytes) text += ", --mcap " + BytesText(e.mcap_bytes);
-  return text + ")";
+  std::string parts;
+  if (e.log_rows || e.log_bytes || e.other_bytes)  // a run's files (not when only re-rendering a finished one)
+    parts = "log.csv " + std::to_string(e.log_rows) + " rows x " + std::to_string(e.log_columns) + " columns x " +
+            std::to_string(kLogFieldBytes) + " B = " + BytesText(e.log_bytes) + ", other files " +
+            BytesText(e.other_bytes);
+  if (e.render_bytes) parts += (parts.empty() ? "" : ", ") + std::string("--render ") + BytesText(e.render_bytes);
+  if (e.mcap_bytes) parts += (parts.empty() ? "" : ", ") + std::string("--mcap ") + BytesText(e.mcap_bytes);
+  return BytesText(e.total()) + " (" + parts + ")";
 }
 
-void CheckOutputBudget(const OutputEstimate& estimate, bool allow_large, const std::string& where) {
+void CheckOutputBudget(const OutputEstimate& estimate, bool allow_large, const std::string& where,
+                       const std::string& advice) {
   if (estimate.total() <= kLargeOutputBytes || allow_large) return;
   throw WorldError(where + "a large output: an estimated " + OutputText(estimate) + ", more than " +
-                   BytesText(kLargeOutputBytes) +
-                   "; lower log_rate, shorten duration, or pass --allow-large to write it anyway");
+                   BytesText(kLargeOutputBytes) + "; " + advice + ", or pass --allow-large to write it anyway");
 }
 
 }  // namespace formation

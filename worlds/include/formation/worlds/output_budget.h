@@ -58,6 +58,10 @@ struct OutputEstimate {
 // The rows log.csv will hold for this simulation's world (see above).
 std::uint64_t LogRows(const Simulation& sim);
 OutputEstimate EstimateRunOutput(const Simulation& sim, const OutputExtras& extras = {});
+// What --render writes for a run of `duration` s with `links` links (see
+// above; extras.render is not read): also what `formation render` of a
+// finished run is held to.
+std::uint64_t EstimateRenderBytes(double duration, std::uint64_t links, const OutputExtras& extras);
 
 // "1.2 GiB (log.csv 100002 rows x 5001 columns x 25 B = 11.6 GiB, other files 2.1 MiB)"
 std::string OutputText(const OutputEstimate& estimate);
@@ -67,9 +71,10 @@ std::string BytesText(std::uint64_t bytes);
 std::uint64_t SaturatingAdd(std::uint64_t a, std::uint64_t b);
 std::uint64_t SaturatingMul(std::uint64_t a, std::uint64_t b);
 
-// Throws WorldError "WHERE: a large output: an estimated X ...; pass
-// --allow-large to write it anyway" when the estimate is above
+// Throws WorldError "WHERE: a large output: an estimated X ...; ADVICE, or
+// pass --allow-large to write it anyway" when the estimate is above
 // kLargeOutputBytes and !allow_large.
-void CheckOutputBudget(const OutputEstimate& estimate, bool allow_large, const std::string& where);
+void CheckOutputBudget(const OutputEstimate& estimate, bool allow_large, const std::string& where,
+                       const std::string& advice = "lower log_rate, shorten duration");
 
 }  // namespace formation
