@@ -96,8 +96,9 @@ std::string WriteSlurmScripts(const SweepSpec& sweep, const SlurmOptions& option
   const SlurmScripts scripts = MakeSlurmScripts(sweep, options);
   const fs::path dir(options.out_dir);
   std::error_code ec;
-  fs::create_directories(dir / "slurm", ec);
-  if (ec) throw std::runtime_error(options.out_dir + ": cannot create the output folder: " + ec.message());
+  // Where Slurm writes the tasks' output, and where the tasks write: real folders, never links.
+  internal::RealSubfolder(options.out_dir, "slurm");
+  internal::RealSubfolder(options.out_dir, "shards", /*create=*/false);
   const internal::SweepFolderWriter writer(options.out_dir);
   const fs::path array = dir / "sweep.sbatch", merge = dir / "merge.sbatch";
   internal::WriteFileAtomic(array.string(), scripts.array);

@@ -399,9 +399,7 @@ SweepResultsReport MergeSweepResults(const std::vector<std::string>& dirs, const
     if (metas[i]["fingerprint"] != fingerprint)
       throw WorldError(dirs[i] + ": holds another sweep than " + dirs.front() + " (fingerprints " +
                        metas[i]["fingerprint"].get<std::string>() + " and " + fingerprint + ")");
-  std::error_code ec;
-  fs::create_directories(fs::path(out_dir) / "runs", ec);
-  if (ec) throw std::runtime_error(out_dir + ": cannot create the output folder: " + ec.message());
+  internal::RealSubfolder(out_dir, "runs");
   const internal::SweepFolderWriter writer(out_dir);
   if (fs::exists(fs::path(out_dir) / "sweep.json")) {
     const Json existing = internal::ReadSweepMetadata(out_dir);

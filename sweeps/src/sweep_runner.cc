@@ -300,8 +300,9 @@ SweepRunReport RunSweep(const SweepSpec& sweep, const SweepRunOptions& options) 
                                 ": expected 0 <= shard < shards");
   const fs::path dir(options.out_dir);
   std::error_code ec;
-  fs::create_directories(dir / "runs", ec);
-  if (ec) throw std::runtime_error(options.out_dir + ": cannot create the output folder: " + ec.message());
+  // Real folders, never links: a resume writes into runs/ and replaces run folders in logs/.
+  internal::RealSubfolder(options.out_dir, "runs");
+  if (options.keep_logs) internal::RealSubfolder(options.out_dir, "logs");
   const internal::SweepFolderWriter writer(options.out_dir);
 
   // The folder's sweep: this one, or refuse.

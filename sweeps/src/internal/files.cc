@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -47,6 +48,27 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
   }
 }
 
+std::string RealSubfolder(const std::string& dir, const std::string& sub, bool create) {
+  const std::string path = (fs::path(dir) / sub).string();
+  if (create) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw std::runtime_error(WorldError::OneLine(dir + ": cannot create the output folder: " + ec.message()));
+    if (::mkdir(path.c_str(), 0755) != 0 && errno != EEXIST)
+      throw std::runtime_error(WorldError::OneLine(path + ": cannot create the folder: " + std::strerror(errno)));
+  }
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0) {
+    if (!create && errno == ENOENT) return path;
+    throw std::runtime_error(WorldError::OneLine(path + ": cannot read the folder: " + std::strerror(errno)));
+  }
+  if (S_ISLNK(st.st_mode))
+    throw std::runtime_error(WorldError::OneLine(path + ": is a symbolic link; refusing to write through it"));
+  if (!S_ISDIR(st.st_mode))
+    throw std::runtime_error(WorldError::OneLine(path + ": is not a folder; refusing to write into it"));
+  return path;
+}
+
 namespace {
 
 bool Digits(const std::string& s, std::size_t from, std::size_t to) {
@@ -81,7 +103,8 @@ SweepFolderWriter::SweepFolderWriter(const std::string& dir) {
   if (fd_ < 0) throw std::runtime_error(path + ": cannot create the lock file: " + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) {
     std::error_code ec;
-    for (const fs::path& sub : {folder, folder / "runs"})
+    for (const fs::path& sub : {folder, folder / "runs"}) {
+      if (sub != folder && !fs::is_directory(fs::symlink_status(sub, ec))) continue;  // never through a link
       for (fs::directory_iterator it(sub, ec), end; !ec && it != end; it.increment(ec)) {
         const std::string name = it->path().filename().string();
         bool ours = sub != folder && IsTemporaryOf(name, "");
@@ -89,6 +112,7 @@ SweepFolderWriter::SweepFolderWriter(const std::string& dir) {
         std::error_code ignored;
         if (ours) fs::remove(it->path(), ignored);
       }
+    }
   }
   // Shared from here on: the other writers of the folder write at once.
   ::flock(fd_, LOCK_SH);
@@ -106,7 +130,10 @@ std::map<std::size_t, nlohmann::ordered_json> ReadRunRecords(const std::string& 
   std::map<std::size_t, nlohmann::ordered_json> records;
   const fs::path runs = fs::path(dir) / "runs";
   std::error_code ec;
-  if (!fs::is_directory(runs, ec)) return records;
+  const fs::file_status status = fs::symlink_status(runs, ec);
+  if (fs::is_symlink(status))
+    throw std::runtime_error(WorldError::OneLine(runs.string() + ": is a symbolic link; refusing to read through it"));
+  if (!fs::is_directory(status)) return records;
   for (const fs::directory_entry& entry : fs::directory_iterator(runs)) {
     const std::string name = entry.path().filename().string();
     if (name.size() < 6 || name.substr(name.size() - 5) != ".json") continue;

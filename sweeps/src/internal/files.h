@@ -22,6 +22,13 @@ std::optional<std::string> ReadFile(const std::string& path);
 // same PATH at once.
 void WriteFileAtomic(const std::string& path, const std::string& contents);
 
+// DIR/SUB (runs/, logs/, slurm/, shards/), created when missing and `create`
+// (DIR with it), checked to be a real folder: a symbolic link there, or a
+// file, is refused ("DIR/SUB: is a symbolic link; refusing to write through
+// it"), so that nothing is written into or removed from where it points.
+// Returns DIR/SUB.
+std::string RealSubfolder(const std::string& dir, const std::string& sub, bool create = true);
+
 // Whether `name` is a temporary file WriteFileAtomic made for `target`
 // (TARGET.tmp.<pid>.<n>); an empty target stands for any run record
 // (<id>.json).
