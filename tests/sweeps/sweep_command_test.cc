@@ -280,6 +280,91 @@ TEST_F(SweepCommand, AKeptRunRepeatsFromItsWorldFileInAnotherFolder) {
   EXPECT_TRUE(fs::exists(run / "log.schema.json"));
 }
 
+// A finished sweep folder whose runs/ and logs/ were replaced by links (a
+// folder from someone else, say): resuming it is one line and exit 1, and
+// nothing is written into, or removed from, where the links point.
+TEST_F(SweepCommand, AResumeRefusesLinksAtRunsAndLogs) {
+  const std::string sweep = testing::WriteSmallSweep(dir_, /*reps=*/1, /*duration=*/2.0);
+  const fs::path out = dir_ / "out";
+  const Result first = Run({"sweep", sweep, "--out", out.string(), "--keep-logs", "--quiet"});
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const fs::path runs_victim = dir_ / "victim_runs", logs_victim = dir_ / "victim_logs";
+  testing::WriteText(runs_victim / "precious.txt", "mine");
+  fs::copy(out / "logs", logs_victim, fs::copy_options::recursive);  // run folders, which a resume replaces
+  testing::WriteText(logs_victim / "2" / "precious.txt", "mine");
+  fs::remove_all(out / "runs");
+  fs::remove_all(out / "logs");
+  fs::create_directory_symlink(runs_victim, out / "runs");
+  fs::create_directory_symlink(logs_victim, out / "logs");
+  auto listing = [](const fs::path& dir) {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::recursive_directory_iterator(dir)) names.push_back(entry.path().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  const std::vector<std::string> runs_before = listing(runs_victim), logs_before = listing(logs_victim);
+
+  const Result both = Run({"sweep", sweep, "--out", out.string(), "--keep-logs", "--quiet"});
+  EXPECT_EQ(both.exit_code, 1) << both.output;
+  EXPECT_EQ(both.output, "formation: error: " + (out / "runs").string() +
+                             ": is a symbolic link; refusing to write through it\n");
+  // runs/ a real folder again: logs/ is refused the same way.
+  fs::remove(out / "runs");
+  fs::create_directory(out / "runs");
+  const Result logs = Run({"sweep", sweep, "--out", out.string(), "--keep-logs", "--quiet"});
+  EXPECT_EQ(logs.exit_code, 1) << logs.output;
+  EXPECT_EQ(logs.output, "formation: error: " + (out / "logs").string() +
+                             ": is a symbolic link; refusing to write through it\n");
+  EXPECT_EQ(listing(runs_victim), runs_before);
+  EXPECT_EQ(listing(logs_victim), logs_before);
+  EXPECT_EQ(Slurp(runs_victim / "precious.txt"), "mine");
+  EXPECT_EQ(Slurp(logs_victim / "2" / "precious.txt"), "mine");
+  EXPECT_TRUE(fs::is_empty(out / "runs"));
+
+  // The same for a merge into a folder whose runs/ is a link, and for the
+  // Slurm scripts' slurm/ and shards/.
+  const fs::path merged = dir_ / "merged";
+  fs::create_directories(merged);
+  fs::create_directory_symlink(runs_victim, merged / "runs");
+  const Result merge = Run({"sweep", "--merge", out.string(), "--out", merged.string(), "--quiet"});
+  EXPECT_EQ(merge.exit_code, 1) << merge.output;
+  EXPECT_EQ(merge.output, "formation: error: " + (merged / "runs").string() +
+                              ": is a symbolic link; refusing to write through it\n");
+  for (const char* sub : {"slurm", "shards"}) {
+    SCOPED_TRACE(sub);
+    const fs::path emitted = dir_ / (std::string("emitted_") + sub);
+    fs::create_directories(emitted);
+    fs::create_directory_symlink(runs_victim, emitted / sub);
+    const Result slurm = Run({"sweep", sweep, "--out", emitted.string(), "--emit-slurm", "--shards", "2"});
+    EXPECT_EQ(slurm.exit_code, 1) << slurm.output;
+    EXPECT_EQ(slurm.output, "formation: error: " + (emitted / sub).string() +
+                                ": is a symbolic link; refusing to write through it\n");
+  }
+  EXPECT_EQ(listing(runs_victim), runs_before);
+}
+
+// A base world outside the sweep file's folder and the shipped worlds/ is
+// read only with the user's leave: --allow-folder or FORMATION_ALLOW_FOLDERS.
+TEST_F(SweepCommand, ABaseOutsideTheSweepFilesFolderNeedsAllowFolder) {
+  const fs::path other = fs::canonical(dir_) / "other";
+  testing::WriteText(other / "base.yaml", Slurp(testing::SourceFile("worlds/default_kinematic.yaml")));
+  const std::string sweep = (dir_ / "sweeps" / "s.yaml").string();
+  testing::WriteText(sweep, "base: ../other/base.yaml\n");
+  const Result refused = Run({"sweep", sweep, "--dry-run"});
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_EQ(Count(refused.output, '\n'), 1u) << refused.output;
+  EXPECT_EQ(refused.output.rfind("formation: error: " + sweep + ":1: base: '../other/base.yaml' is " +
+                                     (other / "base.yaml").string() + ", outside the sweep file's folder ",
+                                 0),
+            0u)
+      << refused.output;
+  EXPECT_NE(refused.output.find("pass --allow-folder " + other.string()), std::string::npos) << refused.output;
+  const Result flag = Run({"sweep", sweep, "--dry-run", "--allow-folder", other.string()});
+  EXPECT_EQ(flag.exit_code, 0) << flag.output;
+  const Result variable = Run({"sweep", sweep, "--dry-run"}, {"FORMATION_ALLOW_FOLDERS=" + other.string()});
+  EXPECT_EQ(variable.exit_code, 0) << variable.output;
+}
+
 TEST_F(SweepCommand, KilledSweepResumesWithNoRunLostOrDuplicated) {
   const std::string sweep = LongSweep();
   ASSERT_EQ(Run({"sweep", sweep, "--out", (dir_ / "reference").string(), "--quiet"}).exit_code, 0);
