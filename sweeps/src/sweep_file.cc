@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "formation/core/format.h"
+#include "formation/robots/shipped.h"
 #include "formation/worlds/input.h"
 #include "formation/worlds/world_file.h"
 #include "internal/files.h"
@@ -343,6 +344,25 @@ SweepSpec ParseSweep(const std::string& yaml_text, const std::string& source_nam
   if (base_path.is_relative()) base_path = fs::path(source_name).parent_path() / base_path;
   sweep.base = base_path.lexically_normal().string();
   const int base_line = r.KeyLine("base");
+  // Read from the sweep file's folder, the shipped worlds/ or a folder the
+  // user allowed only: checked before the file is opened, so that a base
+  // elsewhere (a file of the user's, named absolutely or by ../) is never read.
+  std::vector<std::string> folders = ReadFoldersOf(source_name, options);
+  try {
+    folders.push_back(ShippedWorldsDir());
+  } catch (const std::exception&) {
+    // no shipped data installed
+  }
+  if (!InsideReadFolders(sweep.base, folders)) {
+    std::error_code ec;
+    const fs::path real = fs::weakly_canonical(fs::absolute(sweep.base), ec);
+    const std::string shown = ec ? sweep.base : real.string();
+    r.FailAt(base_line, "base",
+             "'" + base + "' is " + shown + ", outside the sweep file's folder " + folders.front() +
+                 " and the shipped worlds/: to read it, pass --allow-folder " +
+                 (ec ? fs::path(sweep.base) : real).parent_path().string() + " (or add it to " +
+                 kAllowFoldersVariable + ")");
+  }
   std::string why;
   const std::optional<std::string> base_text = TryReadInputFile(sweep.base, kMaxInputFileBytes, &why);
   if (!base_text) r.FailAt(base_line, "base", "cannot open the world file '" + sweep.base + "' (" + why + ")");

@@ -189,7 +189,8 @@ TEST_F(HostileInput, SpecialFilesAreOneLineErrorsAtOnce) {
     ExpectOneLineError(Within("run " + path + " --out " + (dir_ / "o").string()), "cannot open the world file");
     ExpectOneLineError(Within("sweep " + path + " --dry-run"), "cannot open the sweep file (it is ");
     const std::string sweep = Write("s.yaml", "base: " + path + "\n");
-    ExpectOneLineError(Within("sweep " + sweep + " --dry-run"), "base: cannot open the world file '" + path + "' (it is ");
+    ExpectOneLineError(Within("sweep " + sweep + " --dry-run --allow-folder /dev"),
+                       "base: cannot open the world file '" + path + "' (it is ");
   }
   // `formation render` on a folder whose log.csv is a FIFO.
   fs::create_directories(dir_ / "run");

@@ -15,6 +15,7 @@
 namespace formation {
 namespace {
 
+namespace fs = std::filesystem;
 using testing::Slurp;
 using testing::SourceFile;
 using testing::WriteText;
@@ -270,11 +271,61 @@ TEST_F(SweepFile, AliasBombsAreStoppedNamingTheAnchor) {
 
 TEST_F(SweepFile, SpecialFilesAsTheBaseAreOneLine) {
   for (const char* special : {"/dev/zero", "/dev/urandom"}) {
-    EXPECT_EQ(Error(std::string("base: ") + special + "\n"),
-              where(1) + "base: cannot open the world file '" + special + "' (it is a device, not a regular file)");
+    try {  // in a folder the user allowed: opened, and refused without blocking
+      ParseSweep(std::string("base: ") + special + "\n", (dir_ / "s.yaml").string(), {.allow_folders = {"/dev"}});
+      ADD_FAILURE() << special;
+    } catch (const WorldError& e) {
+      EXPECT_EQ(std::string(e.what()),
+                where(1) + "base: cannot open the world file '" + special + "' (it is a device, not a regular file)");
+    }
   }
   EXPECT_EQ(Error("base: " + dir_.string() + "\n"),
             where(1) + "base: cannot open the world file '" + dir_.string() + "' (it is a folder, not a regular file)");
+}
+
+// A base outside the sweep file's folder and the shipped worlds/ (named
+// absolutely, by ../.., or through a link) is refused before it is opened:
+// the error is the confinement one, never a parse error quoting the file.
+TEST_F(SweepFile, ABaseOutsideTheAllowedFoldersIsRefusedUnread) {
+  const fs::path other = fs::canonical(dir_) / "other";
+  WriteText(other / "secret.yaml", "{{ PRIVATE_CONTENT: [\n");  // not YAML: a read would show in the error
+  WriteText(other / "good.yaml", Slurp(SourceFile("worlds/default_kinematic.yaml")));
+  const fs::path folder = fs::canonical(dir_) / "a" / "b";
+  fs::create_directories(folder);
+  fs::create_symlink(other / "secret.yaml", folder / "link.yaml");
+  fs::create_symlink(other / "good.yaml", folder / "good_link.yaml");
+  const std::string source = (folder / "s.yaml").string();
+  const std::string secret = (other / "secret.yaml").string();
+  for (const std::string& base : {secret, std::string("../../other/secret.yaml"), std::string("link.yaml")}) {
+    SCOPED_TRACE(base);
+    try {
+      ParseSweep("base: " + base + "\n", source);
+      ADD_FAILURE() << "no error";
+    } catch (const WorldError& e) {
+      EXPECT_EQ(std::string(e.what()), source + ":1: base: '" + base + "' is " + secret +
+                                           ", outside the sweep file's folder " + folder.string() +
+                                           " and the shipped worlds/: to read it, pass --allow-folder " +
+                                           other.string() + " (or add it to FORMATION_ALLOW_FOLDERS)");
+    }
+  }
+  // Allowed: read (the bad one now fails as YAML; the good ones load).
+  const LoadOptions allowed{.allow_folders = {other.string()}};
+  try {
+    ParseSweep("base: link.yaml\n", source, allowed);
+    ADD_FAILURE() << "no error";
+  } catch (const WorldError& e) {
+    EXPECT_EQ(std::string(e.what()).find("outside"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("link.yaml:1: document: only plain keys"), std::string::npos) << e.what();
+  }
+  for (const std::string& base : {(other / "good.yaml").string(), std::string("../../other/good.yaml"),
+                                  std::string("good_link.yaml")}) {
+    SCOPED_TRACE(base);
+    EXPECT_EQ(ParseSweep("base: " + base + "\n", source, allowed).points.size(), 1u);
+  }
+  // The shipped worlds/ and the sweep file's own folder need no leave.
+  EXPECT_EQ(ParseSweep(Base(), source).points.size(), 1u);
+  WriteText(folder / "own.yaml", Slurp(SourceFile("worlds/default_kinematic.yaml")));
+  EXPECT_EQ(ParseSweep("base: own.yaml\n", source).points.size(), 1u);
 }
 
 }  // namespace

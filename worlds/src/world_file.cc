@@ -798,4 +798,14 @@ WorldSpec LoadWorldFile(const std::string& path, const LoadOptions& options) {
   return ParseWorld(ReadInputFile(path, "world file"), path, options);
 }
 
+std::vector<std::string> ReadFoldersOf(const std::string& source_name, const LoadOptions& options) {
+  return ReadRoots(source_name, options);
+}
+
+bool InsideReadFolders(const std::string& path, const std::vector<std::string>& folders) {
+  const std::string real = RealPath(path);
+  return std::any_of(folders.begin(), folders.end(),
+                     [&](const std::string& folder) { return InsideFolder(real, RealPath(folder)); });
+}
+
 }  // namespace formation

@@ -78,6 +78,14 @@ struct LoadOptions {
   bool confine_keys = true;
 };
 
+// The folders a file at `source_name` may read from, symbolic links
+// resolved: its own folder first, then LoadOptions::allow_folders and
+// FORMATION_ALLOW_FOLDERS (a world's WorldSpec::read_roots).
+std::vector<std::string> ReadFoldersOf(const std::string& source_name, const LoadOptions& options);
+// Whether `path`, its symbolic links resolved, is one of `folders` (their
+// links resolved too) or lies below one.
+bool InsideReadFolders(const std::string& path, const std::vector<std::string>& folders);
+
 // Reads the file (a regular file of at most kMaxInputFileBytes, input.h)
 // and parses it. Every numeric key is checked against its documented range
 // (docs/world-files.md), every integer parsed as an integer.
