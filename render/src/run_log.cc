@@ -35,10 +35,11 @@ void SplitLine(std::string_view line, std::vector<std::string_view>& cells) {
   }
 }
 
-// A regular file of at most `max_bytes`, or RenderError "PATH: cannot open the WHAT (why)".
+// A regular file of at most `max_bytes`, not a symbolic link (a run folder
+// may come from someone else), or RenderError "PATH: cannot open the WHAT (why)".
 std::string ReadText(const std::string& path, const char* what, std::size_t max_bytes) {
   std::string why;
-  std::optional<std::string> text = TryReadInputFile(path, max_bytes, &why);
+  std::optional<std::string> text = TryReadInputFile(path, max_bytes, &why, InputLinks::kRefuse);
   if (!text) throw RenderError(path + ": cannot open the " + what + " (" + why + ")");
   return std::move(*text);
 }
@@ -101,7 +102,8 @@ std::string SchemaPathFor(const std::string& csv_path) {
 std::optional<TableSchema> ReadSchemaBeside(const std::string& csv_path) {
   const std::string path = SchemaPathFor(csv_path);
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
+  // Anything by that name is read (a link, a FIFO: a one-line error), only its absence is no schema.
+  if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) return std::nullopt;
   return ParseTableSchema(ReadText(path, "table schema", kMaxLogBytes), path);
 }
 

@@ -276,17 +276,23 @@ std::string Trim(const std::string& s) {
 
 }  // namespace
 
-std::optional<std::string> TryReadInputFile(const std::string& path, std::size_t max_bytes, std::string* why) {
+std::optional<std::string> TryReadInputFile(const std::string& path, std::size_t max_bytes, std::string* why,
+                                            InputLinks links) {
   auto fail = [&](const std::string& reason) -> std::optional<std::string> {
     if (why) *why = reason;
     return std::nullopt;
   };
+  const bool refuse_links = links == InputLinks::kRefuse;
+  const char* const is_link = "it is a symbolic link; refusing to read through it";
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return fail(std::strerror(errno));
+  if ((refuse_links ? ::lstat(path.c_str(), &st) : ::stat(path.c_str(), &st)) != 0) return fail(std::strerror(errno));
+  if (S_ISLNK(st.st_mode)) return fail(is_link);
   if (!S_ISREG(st.st_mode)) return fail(std::string("it is ") + KindOf(st.st_mode) + ", not a regular file");
-  // O_NONBLOCK: should the path have become a FIFO since, opening it does not wait for a writer.
-  FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY));
-  if (fd.get() < 0) return fail(std::strerror(errno));
+  // O_NONBLOCK: should the path have become a FIFO since, opening it does not wait for a writer;
+  // O_NOFOLLOW: nor, when links are refused, a link.
+  FileDescriptor fd(
+      ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY | (refuse_links ? O_NOFOLLOW : 0)));
+  if (fd.get() < 0) return fail(refuse_links && errno == ELOOP ? is_link : std::strerror(errno));
   if (::fstat(fd.get(), &st) != 0 || !S_ISREG(st.st_mode))
     return fail(std::string("it is ") + KindOf(st.st_mode) + ", not a regular file");
   const std::string too_large = "it is larger than the limit of " + Bytes(max_bytes);
@@ -312,9 +318,10 @@ std::optional<std::string> TryReadInputFile(const std::string& path, std::size_t
   return text;
 }
 
-std::string ReadInputFile(const std::string& path, const std::string& what, std::size_t max_bytes) {
+std::string ReadInputFile(const std::string& path, const std::string& what, std::size_t max_bytes,
+                          InputLinks links) {
   std::string why;
-  std::optional<std::string> text = TryReadInputFile(path, max_bytes, &why);
+  std::optional<std::string> text = TryReadInputFile(path, max_bytes, &why, links);
   if (!text) throw WorldError(path + ": cannot open the " + what + " (" + why + ")");
   return std::move(*text);
 }

@@ -24,16 +24,24 @@ inline constexpr int kMaxYamlDepth = 200;
 inline constexpr std::size_t kMaxExpandedNodes = 1'000'000;
 inline constexpr std::size_t kMaxExpandedBytes = std::size_t{16} << 20;
 
+// Whether a symbolic link at the path itself is read through: yes for a file
+// the user names (users link their own world files), no for a file of a
+// folder from someone else (a run folder's summary.json, log.csv, ...).
+enum class InputLinks { kFollow, kRefuse };
+
 // The bytes of a regular file of at most `max_bytes`. A missing file, a
 // folder, a FIFO, a device or a larger file is a WorldError
 // "PATH: cannot open the WHAT (why)"; nothing is read beyond max_bytes + 1,
-// and a FIFO or device is never opened.
+// and a FIFO or device is never opened. With InputLinks::kRefuse a symbolic
+// link is one too ("it is a symbolic link; refusing to read through it"),
+// and is never opened (O_NOFOLLOW).
 std::string ReadInputFile(const std::string& path, const std::string& what,
-                          std::size_t max_bytes = kMaxInputFileBytes);
+                          std::size_t max_bytes = kMaxInputFileBytes, InputLinks links = InputLinks::kFollow);
 // The same, returning nullopt and the reason ("it is a FIFO (named pipe), not
 // a regular file", "it is larger than the limit of 1 MiB", "No such file or
 // directory") instead of throwing.
-std::optional<std::string> TryReadInputFile(const std::string& path, std::size_t max_bytes, std::string* why);
+std::optional<std::string> TryReadInputFile(const std::string& path, std::size_t max_bytes, std::string* why,
+                                            InputLinks links = InputLinks::kFollow);
 
 // Reads YAML text event by event, without building it, and throws WorldError
 // "SOURCE:LINE: key.path: what" on: text that is not YAML; a key given twice
