@@ -32,18 +32,15 @@ render::McapExportResult ExportInto(const std::string& log_dir, RunFolderWriter&
   try {
     const fs::path dir(log_dir);
     const render::RunLog log = render::ReadRunLog((dir / "log.csv").string());
-    const RunWorldFile found = FindRunWorld(log_dir, options.world);
+    const RunWorldFile found = FindRunWorld(log_dir, options.world, options.allow_folders);
     std::optional<WorldSpec> world;
     if (!found.path.empty()) {
       // Drawn, not run: its plugins are not loaded, and its files are read
       // only from the folders the user allowed.
-      world = LoadWorldFile(found.path, LoadOptions{.allow_large = true, .load_plugins = false,
-                                                    .allow_folders = options.allow_folders, .confine_keys = false});
+      world = LoadRunWorld(found, LoadOptions{.allow_large = true, .load_plugins = false,
+                                              .allow_folders = options.allow_folders, .confine_keys = false});
     } else {
-      std::fprintf(stderr,
-                   "formation: warning: %s has no world.yaml (and --world was not given): exporting the robots "
-                   "from the log only, without desired positions, sensors or roles\n",
-                   out.Shown(log_dir).c_str());
+      std::fprintf(stderr, "%s\n", NoWorldWarning(out.Shown(log_dir), found, "exporting").c_str());
     }
     const WorldSpec* w = world ? &*world : nullptr;
     render::ReplayOptions looks;

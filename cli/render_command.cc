@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -43,7 +45,7 @@ SummaryWorld ReadSummaryWorld(const fs::path& dir) {
   const std::string path = (dir / "summary.json").string();
   std::error_code ec;
   if (!fs::exists(fs::symlink_status(path, ec))) return w;
-  const std::string text = ReadInputFile(path, "run summary", kMaxSummaryBytes);
+  const std::string text = ReadInputFile(path, "run summary", kMaxSummaryBytes, InputLinks::kRefuse);
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -69,6 +71,51 @@ bool IsFile(const std::string& path) {
 std::string Folder(const std::string& file) {
   const fs::path p = fs::absolute(file).lexically_normal();
   return p.parent_path().string();
+}
+
+// Whether `path`, links resolved, lies inside one of `folders` (links resolved too).
+bool InsideAny(const std::string& path, const std::vector<std::string>& folders) {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::absolute(path), ec);
+  if (ec) return false;
+  for (const std::string& folder : folders) {
+    const fs::path f = fs::weakly_canonical(fs::absolute(folder), ec);
+    if (ec || f.empty()) continue;
+    const fs::path rel = p.lexically_relative(f);
+    if (!rel.empty() && *rel.begin() != "..") return true;
+  }
+  return false;
+}
+
+// The run folder and the folders the user allowed: --allow-folder, then FORMATION_ALLOW_FOLDERS.
+std::vector<std::string> TrustedFolders(const fs::path& dir, const std::vector<std::string>& allow_folders) {
+  std::vector<std::string> folders{dir.string()};
+  folders.insert(folders.end(), allow_folders.begin(), allow_folders.end());
+  if (const char* env = std::getenv(kAllowFoldersVariable)) {
+    const std::string dirs = env;
+    for (std::size_t start = 0; start <= dirs.size();) {
+      const std::size_t end = std::min(dirs.find(':', start), dirs.size());
+      if (end > start) folders.push_back(dirs.substr(start, end - start));
+      start = end + 1;
+    }
+  }
+  return folders;
+}
+
+// A path from a file of someone else's, for a message: bytes that are not
+// printable ASCII (terminal escapes) as \xNN.
+std::string Printable(const std::string& text) {
+  std::string out;
+  for (const unsigned char c : text) {
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    }
+  }
+  return out;
 }
 
 
@@ -109,27 +156,48 @@ void AddRunRenderOptions(CLI::App& c, RenderOptions& o) {
       ->check(CLI::IsMember({"screen", "one-column", "two-column"}));
 }
 
-RunWorldFile FindRunWorld(const std::string& log_dir, const std::string& given) {
+RunWorldFile FindRunWorld(const std::string& log_dir, const std::string& given,
+                          const std::vector<std::string>& allow_folders) {
   const fs::path dir(log_dir);
   const SummaryWorld summary = ReadSummaryWorld(dir);
   RunWorldFile w;
   // The original file: its absolute path as the run recorded it, else the
   // name it was given (found when the working directory is the run's).
+  // Only its folder is used unread (where a copy's relative paths resolve;
+  // what is read from there is confined by the folders the user allowed).
   std::string original;
   if (IsFile(summary.absolute)) original = summary.absolute;
   else if (IsFile(summary.as_given)) original = summary.as_given;
   if (!summary.as_given.empty()) w.title = fs::path(summary.as_given).filename().string();
+  const std::string copy = (dir / "world.yaml").string();
+  std::error_code ec;
   if (!given.empty()) {
     w.path = given;
     w.base_dir = Folder(given);
-  } else if (IsFile((dir / "world.yaml").string())) {
-    w.path = (dir / "world.yaml").string();
+    w.given = true;
+  } else if (fs::exists(fs::symlink_status(copy, ec))) {  // a link or a FIFO there is read, and refused
+    w.path = copy;
     w.base_dir = original.empty() ? Folder(w.path) : Folder(original);
-  } else if (!original.empty()) {
+  } else if (!original.empty() && InsideAny(original, TrustedFolders(dir, allow_folders))) {
     w.path = original;
     w.base_dir = Folder(original);
+  } else if (!original.empty()) {
+    w.refused = (dir / "summary.json").string() + " names the world file '" + Printable(original) +
+                "', outside the run folder and the folders allowed (--allow-folder): not read";
   }
   return w;
+}
+
+WorldSpec LoadRunWorld(const RunWorldFile& found, const LoadOptions& options) {
+  if (found.given) return LoadWorldFile(found.path, options);
+  return ParseWorld(ReadInputFile(found.path, "world file", kMaxInputFileBytes, InputLinks::kRefuse), found.path,
+                    options);
+}
+
+std::string NoWorldWarning(const std::string& shown_dir, const RunWorldFile& found, const char* what) {
+  return "formation: warning: " + shown_dir + " has no world.yaml (and --world was not given" +
+         (found.refused.empty() ? "" : "; " + found.refused) + "): " + what +
+         " the robots from the log only, without desired positions, sensors or roles";
 }
 
 std::map<std::string, std::vector<render::MeshPart>> RobotLooks(const render::RunLog& log, const WorldSpec* world,
@@ -239,20 +307,17 @@ render::ReplayResult RenderInto(const std::string& log_dir, RunFolderWriter& out
   try {
     const fs::path dir(log_dir);
     const render::RunLog log = render::ReadRunLog((dir / "log.csv").string());
-    const RunWorldFile found = FindRunWorld(log_dir, options.world);
+    const RunWorldFile found = FindRunWorld(log_dir, options.world, options.allow_folders);
     std::optional<WorldSpec> world;
     if (!found.path.empty()) {
       // The run is done: its length is no work here, and its laws are not run again (a plugin's
       // path, relative to the original world file, need not resolve from this copy).
       // Its files are read only from the folders the user allowed.
-      world = LoadWorldFile(found.path, LoadOptions{.allow_large = true, .load_plugins = false,
-                                                    .allow_folders = options.allow_folders, .confine_keys = false});
+      world = LoadRunWorld(found, LoadOptions{.allow_large = true, .load_plugins = false,
+                                              .allow_folders = options.allow_folders, .confine_keys = false});
       options = WithWorldSettings(options, world->render);
     } else {
-      std::fprintf(stderr,
-                   "formation: warning: %s has no world.yaml (and --world was not given): drawing the robots "
-                   "from the log only, without desired positions, sensors or roles\n",
-                   out.Shown(log_dir).c_str());
+      std::fprintf(stderr, "%s\n", NoWorldWarning(out.Shown(log_dir), found, "drawing").c_str());
     }
 
     render::ReplayOptions ro;

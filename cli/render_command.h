@@ -23,6 +23,7 @@
 #include "formation/render/run_log.h"
 #include "formation/render/scene.h"
 #include "formation/worlds/run_folder.h"
+#include "formation/worlds/world_file.h"
 #include "formation/worlds/world_spec.h"
 
 namespace formation {
@@ -69,12 +70,24 @@ void AddRunRenderOptions(CLI::App& command, RenderOptions& options);
 // else the file summary.json names) and the folder its relative paths (URDFs,
 // package_path) resolve against: the original world file's own folder, as
 // the run resolved them, whatever the working directory now is.
+// The run folder may come from someone else: the file summary.json names is
+// read only when it lies (links resolved) inside LOG_DIR or a folder the user
+// allowed (`allow_folders`, FORMATION_ALLOW_FOLDERS); else `refused` says why.
 struct RunWorldFile {
   std::string path;      // "" when there is none
   std::string base_dir;  // where relative paths resolve
   std::string title;     // the original world file's name, for titles ("" when unknown)
+  bool given = false;    // named on the command line (--world): read through a symbolic link
+  std::string refused;   // "" or why summary.json's world file was not read
 };
-RunWorldFile FindRunWorld(const std::string& log_dir, const std::string& given);
+RunWorldFile FindRunWorld(const std::string& log_dir, const std::string& given,
+                          const std::vector<std::string>& allow_folders = {});
+// Loads found.path: a file of the run folder not through a symbolic link
+// (one-line error naming it), the user's --world as named.
+WorldSpec LoadRunWorld(const RunWorldFile& found, const LoadOptions& options);
+// The warning when there is no world to draw with: "LOG_DIR has no world.yaml ..."
+// (`what`: "drawing" or "exporting"), with why summary.json's was not read.
+std::string NoWorldWarning(const std::string& shown_dir, const RunWorldFile& found, const char* what);
 
 // How each robot looks in pictures and in MCAP files: TurtleBot3 burger
 // meshes or the robot's own URDF visuals (found through the world's
