@@ -357,6 +357,85 @@ TEST_F(HostileInput, HostileRunFoldersAreOneLineErrorsAtOnceAndChangeNothing) {
   }
 }
 
+// A run folder from someone else without world.yaml: the world file its
+// summary.json names is not read when it lies outside the run folder and the
+// folders the user allowed (a warning names it; the robots are drawn from the
+// log), and is read when the user allowed its folder.
+TEST_F(HostileInput, ARunFolderNamesNoWorldFileOutsideTheAllowedFolders) {
+  const fs::path run = dir_ / "run", other = dir_ / "other";
+  const Result made = Within("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --out " + run.string());
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  fs::remove(run / "world.yaml");
+  fs::create_directories(other);
+  const fs::path secret = other / "s2.yaml", world = other / "w.yaml";
+  std::ofstream(secret) << "# not a world\nduration: hunter2-secret\n";
+  fs::copy_file(World("default_kinematic.yaml"), world);
+  nlohmann::json summary = nlohmann::json::parse(Slurp(run / "summary.json"));
+  for (const fs::path& named : {secret, world}) {
+    SCOPED_TRACE(named.string());
+    summary["world_path"] = named.string();
+    summary["world"] = named.string();
+    std::ofstream(run / "summary.json") << summary.dump();
+    for (const std::string& command :
+         {"export " + run.string() + " --mcap", "render " + run.string() + " --no-video --no-plots --width 64 --height 48"}) {
+      SCOPED_TRACE(command);
+      const Result r = Within(command + " --quiet");
+      EXPECT_EQ(r.exit_code, 0) << r.output;
+      EXPECT_EQ(r.output.find("hunter2"), std::string::npos) << r.output;
+      EXPECT_EQ(r.output, "formation: warning: " + run.string() +
+                              " has no world.yaml (and --world was not given; " + (run / "summary.json").string() +
+                              " names the world file '" + named.string() +
+                              "', outside the run folder and the folders allowed (--allow-folder): not read): " +
+                              (command[0] == 'e' ? "exporting" : "drawing") +
+                              " the robots from the log only, without desired positions, sensors or roles\n");
+    }
+  }
+  // Allowed by the user: read.
+  const Result allowed = Within("export " + run.string() + " --mcap --quiet --allow-folder " + other.string());
+  EXPECT_EQ(allowed.exit_code, 0) << allowed.output;
+  EXPECT_EQ(allowed.output, "");
+  summary["world_path"] = secret.string();
+  std::ofstream(run / "summary.json") << summary.dump();
+  ExpectOneLineError(Within("export " + run.string() + " --mcap --allow-folder " + other.string()),
+                     secret.string() + ":2: duration: expected a number");
+}
+
+// A run folder from someone else whose summary.json, log.csv,
+// log.schema.json or world.yaml is a symbolic link (to a file elsewhere) is
+// a one-line error naming the link, for `render` and `export`; nothing is read
+// through it. A world file the user names with --world may be a link.
+TEST_F(HostileInput, LinksInARunFolderAreNotReadThrough) {
+  const fs::path run = dir_ / "run", other = dir_ / "other";
+  const Result made = Within("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --out " + run.string());
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  fs::create_directories(other);
+  const std::map<std::string, std::string> what = {{"summary.json", "run summary"},
+                                                   {"log.csv", "log"},
+                                                   {"log.schema.json", "table schema"},
+                                                   {"world.yaml", "world file"}};
+  for (const auto& [name, kind] : what) {
+    SCOPED_TRACE(name);
+    // The link leads to the file as it was: read through, it would do.
+    const fs::path target = other / name;
+    fs::rename(run / name, target);
+    fs::create_symlink(target, run / name);
+    for (const std::string& command : {"export " + run.string() + " --mcap", "render " + run.string() + " --no-video --no-plots"}) {
+      SCOPED_TRACE(command);
+      ExpectOneLineError(Within(command), (run / name).string() + ": cannot open the " + kind +
+                                              " (it is a symbolic link; refusing to read through it)");
+    }
+    fs::remove(run / name);
+    fs::rename(target, run / name);
+  }
+  // The user's own world file, named on the command line, through a link.
+  fs::create_symlink(World("default_kinematic.yaml"), other / "mine.yaml");
+  fs::remove(run / "world.yaml");
+  const Result given =
+      Within("export " + run.string() + " --mcap --quiet --world " + (other / "mine.yaml").string());
+  EXPECT_EQ(given.exit_code, 0) << given.output;
+  EXPECT_EQ(given.output, "");
+}
+
 // While another process holds a run folder (a run writing it), `render` and
 // `export` of it are refused with the busy message and touch nothing.
 TEST_F(FormationCli, ALockedRunFolderIsBusyForRenderAndExport) {
