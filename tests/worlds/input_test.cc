@@ -86,6 +86,23 @@ TEST_F(InputFile, FilesBeyondTheSizeLimitAreRefused) {
   EXPECT_EQ(why, "it is larger than the limit of 4 bytes");
 }
 
+// A link is read through by default (a world file the user names) and
+// refused, unopened, with InputLinks::kRefuse (a file of a folder from someone else).
+TEST_F(InputFile, LinksAreFollowedOrRefusedAsAsked) {
+  const fs::path target = dir_ / "target.yaml", link = dir_ / "link.yaml";
+  std::ofstream(target) << "duration: 1\n";
+  fs::create_symlink(target, link);
+  EXPECT_EQ(ReadInputFile(link.string(), "world file"), "duration: 1\n");
+  EXPECT_EQ(ReadInputFile(target.string(), "world file", kMaxInputFileBytes, InputLinks::kRefuse), "duration: 1\n");
+  std::string why;
+  EXPECT_FALSE(TryReadInputFile(link.string(), kMaxInputFileBytes, &why, InputLinks::kRefuse));
+  EXPECT_EQ(why, "it is a symbolic link; refusing to read through it");
+  const fs::path dangling = dir_ / "dangling.yaml";
+  fs::create_symlink(dir_ / "nothing", dangling);
+  EXPECT_FALSE(TryReadInputFile(dangling.string(), kMaxInputFileBytes, &why, InputLinks::kRefuse));
+  EXPECT_EQ(why, "it is a symbolic link; refusing to read through it");
+}
+
 TEST(StrictYaml, DuplicateKeysNameBothLines) {
   EXPECT_EQ(YamlError("duration: 5\nseed: 1\nduration: -1\n"),
             "x.yaml:3: duration: the key is given twice in one map (lines 1 and 3); keep one");
