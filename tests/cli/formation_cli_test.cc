@@ -303,60 +303,6 @@ TEST_F(HostileInput, APlantedLinkAtTheLockIsRefused) {
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
-// A run folder from someone else: `render` and `export` answer a log whose
-// times no run writes (far beyond a run's length, not a number, going
-// backwards) and a malformed summary.json with one line naming the file and
-// line, at once; the folder is left as it was, with nothing beside it.
-TEST_F(HostileInput, HostileRunFoldersAreOneLineErrorsAtOnceAndChangeNothing) {
-  const fs::path run = dir_ / "run";
-  const Result made = Within("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --mcap --out " + run.string());
-  ASSERT_EQ(made.exit_code, 0) << made.output;
-  const std::string log = Slurp(run / "log.csv"), summary = Slurp(run / "summary.json");
-  // The log with the time on a line replaced (the last: where a huge time
-  // goes unnoticed as going backwards).
-  const int last = static_cast<int>(std::count(log.begin(), log.end(), '\n'));
-  auto with_time = [&](int line, const std::string& t) {
-    std::string text = log;
-    std::size_t at = 0;
-    for (int k = 1; k < line; ++k) at = text.find('\n', at) + 1;
-    return text.replace(at, text.find(',', at) - at, t);
-  };
-  const std::string at_last = "log.csv:" + std::to_string(last) + ": ";
-  struct Case {
-    std::string file, contents, error;
-  };
-  const std::vector<Case> cases = {
-      {"log.csv", with_time(last, "1e308"), at_last + "t: expected a time from 0 to 1e6 s, found '1e308'"},
-      {"log.csv", with_time(last, "nan"), at_last + "t: expected a time from 0 to 1e6 s, found 'nan'"},
-      {"log.csv", with_time(2, "nan"), "log.csv:2: t: expected a time from 0 to 1e6 s, found 'nan'"},
-      {"log.csv", with_time(4, "0"), "log.csv:4: t goes backwards"},
-      {"summary.json", "{\"world\": ", "summary.json: not JSON ("},
-      {"summary.json", "{\"world\": 7}", "summary.json: world: expected a string"},
-      {"summary.json", "[]", "summary.json: expected a run summary, a JSON object"},
-  };
-  for (const Case& c : cases) {
-    SCOPED_TRACE(c.file + ": " + c.error);
-    std::ofstream(run / c.file, std::ios::binary) << c.contents;
-    std::map<std::string, std::string> before;
-    for (const auto& e : fs::directory_iterator(run)) before[e.path().filename().string()] = Slurp(e.path());
-    for (const std::string& command : {"export " + run.string() + " --mcap", "render " + run.string() + " --no-video --no-plots"}) {
-      SCOPED_TRACE(command);
-      const auto start = std::chrono::steady_clock::now();
-      const Result r = Within(command);
-      EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
-      ExpectOneLineError(r, (run / c.error).string());
-      std::map<std::string, std::string> after;
-      for (const auto& e : fs::directory_iterator(run)) after[e.path().filename().string()] = Slurp(e.path());
-      EXPECT_TRUE(after == before) << after.size() << " files";
-      std::set<std::string> beside;
-      for (const auto& e : fs::directory_iterator(dir_)) beside.insert(e.path().filename().string());
-      EXPECT_EQ(beside, (std::set<std::string>{"run"}));
-    }
-    std::ofstream(run / "log.csv", std::ios::binary) << log;
-    std::ofstream(run / "summary.json", std::ios::binary) << summary;
-  }
-}
-
 // A run folder from someone else without world.yaml: the world file its
 // summary.json names is not read when it lies outside the run folder and the
 // folders the user allowed (a warning names it; the robots are drawn from the
@@ -434,6 +380,60 @@ TEST_F(HostileInput, LinksInARunFolderAreNotReadThrough) {
       Within("export " + run.string() + " --mcap --quiet --world " + (other / "mine.yaml").string());
   EXPECT_EQ(given.exit_code, 0) << given.output;
   EXPECT_EQ(given.output, "");
+}
+
+// A run folder from someone else: `render` and `export` answer a log whose
+// times no run writes (far beyond a run's length, not a number, going
+// backwards) and a malformed summary.json with one line naming the file and
+// line, at once; the folder is left as it was, with nothing beside it.
+TEST_F(HostileInput, HostileRunFoldersAreOneLineErrorsAtOnceAndChangeNothing) {
+  const fs::path run = dir_ / "run";
+  const Result made = Within("run " + World("default_kinematic.yaml") + " --quiet --duration 1 --mcap --out " + run.string());
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  const std::string log = Slurp(run / "log.csv"), summary = Slurp(run / "summary.json");
+  // The log with the time on a line replaced (the last: where a huge time
+  // goes unnoticed as going backwards).
+  const int last = static_cast<int>(std::count(log.begin(), log.end(), '\n'));
+  auto with_time = [&](int line, const std::string& t) {
+    std::string text = log;
+    std::size_t at = 0;
+    for (int k = 1; k < line; ++k) at = text.find('\n', at) + 1;
+    return text.replace(at, text.find(',', at) - at, t);
+  };
+  const std::string at_last = "log.csv:" + std::to_string(last) + ": ";
+  struct Case {
+    std::string file, contents, error;
+  };
+  const std::vector<Case> cases = {
+      {"log.csv", with_time(last, "1e308"), at_last + "t: expected a time from 0 to 1e6 s, found '1e308'"},
+      {"log.csv", with_time(last, "nan"), at_last + "t: expected a time from 0 to 1e6 s, found 'nan'"},
+      {"log.csv", with_time(2, "nan"), "log.csv:2: t: expected a time from 0 to 1e6 s, found 'nan'"},
+      {"log.csv", with_time(4, "0"), "log.csv:4: t goes backwards"},
+      {"summary.json", "{\"world\": ", "summary.json: not JSON ("},
+      {"summary.json", "{\"world\": 7}", "summary.json: world: expected a string"},
+      {"summary.json", "[]", "summary.json: expected a run summary, a JSON object"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file + ": " + c.error);
+    std::ofstream(run / c.file, std::ios::binary) << c.contents;
+    std::map<std::string, std::string> before;
+    for (const auto& e : fs::directory_iterator(run)) before[e.path().filename().string()] = Slurp(e.path());
+    for (const std::string& command : {"export " + run.string() + " --mcap", "render " + run.string() + " --no-video --no-plots"}) {
+      SCOPED_TRACE(command);
+      const auto start = std::chrono::steady_clock::now();
+      const Result r = Within(command);
+      EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
+      ExpectOneLineError(r, (run / c.error).string());
+      std::map<std::string, std::string> after;
+      for (const auto& e : fs::directory_iterator(run)) after[e.path().filename().string()] = Slurp(e.path());
+      EXPECT_TRUE(after == before) << after.size() << " files";
+      std::set<std::string> beside;
+      for (const auto& e : fs::directory_iterator(dir_)) beside.insert(e.path().filename().string());
+      EXPECT_EQ(beside, (std::set<std::string>{"run"}));
+    }
+    std::ofstream(run / "log.csv", std::ios::binary) << log;
+    std::ofstream(run / "summary.json", std::ios::binary) << summary;
+  }
 }
 
 // While another process holds a run folder (a run writing it), `render` and
