@@ -329,7 +329,8 @@ TEST_F(HostileInput, ARunFolderNamesNoWorldFileOutsideTheAllowedFolders) {
       const Result r = Within(command + " --quiet");
       EXPECT_EQ(r.exit_code, 0) << r.output;
       EXPECT_EQ(r.output.find("hunter2"), std::string::npos) << r.output;
-      EXPECT_EQ(r.output, "formation: warning: " + run.string() +
+      // The first line (under LeakSanitizer, its list of suppressions follows).
+      EXPECT_EQ(r.output.substr(0, r.output.find('\n') + 1), "formation: warning: " + run.string() +
                               " has no world.yaml (and --world was not given; " + (run / "summary.json").string() +
                               " names the world file '" + named.string() +
                               "', outside the run folder and the folders allowed (--allow-folder): not read): " +
