@@ -32,8 +32,8 @@ import csv
 import json
 import math
 import os
-import stat
 import sys
+from safe_write import open_for_writing  # beside this script
 
 try:
     import matplotlib
@@ -201,20 +201,6 @@ class Units:
     @staticmethod
     def label(what, unit):
         return "%s (%s)" % (what, unit) if unit else what
-
-
-def open_for_writing(path):
-    """PATH for writing, never through a link planted at its name: opened
-    with O_NOFOLLOW and checked to be a regular file of one name before it is
-    truncated. Raises OSError naming the path."""
-    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC, 0o644)
-    info = os.fstat(fd)
-    if not stat.S_ISREG(info.st_mode) or info.st_nlink > 1:
-        os.close(fd)
-        raise OSError("%s: not a regular file of one name; refusing to write to it" % path)
-    os.set_blocking(fd, True)
-    os.ftruncate(fd, 0)
-    return os.fdopen(fd, "wb")
 
 
 def save(fig, out_dir, name, style, written):
