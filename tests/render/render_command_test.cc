@@ -26,6 +26,7 @@
 #include "formation/worlds/run.h"
 #include "formation/worlds/world_file.h"
 #include "export_command.h"
+#include "../worlds/folder_files.h"
 
 namespace formation {
 namespace {
@@ -256,35 +257,10 @@ robots:
 // Outputs under faults. Every write runs in a child process, stopped dead
 // (as by kill -9) after step k of its writing; the renderer is never started
 // in the test's own process, so each child starts it afresh.
-using Files = std::map<std::string, std::string>;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Every file under a folder, by path relative to it (plots/paths.png).
-Files Tree(const fs::path& dir) {
-  Files files;
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (!e.is_directory()) files[e.path().lexically_relative(dir).string()] = Slurp(e.path());
-  return files;
-}
-
-// What writers left beside a folder (temporary and set-aside folders).
-std::vector<std::string> Beside(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir.parent_path())) {
-    const std::string n = e.path().filename().string();
-    const std::string hidden = "." + dir.filename().string() + ".";
-    if (n.rfind(hidden, 0) == 0 && n != hidden + "lock") names.push_back(n);
-  }
-  return names;
-}
+using test::Beside;
+using test::Files;
+using test::Slurp;
+using test::Tree;
 
 constexpr int kStopped = 3;
 

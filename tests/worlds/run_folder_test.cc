@@ -22,29 +22,16 @@
 #include "formation/worlds/output_file.h"
 #include "formation/worlds/run.h"
 #include "formation/worlds/world_file.h"
+#include "folder_files.h"
 
 namespace formation {
 namespace {
 
 namespace fs = std::filesystem;
-using Files = std::map<std::string, std::string>;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Every file under a folder, by path relative to it (plots/paths.png).
-Files Tree(const fs::path& dir) {
-  Files files;
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (!e.is_directory()) files[e.path().lexically_relative(dir).string()] = Slurp(e.path());
-  return files;
-}
+using test::Beside;
+using test::Files;
+using test::Slurp;
+using test::Tree;
 
 Files Snapshot(const fs::path& dir) {
   Files files;
@@ -52,16 +39,6 @@ Files Snapshot(const fs::path& dir) {
   if (!fs::is_directory(dir, ec)) return files;
   for (const auto& e : fs::directory_iterator(dir)) files[e.path().filename().string()] = Slurp(e.path());
   return files;
-}
-
-std::vector<std::string> Beside(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir.parent_path())) {
-    const std::string n = e.path().filename().string();
-    const std::string hidden = "." + dir.filename().string() + ".";
-    if (n.rfind(hidden, 0) == 0 && n != hidden + "lock") names.push_back(n);
-  }
-  return names;
 }
 
 class RunFolder : public ::testing::Test {
