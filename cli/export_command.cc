@@ -72,20 +72,10 @@ int ExportCommand(const std::string& log_dir, const ExportOptions& options) {
     std::fprintf(stderr, "formation: error: export: choose a format (--mcap)\n");
     return 2;
   }
-  try {
-    const std::string out_dir = options.out_dir.empty() ? log_dir : options.out_dir;
-    // As for render: both folders locked, each file made beside the one
-    // written and renamed into it, over the previous one (run_folder.h).
-    const std::optional<RunFolderLock> source = LockSourceFolder(log_dir, out_dir);
-    RunFolderWriter out(out_dir, options.after_step, RunFolderWriter::Mode::kAddFiles);
-    const render::McapExportResult result = ExportInto(log_dir, out, options);
-    out.Commit();
-    PrintExported(out_dir, result, options.quiet);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "formation: error: %s\n", e.what());
-    return 1;
-  }
+  const std::string out_dir = options.out_dir.empty() ? log_dir : options.out_dir;
+  return AddToRunFolder(
+      log_dir, out_dir, options.after_step, [&](RunFolderWriter& out) { return ExportInto(log_dir, out, options); },
+      [&](const render::McapExportResult& result) { PrintExported(out_dir, result, options.quiet); });
 }
 
 }  // namespace formation

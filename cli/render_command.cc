@@ -408,20 +408,10 @@ std::optional<RunFolderLock> LockSourceFolder(const std::string& log_dir, const 
 }
 
 int RenderCommand(const std::string& log_dir, const RenderOptions& options) {
-  try {
-    const std::string out_dir = options.out_dir.empty() ? log_dir : options.out_dir;
-    // The folder read and the folder written are locked; the files are made
-    // beside the latter and each renamed into it, over the previous one (run_folder.h).
-    const std::optional<RunFolderLock> source = LockSourceFolder(log_dir, out_dir);
-    RunFolderWriter out(out_dir, options.after_step, RunFolderWriter::Mode::kAddFiles);
-    const render::ReplayResult result = RenderInto(log_dir, out, options);
-    out.Commit();
-    PrintRendered(out_dir, result, options.quiet);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "formation: error: %s\n", e.what());
-    return 1;
-  }
+  const std::string out_dir = options.out_dir.empty() ? log_dir : options.out_dir;
+  return AddToRunFolder(
+      log_dir, out_dir, options.after_step, [&](RunFolderWriter& out) { return RenderInto(log_dir, out, options); },
+      [&](const render::ReplayResult& result) { PrintRendered(out_dir, result, options.quiet); });
 }
 
 }  // namespace formation

@@ -14,6 +14,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
 #include <map>
 #include <optional>
 #include <string>
@@ -111,6 +113,26 @@ void PrintRendered(const std::string& out_dir, const render::ReplayResult& resul
 // OUT_DIR holds that one): no run replaces the folder while it is read.
 // Throws RunFolderBusy, or std::runtime_error when LOG_DIR is not a folder.
 std::optional<RunFolderLock> LockSourceFolder(const std::string& log_dir, const std::string& out_dir);
+
+// `formation render` and `export` of a finished run: LOG_DIR and OUT_DIR
+// locked, `add(out)` makes the files (each beside OUT_DIR, renamed into it
+// over the previous one at the commit: run_folder.h), then `print(result)`
+// says what was written. 0; or "formation: error: ..." on stderr and 1.
+template <class Add, class Print>
+int AddToRunFolder(const std::string& log_dir, const std::string& out_dir, const RunFolderWriter::StepHook& hook,
+                   Add add, Print print) {
+  try {
+    const std::optional<RunFolderLock> source = LockSourceFolder(log_dir, out_dir);
+    RunFolderWriter out(out_dir, hook, RunFolderWriter::Mode::kAddFiles);
+    const auto result = add(out);
+    out.Commit();
+    print(result);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "formation: error: %s\n", e.what());
+    return 1;
+  }
+}
 
 // Returns 0 when everything asked for was written (a video skipped for lack
 // of ffmpeg is reported on stderr and is not a failure unless
